@@ -1,0 +1,1 @@
+//! uvss message types.

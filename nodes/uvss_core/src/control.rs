@@ -1,0 +1,10 @@
+//! Control laws: the self-tuning velocity controller and the thruster controllers.
+
+pub mod mu_meter;
+pub mod relay;
+pub mod thruster;
+pub mod vss;
+
+pub use mu_meter::{MuMeter, Structure};
+pub use relay::Relay;
+pub use vss::{TuningPhase, VssController, VssInput, VssOutput, VssParams};

@@ -1,0 +1,418 @@
+//! The self-tuning variable-structure velocity controller of one degree of freedom.
+//!
+//! Symbols, as in Filaretov & Ukhimets:
+//! - v_d, v: setpoint and measured velocity of the DOF (m/s or rad/s);
+//! - e = v_d − v, the velocity error; ė = de/dt;
+//! - s = ė + C·e, the switching function; C (1/s) is the slope of the sliding line;
+//! - g(s), the hysteresis relay of half-width Δs ([`Relay`]);
+//! - τ_d, the thrust the thruster delivers (N or N·m);
+//! - u = k_u1·|e|·g(s) + k_u2·τ_d, the control signal (eq. 5); k_u2 = 1/K_d cancels the
+//!   thruster's own decay so that the thrust integrates k_u1·|e|·g and no static error remains;
+//! - μ = t_u+ / (t_u+ + t_u−), the share of a switching cycle on the hyperbolic structure
+//!   ([`MuMeter`]); μ → 1 as the sliding line approaches the degenerate trajectory.
+//!
+//! # The tuning rule
+//!
+//! The paper cites but does not print its rule for C. This controller implements the rule that a
+//! numerical study found to converge within one step (`shared/design/self-tuning.md`, §4):
+//!
+//! - **Multiplicative integral law** dC/dt = γ·C·(μ_max − μ_eff), applied every control step as
+//!   C ← C·exp(γ·(μ_max − μ_eff)·dt). C moves smoothly: a jump ΔC moves s by ΔC·e and, once that
+//!   is comparable to Δs, forces spurious switches. The multiplicative form is fast at small C,
+//!   where μ ≈ 0.5 hardly depends on C, and slow near the degenerate slope.
+//! - **μ_eff** is the last completed μ (or the time-weighted μ of the last `mu_window_cycles`
+//!   cycles), or the one computed with the open hyperbolic interval once that has outlasted the
+//!   last completed hyperbolic interval (see [`MuMeter::mu_effective`]). When instead an interval
+//!   on the other structure is overdue, s is held outside the band (C rose faster than the loop
+//!   can follow) and C is held: computing μ from that interval would raise C further and run away.
+//! - **Freeze.** C adapts only while |e| > max(freeze_fraction·|e₀|, freeze_band_factor·Δs/C),
+//!   e₀ the error right after the step. Late in the transient switching loses its meaning and μ
+//!   drops towards 0.5; once |e| falls below the threshold C is frozen until the next step, and
+//!   kept for it.
+//! - **Back-off.** If the error changes sign during a step beyond the band Δs/C (the loop
+//!   overshot: sliding was lost because C passed the degenerate slope, or the actuator is not the
+//!   first-order one the law assumes), C is multiplied by `back_off_factor` once and frozen for the
+//!   rest of the step. If s stays outside the band by more than `loss_band_factor`·Δs for longer
+//!   than `loss_time_s` after sliding began, the loop is no longer sliding (the actuator cannot
+//!   follow); C is frozen for the rest of the step without a back-off. Both count as sliding-mode
+//!   losses.
+//! - **Clamp** C to [c_min, c_max].
+//!
+//! Switching instants are interpolated between samples (where s crossed ±Δs) when
+//! `subsample_switching` is on: at 1 kHz the heavy vehicle's short intervals last a few samples.
+
+use serde::{Deserialize, Serialize};
+
+use super::mu_meter::{MuMeter, Structure};
+use super::relay::Relay;
+use crate::params::{Checker, ParamError};
+
+/// Parameters of one velocity controller.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct VssParams {
+    /// k_u1: gain of the switching term, control units per (m/s). Paper: 100.
+    pub k_u1: f64,
+    /// k_u2: gain of the thrust feedback, 1/K_d of the thruster model. Paper: 0.02.
+    pub k_u2: f64,
+    /// Δs: half-width of the relay's hysteresis band, units of s (m/s²). Default 0.005: the steady
+    /// limit cycle keeps |e| ≲ Δs/C, and 0.005 keeps that under 0.1 % of a 1 m/s step (the
+    /// study's 0.01 does not for the heavy vehicle).
+    pub delta_s: f64,
+    /// μ_max: the share of the cycle on the hyperbolic structure that tuning aims for, in (0.5, 1).
+    /// Paper: 0.9.
+    pub mu_max: f64,
+    /// C₀: slope of the sliding line before any tuning, 1/s. Study: 1.
+    pub c_initial: f64,
+    /// Lower clamp of C, 1/s.
+    pub c_min: f64,
+    /// Upper clamp of C, 1/s.
+    pub c_max: f64,
+    /// γ: gain of dC/dt = γ·C·(μ_max − μ_eff), 1/s. Study: 10. 0 turns tuning off.
+    pub tuning_gain: f64,
+    /// Adapt only while |e| exceeds this share of the step's initial error. Study: 0.02.
+    pub freeze_fraction: f64,
+    /// … and while |e| exceeds this many Δs/C. Study: 10.
+    pub freeze_band_factor: f64,
+    /// C is multiplied by this once when the error overshoots during a step, in (0, 1].
+    pub back_off_factor: f64,
+    /// Sliding counts as lost when |s| > loss_band_factor·Δs …
+    pub loss_band_factor: f64,
+    /// … for longer than this, seconds.
+    pub loss_time_s: f64,
+    /// A setpoint change larger than this starts a new step, units of v.
+    pub step_threshold: f64,
+    /// Interpolate switching instants between samples.
+    pub subsample_switching: bool,
+    /// The tuner uses μ over this many cycles (time-weighted), 1 to 8. Default 2: at 1 kHz early
+    /// intervals last one or two samples and a single cycle's μ is mostly quantisation.
+    pub mu_window_cycles: u32,
+}
+
+impl Default for VssParams {
+    /// The paper's surge controller (k_u1 = 100, k_u2 = 0.02, μ_max = 0.9) with the study's tuning.
+    fn default() -> Self {
+        Self {
+            k_u1: 100.0,
+            k_u2: 0.02,
+            delta_s: 0.005,
+            mu_max: 0.9,
+            c_initial: 1.0,
+            c_min: 0.2,
+            c_max: 40.0,
+            tuning_gain: 10.0,
+            freeze_fraction: 0.02,
+            freeze_band_factor: 10.0,
+            back_off_factor: 0.8,
+            loss_band_factor: 20.0,
+            loss_time_s: 0.05,
+            step_threshold: 1e-6,
+            subsample_switching: true,
+            mu_window_cycles: 2,
+        }
+    }
+}
+
+impl VssParams {
+    /// Check every value; `prefix` names the block in error messages (e.g. `velocity_controller_surge`).
+    pub fn validate(&self, prefix: &str) -> Result<(), ParamError> {
+        let c = Checker::new(prefix);
+        c.positive("k_u1", self.k_u1)?;
+        c.non_negative("k_u2", self.k_u2)?;
+        c.positive("delta_s", self.delta_s)?;
+        c.open("mu_max", self.mu_max, 0.5, 1.0)?;
+        c.positive("c_min", self.c_min)?;
+        c.positive("c_max", self.c_max)?;
+        c.less("c_min", self.c_min, "c_max", self.c_max)?;
+        c.positive("c_initial", self.c_initial)?;
+        if self.c_initial < self.c_min || self.c_initial > self.c_max {
+            return Err(ParamError::OutOfRange {
+                name: c.name("c_initial"),
+                value: self.c_initial,
+                bound: format!("within [c_min, c_max] = [{}, {}]", self.c_min, self.c_max),
+            });
+        }
+        c.non_negative("tuning_gain", self.tuning_gain)?;
+        c.open("freeze_fraction", self.freeze_fraction, 0.0, 1.0)?;
+        c.non_negative("freeze_band_factor", self.freeze_band_factor)?;
+        c.half_open("back_off_factor", self.back_off_factor, 0.0, 1.0)?;
+        c.positive("loss_band_factor", self.loss_band_factor)?;
+        c.positive("loss_time_s", self.loss_time_s)?;
+        c.positive("step_threshold", self.step_threshold)?;
+        if !(1..=8).contains(&self.mu_window_cycles) {
+            return Err(ParamError::OutOfRange {
+                name: c.name("mu_window_cycles"),
+                value: f64::from(self.mu_window_cycles),
+                bound: "an integer from 1 to 8".into(),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// What the controller measures at one control step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VssInput {
+    /// v_d, setpoint velocity.
+    pub setpoint: f64,
+    /// v, measured velocity.
+    pub velocity: f64,
+    /// dv/dt when measured; otherwise ė is the backward difference of v.
+    pub acceleration: Option<f64>,
+    /// τ_d, thrust delivered by the thruster, as measured or estimated.
+    pub thrust: f64,
+}
+
+/// Where the tuner is within the current step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TuningPhase {
+    /// No step yet, or the step's sliding has not produced a μ yet.
+    Waiting,
+    /// C adapts.
+    Adapting,
+    /// |e| fell below the freeze threshold; C is kept for the next step.
+    Frozen,
+    /// Sliding was lost during this step; C is kept (after a back-off on overshoot).
+    SlidingLost,
+}
+
+/// Everything one control step computed, published as the tuning state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VssOutput {
+    /// u, the control signal.
+    pub u: f64,
+    pub e: f64,
+    pub e_dot: f64,
+    pub s: f64,
+    /// g(s): −1, +1, or 0 before the first switch.
+    pub g: i8,
+    pub c: f64,
+    /// Last completed μ; NaN before the first cycle of the step.
+    pub mu: f64,
+    /// μ the tuner used this step; NaN when none.
+    pub mu_effective: f64,
+    /// Last completed interval on the hyperbolic structure, s; NaN when none.
+    pub t_hyperbolic_s: f64,
+    /// Last completed interval on the other structure, s; NaN when none.
+    pub t_other_s: f64,
+    pub cycles: u32,
+    pub phase: TuningPhase,
+    /// τ_d used in the k_u2 term.
+    pub thrust: f64,
+    /// Sliding-mode losses since start.
+    pub sliding_losses: u32,
+}
+
+impl VssOutput {
+    pub fn tuning(&self) -> bool {
+        self.phase == TuningPhase::Adapting
+    }
+}
+
+/// The self-tuning sliding-mode velocity controller of one DOF. See the module docs.
+#[derive(Debug, Clone)]
+pub struct VssController {
+    params: VssParams,
+    relay: Relay,
+    meter: MuMeter,
+    c: f64,
+    t_s: f64,
+    previous: Option<Previous>,
+    step: StepState,
+    sliding_losses: u32,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Previous {
+    setpoint: f64,
+    velocity: f64,
+    s: f64,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct StepState {
+    /// e right after the step; 0 before the first step.
+    initial_error: f64,
+    phase: TuningPhase,
+    /// Sliding began: the reaching interval ended.
+    sliding: bool,
+    /// Time since |s| went beyond the loss band, while sliding.
+    outside_since_s: Option<f64>,
+}
+
+impl VssController {
+    /// A controller with validated parameters.
+    pub fn new(params: VssParams) -> Result<Self, ParamError> {
+        params.validate("")?;
+        Ok(Self::new_unchecked(params))
+    }
+
+    fn new_unchecked(params: VssParams) -> Self {
+        Self {
+            relay: Relay::new(params.delta_s),
+            meter: MuMeter::new(),
+            c: params.c_initial,
+            t_s: 0.0,
+            previous: None,
+            step: StepState {
+                initial_error: 0.0,
+                phase: TuningPhase::Waiting,
+                sliding: false,
+                outside_since_s: None,
+            },
+            sliding_losses: 0,
+            params,
+        }
+    }
+
+    pub fn params(&self) -> &VssParams {
+        &self.params
+    }
+
+    /// Replace the tunable parameters at run time; C and the cycle history are kept.
+    pub fn set_params(&mut self, params: VssParams) -> Result<(), ParamError> {
+        params.validate("")?;
+        self.relay.set_delta_s(params.delta_s);
+        self.c = self.c.clamp(params.c_min, params.c_max);
+        self.params = params;
+        Ok(())
+    }
+
+    /// C, the current slope of the sliding line.
+    pub fn c(&self) -> f64 {
+        self.c
+    }
+
+    /// Resume with a previously reached C (for instance after a restart), clamped.
+    pub fn set_c(&mut self, c: f64) {
+        if c.is_finite() {
+            self.c = c.clamp(self.params.c_min, self.params.c_max);
+        }
+    }
+
+    /// One control step of length `dt_s` seconds, at the end of which `input` was sampled.
+    pub fn step(&mut self, input: &VssInput, dt_s: f64) -> VssOutput {
+        let p = &self.params;
+        let t_prev = self.t_s;
+        self.t_s += dt_s;
+        let t = self.t_s;
+
+        let e = input.setpoint - input.velocity;
+        let new_step = match self.previous {
+            Some(prev) => (input.setpoint - prev.setpoint).abs() > p.step_threshold,
+            None => e.abs() > p.step_threshold,
+        };
+        if new_step {
+            self.meter.restart();
+            self.step = StepState {
+                initial_error: e,
+                phase: TuningPhase::Waiting,
+                sliding: false,
+                outside_since_s: None,
+            };
+        }
+
+        // ė = dv_d/dt − dv/dt; the setpoint is piecewise constant, so only v moves.
+        let e_dot = match (input.acceleration, self.previous) {
+            (Some(a), _) => -a,
+            (None, Some(prev)) if dt_s > 0.0 => -(input.velocity - prev.velocity) / dt_s,
+            _ => 0.0,
+        };
+        let s = e_dot + self.c * e;
+
+        let g_before = self.relay.output();
+        let g = self.relay.update(s);
+        if g != g_before {
+            let t_switch = match self.previous {
+                Some(prev) if p.subsample_switching && g_before != 0 && s != prev.s => {
+                    let threshold = self.relay.threshold_for(g);
+                    let fraction = ((threshold - prev.s) / (s - prev.s)).clamp(0.0, 1.0);
+                    t_prev + fraction * dt_s
+                }
+                _ => t,
+            };
+            if g_before != 0 && self.step.initial_error != 0.0 {
+                // The first switch after the step ends the reaching interval.
+                self.step.sliding = true;
+            }
+            self.meter.on_switch(t_switch, Structure::of(g, e));
+        }
+
+        self.tune(e, s, t, dt_s);
+
+        let u = self.params.k_u1 * e.abs() * f64::from(g) + self.params.k_u2 * input.thrust;
+        self.previous = Some(Previous {
+            setpoint: input.setpoint,
+            velocity: input.velocity,
+            s,
+        });
+        VssOutput {
+            u,
+            e,
+            e_dot,
+            s,
+            g,
+            c: self.c,
+            mu: self.meter.mu().unwrap_or(f64::NAN),
+            mu_effective: self
+                .meter
+                .mu_effective(t, self.params.mu_window_cycles as usize)
+                .unwrap_or(f64::NAN),
+            t_hyperbolic_s: self.meter.last_hyperbolic_s().unwrap_or(f64::NAN),
+            t_other_s: self.meter.last_other_s().unwrap_or(f64::NAN),
+            cycles: self.meter.cycles(),
+            phase: self.step.phase,
+            thrust: input.thrust,
+            sliding_losses: self.sliding_losses,
+        }
+    }
+
+    /// The tuning rule of the module docs, for the step that ends at `t`.
+    fn tune(&mut self, e: f64, s: f64, t: f64, dt_s: f64) {
+        let p = &self.params;
+        let st = &mut self.step;
+        if !matches!(st.phase, TuningPhase::Waiting | TuningPhase::Adapting) {
+            return;
+        }
+        if st.initial_error == 0.0 || p.tuning_gain == 0.0 {
+            return;
+        }
+        let band = p.delta_s / self.c;
+        let overshoot = e * st.initial_error < 0.0 && e.abs() > band;
+        if overshoot {
+            self.c = (self.c * p.back_off_factor).clamp(p.c_min, p.c_max);
+            st.phase = TuningPhase::SlidingLost;
+            self.sliding_losses += 1;
+            return;
+        }
+        let freeze_at =
+            (p.freeze_fraction * st.initial_error.abs()).max(p.freeze_band_factor * band);
+        if e.abs() < freeze_at {
+            st.phase = TuningPhase::Frozen;
+            return;
+        }
+        if st.sliding {
+            if s.abs() > p.loss_band_factor * p.delta_s {
+                let since = *st.outside_since_s.get_or_insert(t);
+                if t - since > p.loss_time_s {
+                    st.phase = TuningPhase::SlidingLost;
+                    self.sliding_losses += 1;
+                    return;
+                }
+            } else {
+                st.outside_since_s = None;
+            }
+        }
+        if let Some(mu) = self.meter.mu_effective(t, p.mu_window_cycles as usize) {
+            st.phase = TuningPhase::Adapting;
+            if self.meter.other_overdue(t) {
+                // C rising faster than the loop can follow holds s outside the band; raising it
+                // further on a μ that only looks low would run away. Hold C.
+                return;
+            }
+            let rate = p.tuning_gain * (p.mu_max - mu);
+            self.c = (self.c * (rate * dt_s).exp()).clamp(p.c_min, p.c_max);
+        }
+    }
+}
