@@ -12,6 +12,7 @@
 //! ```
 
 pub mod control;
+pub mod param_file;
 pub mod params;
 pub mod plant;
 pub mod presets;

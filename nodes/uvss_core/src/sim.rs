@@ -11,6 +11,7 @@ use crate::control::{VssController, VssInput, VssOutput};
 pub mod experiment;
 pub mod metrics;
 pub mod paper;
+pub mod vehicle;
 
 /// The velocity controller and thruster controller of one DOF.
 #[derive(Debug, Clone)]

@@ -247,6 +247,7 @@ mod tests {
         assert_eq!(m.mu(), None, "the interval open at the step was reaching");
         m.on_switch(5.3, Structure::Other);
         m.on_switch(5.5, Structure::Hyperbolic);
-        assert!((m.mu().unwrap() - 0.5).abs() < 1e-12);
+        // other 5.0–5.2 and hyperbolic 5.2–5.3, then other 5.3–5.5: μ = 0.1 / 0.3
+        assert!((m.mu().unwrap() - 1.0 / 3.0).abs() < 1e-12);
     }
 }

@@ -32,10 +32,15 @@
 //! - **Back-off.** If the error changes sign during a step beyond the band Δs/C (the loop
 //!   overshot: sliding was lost because C passed the degenerate slope, or the actuator is not the
 //!   first-order one the law assumes), C is multiplied by `back_off_factor` once and frozen for the
-//!   rest of the step. If s stays outside the band by more than `loss_band_factor`·Δs for longer
-//!   than `loss_time_s` after sliding began, the loop is no longer sliding (the actuator cannot
-//!   follow); C is frozen for the rest of the step without a back-off. Both count as sliding-mode
-//!   losses.
+//!   rest of the step. If |e| stops shrinking — no new minimum (by 1 %) for
+//!   `stall_time_constants`/C seconds after sliding began, where a sliding mode would have cut |e|
+//!   by e^(−stall_time_constants) — the loop is not sliding (typically an actuator weaker than
+//!   its model leaves a static error above the freeze threshold, and μ measured there would drive
+//!   C up without end); C is frozen for the rest of the step without a back-off. Both count as
+//!   sliding-mode losses.
+//! - **Implausible μ.** Thin-band theory gives μ ≈ (a + C² − b·C)/(2a) ≳ 0.5. A measured μ far
+//!   below means the actuator, not the sliding line, sets the switching (a slow or weak
+//!   thruster); raising C fast on it is how C runs away, so the rate uses max(μ, `mu_floor`).
 //! - **Clamp** C to [c_min, c_max].
 //!
 //! Switching instants are interpolated between samples (where s crossed ±Δs) when
@@ -76,10 +81,11 @@ pub struct VssParams {
     pub freeze_band_factor: f64,
     /// C is multiplied by this once when the error overshoots during a step, in (0, 1].
     pub back_off_factor: f64,
-    /// Sliding counts as lost when |s| > loss_band_factor·Δs …
-    pub loss_band_factor: f64,
-    /// … for longer than this, seconds.
-    pub loss_time_s: f64,
+    /// The tuning rate uses max(μ, mu_floor): thin-band theory gives μ ≳ 0.5, and far below it
+    /// the actuator, not the sliding line, sets the switching. In [0, 0.5).
+    pub mu_floor: f64,
+    /// Sliding counts as lost when |e| makes no new minimum for this many 1/C. Default 3.
+    pub stall_time_constants: f64,
     /// A setpoint change larger than this starts a new step, units of v.
     pub step_threshold: f64,
     /// Interpolate switching instants between samples.
@@ -104,8 +110,8 @@ impl Default for VssParams {
             freeze_fraction: 0.02,
             freeze_band_factor: 10.0,
             back_off_factor: 0.8,
-            loss_band_factor: 20.0,
-            loss_time_s: 0.05,
+            stall_time_constants: 3.0,
+            mu_floor: 0.4,
             step_threshold: 1e-6,
             subsample_switching: true,
             mu_window_cycles: 2,
@@ -136,8 +142,14 @@ impl VssParams {
         c.open("freeze_fraction", self.freeze_fraction, 0.0, 1.0)?;
         c.non_negative("freeze_band_factor", self.freeze_band_factor)?;
         c.half_open("back_off_factor", self.back_off_factor, 0.0, 1.0)?;
-        c.positive("loss_band_factor", self.loss_band_factor)?;
-        c.positive("loss_time_s", self.loss_time_s)?;
+        c.positive("stall_time_constants", self.stall_time_constants)?;
+        if !(self.mu_floor >= 0.0 && self.mu_floor < 0.5) {
+            return Err(ParamError::OutOfRange {
+                name: c.name("mu_floor"),
+                value: self.mu_floor,
+                bound: "in [0, 0.5)".into(),
+            });
+        }
         c.positive("step_threshold", self.step_threshold)?;
         if !(1..=8).contains(&self.mu_window_cycles) {
             return Err(ParamError::OutOfRange {
@@ -237,8 +249,9 @@ struct StepState {
     phase: TuningPhase,
     /// Sliding began: the reaching interval ended.
     sliding: bool,
-    /// Time since |s| went beyond the loss band, while sliding.
-    outside_since_s: Option<f64>,
+    /// Smallest |e| of the step so far and when it was reached.
+    min_error: f64,
+    min_error_at_s: f64,
 }
 
 impl VssController {
@@ -259,7 +272,8 @@ impl VssController {
                 initial_error: 0.0,
                 phase: TuningPhase::Waiting,
                 sliding: false,
-                outside_since_s: None,
+                min_error: f64::INFINITY,
+                min_error_at_s: 0.0,
             },
             sliding_losses: 0,
             params,
@@ -309,7 +323,8 @@ impl VssController {
                 initial_error: e,
                 phase: TuningPhase::Waiting,
                 sliding: false,
-                outside_since_s: None,
+                min_error: e.abs(),
+                min_error_at_s: self.t_s,
             };
         }
 
@@ -339,7 +354,7 @@ impl VssController {
             self.meter.on_switch(t_switch, Structure::of(g, e));
         }
 
-        self.tune(e, s, t, dt_s);
+        self.tune(e, t, dt_s);
 
         let u = self.params.k_u1 * e.abs() * f64::from(g) + self.params.k_u2 * input.thrust;
         self.previous = Some(Previous {
@@ -369,7 +384,7 @@ impl VssController {
     }
 
     /// The tuning rule of the module docs, for the step that ends at `t`.
-    fn tune(&mut self, e: f64, s: f64, t: f64, dt_s: f64) {
+    fn tune(&mut self, e: f64, t: f64, dt_s: f64) {
         let p = &self.params;
         let st = &mut self.step;
         if !matches!(st.phase, TuningPhase::Waiting | TuningPhase::Adapting) {
@@ -392,17 +407,13 @@ impl VssController {
             st.phase = TuningPhase::Frozen;
             return;
         }
-        if st.sliding {
-            if s.abs() > p.loss_band_factor * p.delta_s {
-                let since = *st.outside_since_s.get_or_insert(t);
-                if t - since > p.loss_time_s {
-                    st.phase = TuningPhase::SlidingLost;
-                    self.sliding_losses += 1;
-                    return;
-                }
-            } else {
-                st.outside_since_s = None;
-            }
+        if e.abs() < 0.99 * st.min_error {
+            st.min_error = e.abs();
+            st.min_error_at_s = t;
+        } else if st.sliding && t - st.min_error_at_s > p.stall_time_constants / self.c {
+            st.phase = TuningPhase::SlidingLost;
+            self.sliding_losses += 1;
+            return;
         }
         if let Some(mu) = self.meter.mu_effective(t, p.mu_window_cycles as usize) {
             st.phase = TuningPhase::Adapting;
@@ -411,7 +422,7 @@ impl VssController {
                 // further on a μ that only looks low would run away. Hold C.
                 return;
             }
-            let rate = p.tuning_gain * (p.mu_max - mu);
+            let rate = p.tuning_gain * (p.mu_max - mu.max(p.mu_floor));
             self.c = (self.c * (rate * dt_s).exp()).clamp(p.c_min, p.c_max);
         }
     }

@@ -1,0 +1,362 @@
+//! ROS 2 parameter files: one block per node, `ros__parameters`, the `/**` wildcard, nested maps
+//! flattened to dotted names, as `ros2 run … --ros-args --params-file` reads them.
+//!
+//! A vehicle file holds the blocks `plant_simulator` (keys `vehicle.*` and `thrusters.<dof>.*`),
+//! `velocity_controller_<dof>` and `thruster_controller_<dof>` for the six DOFs. Every key is
+//! checked: an unknown one is an error that names it, never a silent default.
+
+use serde::de::DeserializeOwned;
+use serde::Serialize;
+use serde_yaml::{Mapping, Value};
+
+use crate::control::thruster::ThrusterControlParams;
+use crate::control::VssParams;
+use crate::params::ParamError;
+use crate::plant::{ThrusterParams, VehicleParams, DOF_NAMES};
+use crate::presets::VehicleSet;
+
+/// Parameters every ROS 2 node has, accepted in any block and not part of the typed parameters.
+const ROS_NODE_PARAMETERS: [&str; 1] = ["use_sim_time"];
+
+fn file_error(source: &str, reason: impl Into<String>) -> ParamError {
+    ParamError::File {
+        source_name: source.to_string(),
+        reason: reason.into(),
+    }
+}
+
+/// Flatten nested maps into dotted keys (`a: {b: 1}` → `a.b: 1`).
+fn flatten(prefix: &str, value: &Value, out: &mut Vec<(String, Value)>) {
+    match value {
+        Value::Mapping(m) => {
+            for (k, v) in m {
+                let key = match k {
+                    Value::String(s) => s.clone(),
+                    other => serde_yaml::to_string(other)
+                        .unwrap_or_default()
+                        .trim()
+                        .to_string(),
+                };
+                let full = if prefix.is_empty() {
+                    key
+                } else {
+                    format!("{prefix}.{key}")
+                };
+                flatten(&full, v, out);
+            }
+        }
+        _ => out.push((prefix.to_string(), value.clone())),
+    }
+}
+
+/// The parameters of every node block, flattened, with `/**` merged under each block.
+#[derive(Debug, Clone, Default)]
+pub struct ParamFile {
+    source: String,
+    blocks: Vec<(String, Vec<(String, Value)>)>,
+    wildcard: Vec<(String, Value)>,
+}
+
+impl ParamFile {
+    /// Parse the text of a parameter file; `source` names it in errors.
+    pub fn parse(source: &str, text: &str) -> Result<Self, ParamError> {
+        let doc: Value = serde_yaml::from_str(text)
+            .map_err(|e| file_error(source, format!("not valid YAML: {e}")))?;
+        let Value::Mapping(top) = doc else {
+            return Err(file_error(
+                source,
+                "the top level must map node names to blocks",
+            ));
+        };
+        let mut file = ParamFile {
+            source: source.to_string(),
+            ..Self::default()
+        };
+        for (node, block) in &top {
+            let Value::String(node) = node else {
+                return Err(file_error(source, "node names must be strings"));
+            };
+            let params = match block {
+                Value::Mapping(m) => m.get("ros__parameters").ok_or_else(|| {
+                    file_error(source, format!("block `{node}` has no `ros__parameters`"))
+                })?,
+                _ => return Err(file_error(source, format!("block `{node}` is not a map"))),
+            };
+            let mut flat = Vec::new();
+            flatten("", params, &mut flat);
+            // ROS accepts `/ns/node`, `node` and `/**`; the node's own name is the last part.
+            let name = node.trim_start_matches('/');
+            if name == "**" {
+                file.wildcard = flat;
+            } else {
+                let short = name.rsplit('/').next().unwrap_or(name).to_string();
+                file.blocks.push((short, flat));
+            }
+        }
+        Ok(file)
+    }
+
+    /// Node names that have a block.
+    pub fn nodes(&self) -> impl Iterator<Item = &str> {
+        self.blocks.iter().map(|(n, _)| n.as_str())
+    }
+
+    /// The flattened parameters of `node`: wildcard values first (flagged `true`), the node's
+    /// own override them.
+    pub fn flat(&self, node: &str) -> Vec<(String, Value, bool)> {
+        let mut out: Vec<(String, Value, bool)> = self
+            .wildcard
+            .iter()
+            .map(|(k, v)| (k.clone(), v.clone(), true))
+            .collect();
+        if let Some((_, own)) = self.blocks.iter().find(|(n, _)| n == node) {
+            for (k, v) in own {
+                out.retain(|(ok, _, _)| ok != k);
+                out.push((k.clone(), v.clone(), false));
+            }
+        }
+        out
+    }
+
+    fn has(&self, node: &str) -> bool {
+        self.blocks.iter().any(|(n, _)| n == node)
+    }
+
+    /// Typed parameters of `node` under `prefix` (e.g. `vehicle` or `thrusters.surge`, or "" for
+    /// the whole block), starting from `defaults` for missing keys.
+    pub fn typed<T: DeserializeOwned + Serialize>(
+        &self,
+        node: &str,
+        prefix: &str,
+        defaults: &T,
+    ) -> Result<T, ParamError> {
+        let where_ = if prefix.is_empty() {
+            node.to_string()
+        } else {
+            format!("{node}.{prefix}")
+        };
+        let mut tree = serde_yaml::to_value(defaults)
+            .map_err(|e| file_error(&self.source, format!("{where_}: {e}")))?;
+        for (key, value, wildcard) in self.flat(node) {
+            let rest = if prefix.is_empty() {
+                if ROS_NODE_PARAMETERS.contains(&key.as_str()) {
+                    continue;
+                }
+                key.as_str()
+            } else if let Some(r) = key.strip_prefix(prefix).and_then(|r| r.strip_prefix('.')) {
+                r
+            } else {
+                continue;
+            };
+            // `/**` reaches every node; each takes the keys it knows, as a ROS node would.
+            if wildcard && !has_path(&tree, rest) {
+                continue;
+            }
+            set_path(&mut tree, rest, value);
+        }
+        serde_yaml::from_value(tree).map_err(|e| file_error(&self.source, format!("{where_}: {e}")))
+    }
+
+    /// The keys of `node` that no typed view consumes (for the plant: neither `vehicle.*` nor
+    /// `thrusters.<dof>.*`), to reject typos.
+    fn check_plant_keys(&self, node: &str) -> Result<(), ParamError> {
+        for (key, _, _) in self.flat(node).into_iter().filter(|(_, _, w)| !w) {
+            let ok = ROS_NODE_PARAMETERS.contains(&key.as_str())
+                || key.starts_with("vehicle.")
+                || DOF_NAMES
+                    .iter()
+                    .any(|d| key.starts_with(&format!("thrusters.{d}.")));
+            if !ok {
+                return Err(file_error(
+                    &self.source,
+                    format!("{node}: unknown parameter `{key}` (expected vehicle.* or thrusters.<dof>.*)"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Read a complete vehicle over `defaults`, validating every value.
+    pub fn vehicle_set(&self, defaults: &VehicleSet) -> Result<VehicleSet, ParamError> {
+        let plant = "plant_simulator";
+        if !self.has(plant) {
+            return Err(file_error(&self.source, format!("no `{plant}` block")));
+        }
+        self.check_plant_keys(plant)?;
+        let vehicle: VehicleParams = self.typed(plant, "vehicle", &defaults.vehicle)?;
+        vehicle.validate(&format!("{plant}.vehicle"))?;
+        let mut set = defaults.clone();
+        set.vehicle = vehicle;
+        for (i, dof) in DOF_NAMES.iter().enumerate() {
+            let th: ThrusterParams = self.typed(
+                plant,
+                &format!("thrusters.{dof}"),
+                &defaults.real_thrusters[i],
+            )?;
+            th.validate(&format!("{plant}.thrusters.{dof}"))?;
+            set.real_thrusters[i] = th;
+            let vc_name = format!("velocity_controller_{dof}");
+            let vc: VssParams = self.typed(&vc_name, "", &defaults.velocity[i])?;
+            vc.validate(&vc_name)?;
+            set.velocity[i] = vc;
+            let tc_name = format!("thruster_controller_{dof}");
+            let tc: ThrusterControlParams =
+                self.typed(&tc_name, "", &defaults.thruster_control[i])?;
+            tc.validate(&tc_name)?;
+            set.ideal_thrusters[i] = ThrusterParams {
+                t_d_s: tc.t_d_s,
+                k_d: tc.k_d,
+                ..ThrusterParams::default()
+            };
+            set.thruster_control[i] = tc;
+        }
+        Ok(set)
+    }
+}
+
+fn has_path(tree: &Value, path: &str) -> bool {
+    let mut node = tree;
+    for part in path.split('.') {
+        match node {
+            Value::Mapping(m) => match m.get(part) {
+                Some(v) => node = v,
+                None => return false,
+            },
+            _ => return false,
+        }
+    }
+    true
+}
+
+fn set_path(tree: &mut Value, path: &str, value: Value) {
+    let mut node = tree;
+    let mut parts = path.split('.').peekable();
+    while let Some(part) = parts.next() {
+        if !matches!(node, Value::Mapping(_)) {
+            *node = Value::Mapping(Mapping::new());
+        }
+        let Value::Mapping(m) = node else { return };
+        let key = Value::String(part.to_string());
+        if parts.peek().is_none() {
+            m.insert(key, value);
+            return;
+        }
+        node = m
+            .entry(key)
+            .or_insert_with(|| Value::Mapping(Mapping::new()));
+    }
+}
+
+/// Write `set` as a ROS 2 parameter file (the `params/` files are made by this).
+pub fn render_vehicle_set(set: &VehicleSet) -> Result<String, ParamError> {
+    let err = |e: serde_yaml::Error| file_error(&set.name, e.to_string());
+    let mut top = Mapping::new();
+    let mut wildcard = Mapping::new();
+    let mut common = Mapping::new();
+    common.insert("use_sim_time".into(), Value::Bool(true));
+    wildcard.insert("ros__parameters".into(), Value::Mapping(common));
+    top.insert("/**".into(), Value::Mapping(wildcard));
+
+    let mut plant = Mapping::new();
+    plant.insert(
+        "vehicle".into(),
+        serde_yaml::to_value(&set.vehicle).map_err(err)?,
+    );
+    let mut thrusters = Mapping::new();
+    for (i, dof) in DOF_NAMES.iter().enumerate() {
+        thrusters.insert(
+            (*dof).into(),
+            serde_yaml::to_value(&set.real_thrusters[i]).map_err(err)?,
+        );
+    }
+    plant.insert("thrusters".into(), Value::Mapping(thrusters));
+    let block = |v: Value| {
+        let mut b = Mapping::new();
+        b.insert("ros__parameters".into(), v);
+        Value::Mapping(b)
+    };
+    top.insert("plant_simulator".into(), block(Value::Mapping(plant)));
+    for (i, dof) in DOF_NAMES.iter().enumerate() {
+        top.insert(
+            format!("velocity_controller_{dof}").into(),
+            block(serde_yaml::to_value(&set.velocity[i]).map_err(err)?),
+        );
+        top.insert(
+            format!("thruster_controller_{dof}").into(),
+            block(serde_yaml::to_value(&set.thruster_control[i]).map_err(err)?),
+        );
+    }
+    let body = serde_yaml::to_string(&Value::Mapping(top)).map_err(err)?;
+    Ok(format!(
+        "# uvss parameters for vehicle `{}`: a ROS 2 parameter file, one block per node.\n\
+         # Generated by `uvss params dump {}`; see nodes/uvss_core/src/presets.rs for the sources.\n{body}",
+        set.name, set.name
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::presets::{by_name, PRESET_NAMES};
+
+    #[test]
+    fn every_preset_round_trips() {
+        for name in PRESET_NAMES {
+            let set = by_name(name).unwrap();
+            let text = render_vehicle_set(&set).unwrap();
+            let back = ParamFile::parse(name, &text)
+                .unwrap()
+                .vehicle_set(&set)
+                .unwrap();
+            assert_eq!(back, set, "{name}");
+        }
+    }
+
+    #[test]
+    fn errors_name_the_parameter() {
+        let set = by_name("paper_light").unwrap();
+        let bad = |yaml: &str| {
+            ParamFile::parse("test.yaml", yaml)
+                .and_then(|f| f.vehicle_set(&set))
+                .unwrap_err()
+                .to_string()
+        };
+        let e = bad("plant_simulator:\n  ros__parameters:\n    vehicle.mass: -3.0\n");
+        assert!(
+            e.contains("plant_simulator.vehicle.mass") && e.contains("-3"),
+            "{e}"
+        );
+        let e = bad("plant_simulator:\n  ros__parameters: {}\nvelocity_controller_surge:\n  ros__parameters:\n    mu_max: 1.2\n");
+        assert!(e.contains("velocity_controller_surge.mu_max"), "{e}");
+        let e = bad("plant_simulator:\n  ros__parameters: {}\nvelocity_controller_yaw:\n  ros__parameters:\n    k_u1: .nan\n");
+        assert!(
+            e.contains("velocity_controller_yaw.k_u1") && e.contains("NaN"),
+            "{e}"
+        );
+        let e = bad("plant_simulator:\n  ros__parameters: {}\nvelocity_controller_surge:\n  ros__parameters:\n    mu_maxx: 0.9\n");
+        assert!(
+            e.contains("velocity_controller_surge") && e.contains("mu_maxx"),
+            "{e}"
+        );
+        let e = bad("plant_simulator:\n  ros__parameters:\n    vehicel.mass: 3.0\n");
+        assert!(e.contains("vehicel.mass"), "{e}");
+        let e = bad("plant_simulator: [1, 2");
+        assert!(e.contains("not valid YAML"), "{e}");
+    }
+
+    #[test]
+    fn wildcard_and_nested_keys() {
+        let set = by_name("paper_light").unwrap();
+        let yaml = "/**:\n  ros__parameters:\n    use_sim_time: true\n    mu_max: 0.8\nplant_simulator:\n  ros__parameters:\n    vehicle:\n      mass: 600.0\n/uuv/velocity_controller_heave:\n  ros__parameters:\n    mu_max: 0.85\n";
+        let got = ParamFile::parse("t", yaml)
+            .unwrap()
+            .vehicle_set(&set)
+            .unwrap();
+        assert_eq!(got.vehicle.mass, 600.0);
+        assert_eq!(
+            got.velocity[0].mu_max, 0.8,
+            "the wildcard reaches every node"
+        );
+        assert_eq!(got.velocity[2].mu_max, 0.85, "a node's own value wins");
+    }
+}
