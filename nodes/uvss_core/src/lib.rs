@@ -11,6 +11,8 @@
 //! println!("u = {}, C = {}, mu = {}", out.u, out.c, out.mu);
 //! ```
 
+pub use nalgebra;
+
 pub mod control;
 pub mod param_file;
 pub mod params;

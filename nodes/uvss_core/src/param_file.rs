@@ -62,6 +62,12 @@ impl ParamFile {
     pub fn parse(source: &str, text: &str) -> Result<Self, ParamError> {
         let doc: Value = serde_yaml::from_str(text)
             .map_err(|e| file_error(source, format!("not valid YAML: {e}")))?;
+        if doc.is_null() {
+            return Err(file_error(
+                source,
+                "the file is empty; a vehicle file has a `plant_simulator` block and one block per controller node",
+            ));
+        }
         let Value::Mapping(top) = doc else {
             return Err(file_error(
                 source,

@@ -52,6 +52,12 @@ pub struct MuMeter {
 /// Most intervals the windowed μ can span.
 pub const WINDOW_INTERVALS: usize = 16;
 
+impl Default for MuMeter {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
 impl MuMeter {
     pub fn new() -> Self {
         Self {

@@ -188,8 +188,8 @@ impl<const D: usize> Rls<D> {
             return;
         }
         let err = y - self.predict(x);
-        for i in 0..D {
-            self.theta[i] += px[i] * err / denom;
+        for (theta, px) in self.theta.iter_mut().zip(&px) {
+            *theta += px * err / denom;
         }
         for i in 0..D {
             for j in 0..D {

@@ -162,7 +162,7 @@ impl ThrusterParams {
                     value: self.delta_left,
                     bound: "a finite number <= 0".into(),
                 })?;
-            if !(self.voltage_limit > 0.0) {
+            if self.voltage_limit.is_nan() || self.voltage_limit <= 0.0 {
                 return Err(ParamError::OutOfRange {
                     name: c.name("voltage_limit"),
                     value: self.voltage_limit,

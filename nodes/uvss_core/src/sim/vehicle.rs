@@ -39,10 +39,10 @@ impl VehicleSim {
             reason: "six thrusters expected".into(),
         })?;
         let mut chains = Vec::with_capacity(6);
-        for i in 0..6 {
+        for (velocity, thruster) in set.velocity.iter().zip(thruster_control) {
             chains.push(DofChain {
-                velocity: VssController::new(set.velocity[i].clone())?,
-                thruster: ThrusterController::new(thruster_control[i].clone())?,
+                velocity: VssController::new(velocity.clone())?,
+                thruster: ThrusterController::new(thruster.clone())?,
             });
         }
         let chains: [DofChain; 6] = chains.try_into().map_err(|_| ParamError::File {

@@ -1,0 +1,212 @@
+//! The `uvss` command line: the paper experiment, benchmarks and parameter files. The commands'
+//! work is in public functions so that tests call them without a process boundary.
+
+pub mod plot;
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use serde::Serialize;
+use uvss_core::param_file::ParamFile;
+use uvss_core::presets::{paper, DragLaw, PaperVehicle, VehicleSet};
+use uvss_core::sim::paper::{run_case, PaperCase, PaperRun, ThrusterCase};
+
+/// One row of the paper table, as `--json` prints it.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct PaperRow {
+    pub vehicle: String,
+    pub drag: String,
+    pub thruster: String,
+    pub c_final: f64,
+    pub mu_final: f64,
+    pub overshoot: f64,
+    pub static_error: f64,
+    pub settle_time: f64,
+    pub cycles: u32,
+}
+
+impl From<&PaperRun> for PaperRow {
+    fn from(r: &PaperRun) -> Self {
+        let m = &r.metrics;
+        Self {
+            vehicle: r.case.vehicle.name().into(),
+            drag: r.case.drag.name().into(),
+            thruster: r.case.thruster.name().into(),
+            c_final: m.c_final,
+            mu_final: m.mu_final,
+            overshoot: m.overshoot,
+            static_error: m.static_error,
+            settle_time: m.settle_time,
+            cycles: m.cycles,
+        }
+    }
+}
+
+/// Read a vehicle parameter file over `defaults`.
+pub fn load_vehicle(path: &Path, defaults: &VehicleSet) -> Result<VehicleSet> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read parameter file {}", path.display()))?;
+    let file = ParamFile::parse(&path.display().to_string(), &text)?;
+    Ok(file.vehicle_set(defaults)?)
+}
+
+/// The same vehicle with its drag coefficients used linearly (paper eqs. 1–2).
+pub fn with_linear_drag(set: &VehicleSet) -> VehicleSet {
+    let mut s = set.clone();
+    for i in 0..6 {
+        s.vehicle.linear_damping[i] += s.vehicle.quadratic_damping[i];
+        s.vehicle.quadratic_damping[i] = 0.0;
+    }
+    s
+}
+
+/// Vehicles for the paper table: the presets, or user files for light and heavy.
+pub fn paper_sets(light: Option<&Path>, heavy: Option<&Path>) -> Result<[VehicleSet; 2]> {
+    let get = |which, file: Option<&Path>| -> Result<VehicleSet> {
+        let preset = paper(which, DragLaw::Quadratic);
+        match file {
+            Some(p) => load_vehicle(p, &preset),
+            None => Ok(preset),
+        }
+    };
+    Ok([
+        get(PaperVehicle::Light, light)?,
+        get(PaperVehicle::Heavy, heavy)?,
+    ])
+}
+
+/// Run every case of the paper table at `rate_hz`.
+pub fn run_paper(sets: &[VehicleSet; 2], rate_hz: f64) -> Result<Vec<PaperRun>> {
+    let mut runs = Vec::new();
+    for case in PaperCase::all() {
+        let base = &sets[match case.vehicle {
+            PaperVehicle::Light => 0,
+            PaperVehicle::Heavy => 1,
+        }];
+        let set = match case.drag {
+            DragLaw::Quadratic => base.clone(),
+            DragLaw::Linear => with_linear_drag(base),
+        };
+        runs.push(run_case(case, &set, rate_hz)?);
+    }
+    Ok(runs)
+}
+
+/// The table as text.
+pub fn render_table(rows: &[PaperRow]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "| vehicle | drag | thruster | C final | μ final | overshoot | static error | 2 % settling | cycles |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+    for r in rows {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {:.2} | {:.3} | {:.2} % | {:.3} % | {:.3} s | {} |",
+            r.vehicle,
+            r.drag,
+            r.thruster,
+            r.c_final,
+            r.mu_final,
+            100.0 * r.overshoot,
+            100.0 * r.static_error,
+            r.settle_time,
+            r.cycles
+        );
+    }
+    s
+}
+
+/// Write the CSV of one run.
+pub fn write_csv(path: &Path, run: &PaperRun) -> Result<()> {
+    let mut s = String::from("t,v_d,v,e,e_dot,s,g,c,mu,u,tau\n");
+    for x in &run.samples {
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{},{},{},{}",
+            x.t, x.v_d, x.v, x.e, x.e_dot, x.s, x.g, x.c, x.mu, x.u, x.tau
+        );
+    }
+    std::fs::write(path, s).with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// The paper's Fig. 1–3 for each drag law and thruster kind: μ(t), C(t), e(t), light and heavy.
+pub fn write_figures(dir: &Path, runs: &[PaperRun]) -> Result<Vec<std::path::PathBuf>> {
+    let mut written = Vec::new();
+    for drag in [DragLaw::Quadratic, DragLaw::Linear] {
+        for thruster in ThrusterCase::ALL {
+            let pick: Vec<&PaperRun> = runs
+                .iter()
+                .filter(|r| r.case.drag == drag && r.case.thruster == thruster)
+                .collect();
+            type Getter = fn(&uvss_core::sim::metrics::Sample) -> f64;
+            let figures: [(&str, &str, &str, Getter); 3] = [
+                ("mu", "Fig. 1: mu during self-tuning", "mu", |x| x.mu),
+                ("c", "Fig. 2: slope C during self-tuning", "C, 1/s", |x| x.c),
+                ("e", "Fig. 3: velocity error e", "e, m/s", |x| x.e),
+            ];
+            for (stem, title, y_label, get) in figures {
+                let series: Vec<plot::Series> = pick
+                    .iter()
+                    .map(|r| plot::Series {
+                        label: match r.case.vehicle {
+                            PaperVehicle::Light => "1: light",
+                            PaperVehicle::Heavy => "2: heavy",
+                        },
+                        color: match r.case.vehicle {
+                            PaperVehicle::Light => [200, 30, 30],
+                            PaperVehicle::Heavy => [30, 60, 200],
+                        },
+                        points: r.samples.iter().map(|x| (x.t, get(x))).collect(),
+                    })
+                    .collect();
+                let path = dir.join(format!("{stem}_{}_{}.png", drag.name(), thruster.name()));
+                let full_title = format!("{title} ({}, {})", drag.name(), thruster.name());
+                plot::line_plot(&path, &full_title, "t, s", y_label, &series)?;
+                written.push(path);
+            }
+        }
+    }
+    Ok(written)
+}
+
+/// Result of the in-process 6-DOF benchmark.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchResult {
+    pub steps: u64,
+    pub seconds: f64,
+    pub steps_per_second: f64,
+    pub real_time_factor: f64,
+}
+
+/// Control steps per second of the 6-DOF plant with six velocity and six adaptive thruster
+/// controllers at `rate_hz`, on the calling thread.
+pub fn bench_vehicle(set: &VehicleSet, rate_hz: f64, steps: u64) -> Result<BenchResult> {
+    use uvss_core::sim::vehicle::VehicleSim;
+    let mut sim = VehicleSim::new(set, &set.real_thrusters, &set.thruster_control, rate_hz, 4)?;
+    // A step in every DOF at once, then back: all twelve controllers switch and adapt.
+    let step = nalgebra_vector([-1.0, 0.3, 0.2, 0.1, 0.1, 0.3]);
+    let zero = nalgebra_vector([0.0; 6]);
+    let start = std::time::Instant::now();
+    let mut checksum = 0.0;
+    for k in 0..steps {
+        let sp = if (k / 5000) % 2 == 0 { &step } else { &zero };
+        let out = sim.step(sp);
+        checksum += out[0].vss.c;
+    }
+    let seconds = start.elapsed().as_secs_f64();
+    std::hint::black_box(checksum);
+    let sps = steps as f64 / seconds;
+    Ok(BenchResult {
+        steps,
+        seconds,
+        steps_per_second: sps,
+        real_time_factor: sps / rate_hz,
+    })
+}
+
+fn nalgebra_vector(v: [f64; 6]) -> uvss_core::nalgebra::Vector6<f64> {
+    uvss_core::nalgebra::Vector6::from(v)
+}

@@ -1,0 +1,140 @@
+//! The `uvss` binary at its process boundary: outputs, JSON shape, and bad input.
+
+#![allow(clippy::unwrap_used)] // test helpers: a failed unwrap is a failed test
+
+use std::process::Command;
+
+fn uvss() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_uvss"))
+}
+
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("uvss-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn paper_writes_csv_png_and_json() {
+    let dir = temp_dir("paper");
+    let out = uvss()
+        .args(["paper", "--json", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rows = rows.as_array().unwrap();
+    assert_eq!(rows.len(), 12);
+    for key in [
+        "vehicle",
+        "drag",
+        "thruster",
+        "c_final",
+        "mu_final",
+        "overshoot",
+        "static_error",
+        "settle_time",
+        "cycles",
+    ] {
+        assert!(rows[0].get(key).is_some(), "missing {key}");
+    }
+    let csv = std::fs::read_to_string(dir.join("light_quadratic_ideal.csv")).unwrap();
+    assert!(csv.starts_with("t,v_d,v,e,e_dot,s,g,c,mu,u,tau\n"));
+    assert_eq!(
+        csv.lines().count(),
+        5002,
+        "header + 5001 samples (0..=5 s at 1 kHz)"
+    );
+    for stem in ["mu", "c", "e"] {
+        let png = std::fs::read(dir.join(format!("{stem}_quadratic_ideal.png"))).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    }
+}
+
+fn bad_params(name: &str, yaml: &str, expect: &str) {
+    let dir = temp_dir(name);
+    let file = dir.join("bad.yaml");
+    std::fs::write(&file, yaml).unwrap();
+    let out = uvss()
+        .args(["paper", "--out"])
+        .arg(&dir)
+        .arg("--light")
+        .arg(&file)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains(expect),
+        "stderr does not name `{expect}`: {err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn invalid_parameters_are_refused_with_their_name() {
+    bad_params(
+        "neg",
+        "plant_simulator:\n  ros__parameters:\n    vehicle.mass: -700.0\n",
+        "plant_simulator.vehicle.mass",
+    );
+    bad_params(
+        "mu",
+        "plant_simulator:\n  ros__parameters: {}\nvelocity_controller_surge:\n  ros__parameters:\n    mu_max: 1.0\n",
+        "velocity_controller_surge.mu_max",
+    );
+    bad_params(
+        "nan",
+        "plant_simulator:\n  ros__parameters: {}\nthruster_controller_surge:\n  ros__parameters:\n    k_d: .nan\n",
+        "thruster_controller_surge.k_d",
+    );
+    bad_params(
+        "unknown",
+        "plant_simulator:\n  ros__parameters: {}\nvelocity_controller_surge:\n  ros__parameters:\n    k_u3: 1.0\n",
+        "k_u3",
+    );
+    bad_params("missing", "", "plant_simulator");
+}
+
+#[test]
+fn missing_file_and_bad_rate_are_errors_not_panics() {
+    let out = uvss()
+        .args(["paper", "--light", "/nonexistent/x.yaml"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/x.yaml"));
+    let out = uvss().args(["paper", "--rate", "NaN"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--rate"));
+}
+
+#[test]
+fn every_params_file_validates_and_matches_its_preset() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../params");
+    for preset in uvss_core::presets::PRESET_NAMES {
+        let path = root.join(format!("{preset}.yaml"));
+        let out = uvss()
+            .args(["params", "check"])
+            .arg(&path)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let dump = uvss().args(["params", "dump", preset]).output().unwrap();
+        assert_eq!(
+            String::from_utf8_lossy(&dump.stdout),
+            std::fs::read_to_string(&path).unwrap(),
+            "params/{preset}.yaml is stale: regenerate with `uvss params dump {preset}`"
+        );
+    }
+}
