@@ -8,6 +8,17 @@ fn uvss() -> Command {
     Command::new(env!("CARGO_BIN_EXE_uvss"))
 }
 
+/// Run `uvss` with `args` (and `extra` paths) and require success.
+fn run_ok(args: &[&str], extra: &std::path::Path) -> std::process::Output {
+    let out = uvss().args(args).arg(extra).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
 fn temp_dir(name: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("uvss-cli-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
@@ -18,16 +29,7 @@ fn temp_dir(name: &str) -> std::path::PathBuf {
 #[test]
 fn paper_writes_csv_png_and_json() {
     let dir = temp_dir("paper");
-    let out = uvss()
-        .args(["paper", "--json", "--out"])
-        .arg(&dir)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = run_ok(&["paper", "--json", "--out"], &dir);
     let rows: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let rows = rows.as_array().unwrap();
     assert_eq!(rows.len(), 12);
@@ -120,16 +122,7 @@ fn every_params_file_validates_and_matches_its_preset() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../params");
     for preset in uvss_core::presets::PRESET_NAMES {
         let path = root.join(format!("{preset}.yaml"));
-        let out = uvss()
-            .args(["params", "check"])
-            .arg(&path)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        run_ok(&["params", "check"], &path);
         let dump = uvss().args(["params", "dump", preset]).output().unwrap();
         assert_eq!(
             String::from_utf8_lossy(&dump.stdout),
