@@ -8,6 +8,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use serde::Serialize;
+use uvss_core::nalgebra::Vector6;
 use uvss_core::param_file::ParamFile;
 use uvss_core::presets::{paper, DragLaw, PaperVehicle, VehicleSet};
 use uvss_core::sim::paper::{run_case, PaperCase, PaperRun, ThrusterCase};
@@ -187,8 +188,8 @@ pub fn bench_vehicle(set: &VehicleSet, rate_hz: f64, steps: u64) -> Result<Bench
     use uvss_core::sim::vehicle::VehicleSim;
     let mut sim = VehicleSim::new(set, &set.real_thrusters, &set.thruster_control, rate_hz, 4)?;
     // A step in every DOF at once, then back: all twelve controllers switch and adapt.
-    let step = nalgebra_vector([-1.0, 0.3, 0.2, 0.1, 0.1, 0.3]);
-    let zero = nalgebra_vector([0.0; 6]);
+    let step = Vector6::from([-1.0, 0.3, 0.2, 0.1, 0.1, 0.3]);
+    let zero = Vector6::zeros();
     let start = std::time::Instant::now();
     let mut checksum = 0.0;
     for k in 0..steps {
@@ -205,8 +206,4 @@ pub fn bench_vehicle(set: &VehicleSet, rate_hz: f64, steps: u64) -> Result<Bench
         steps_per_second: sps,
         real_time_factor: sps / rate_hz,
     })
-}
-
-fn nalgebra_vector(v: [f64; 6]) -> uvss_core::nalgebra::Vector6<f64> {
-    uvss_core::nalgebra::Vector6::from(v)
 }

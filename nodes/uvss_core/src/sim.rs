@@ -7,11 +7,20 @@
 
 use crate::control::thruster::{ThrusterCommand, ThrusterController, ThrusterFeedback};
 use crate::control::{VssController, VssInput, VssOutput};
+use crate::plant::ThrusterReading;
 
 pub mod experiment;
 pub mod metrics;
 pub mod paper;
 pub mod vehicle;
+
+/// What a thruster's sensors tell its controller.
+pub fn feedback(reading: &ThrusterReading) -> ThrusterFeedback {
+    ThrusterFeedback {
+        rotor_speed: reading.rotor_speed,
+        thrust: reading.thrust,
+    }
+}
 
 /// The velocity controller and thruster controller of one DOF.
 #[derive(Debug, Clone)]

@@ -4,8 +4,8 @@ use serde::{Deserialize, Serialize};
 
 use super::metrics::Sample;
 use super::DofChain;
-use crate::control::thruster::{ThrusterControlParams, ThrusterController, ThrusterFeedback};
-use crate::control::{TuningPhase, VssController, VssParams};
+use crate::control::thruster::{ThrusterControlParams, ThrusterController};
+use crate::control::{VssController, VssParams};
 use crate::params::{Checker, ParamError};
 use crate::plant::{OneDofParams, OneDofPlant, Thruster, ThrusterParams};
 
@@ -69,10 +69,7 @@ impl DofExperiment {
             let v = plant.velocity();
             let a = plant.acceleration(command, self.disturbance);
             let reading = plant.thruster_reading();
-            let feedback = ThrusterFeedback {
-                rotor_speed: reading.rotor_speed,
-                thrust: reading.thrust,
-            };
+            let feedback = super::feedback(&reading);
             let out = chain.step(
                 self.setpoint,
                 v,
@@ -81,25 +78,7 @@ impl DofExperiment {
                 dt,
             );
             command = out.thruster.command;
-            samples.push(Sample {
-                t: k as f64 * dt,
-                v_d: self.setpoint,
-                v,
-                e: out.vss.e,
-                e_dot: out.vss.e_dot,
-                s: out.vss.s,
-                g: out.vss.g,
-                c: out.vss.c,
-                mu: out.vss.mu,
-                u: out.vss.u,
-                tau: reading.thrust,
-                cycles: out.vss.cycles,
-                tuning: out.vss.tuning(),
-                stopped: matches!(
-                    out.vss.phase,
-                    TuningPhase::Frozen | TuningPhase::SlidingLost
-                ),
-            });
+            samples.push(Sample::of_step(k as f64 * dt, self.setpoint, v, &out.vss));
             plant.step(command, self.disturbance, dt, self.plant_substeps);
         }
         Ok(samples)

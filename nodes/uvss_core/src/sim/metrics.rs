@@ -3,6 +3,8 @@
 
 use serde::Serialize;
 
+use crate::control::{TuningPhase, VssOutput};
+
 /// One sample of a DOF's time series, as recorded at each control step.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Sample {
@@ -22,6 +24,29 @@ pub struct Sample {
     pub tuning: bool,
     /// True once adaptation has stopped for this step (frozen or sliding lost).
     pub stopped: bool,
+}
+
+impl Sample {
+    /// The sample of control step at `t` with setpoint `v_d` and velocity `v`; τ is the thrust
+    /// the controller used.
+    pub fn of_step(t: f64, v_d: f64, v: f64, out: &VssOutput) -> Self {
+        Self {
+            t,
+            v_d,
+            v,
+            e: out.e,
+            e_dot: out.e_dot,
+            s: out.s,
+            g: out.g,
+            c: out.c,
+            mu: out.mu,
+            u: out.u,
+            tau: out.thrust,
+            cycles: out.cycles,
+            tuning: out.tuning(),
+            stopped: matches!(out.phase, TuningPhase::Frozen | TuningPhase::SlidingLost),
+        }
+    }
 }
 
 /// Metrics of one step, from its start `t0` to the end of the series.

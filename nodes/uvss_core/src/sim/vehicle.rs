@@ -3,7 +3,7 @@
 use nalgebra::Vector6;
 
 use super::{ChainOutput, DofChain};
-use crate::control::thruster::{ThrusterControlParams, ThrusterController, ThrusterFeedback};
+use crate::control::thruster::{ThrusterControlParams, ThrusterController};
 use crate::control::VssController;
 use crate::params::ParamError;
 use crate::plant::{SixDofPlant, Thruster, ThrusterParams, VehicleState};
@@ -72,17 +72,8 @@ impl VehicleSim {
         let nu = self.plant.state().velocity;
         let accel = self.plant.acceleration(&self.commands);
         let outputs: [ChainOutput; 6] = std::array::from_fn(|i| {
-            let r = self.plant.thruster_reading(i);
-            self.chains[i].step(
-                setpoint[i],
-                nu[i],
-                Some(accel[i]),
-                &ThrusterFeedback {
-                    rotor_speed: r.rotor_speed,
-                    thrust: r.thrust,
-                },
-                self.dt_s,
-            )
+            let feedback = super::feedback(&self.plant.thruster_reading(i));
+            self.chains[i].step(setpoint[i], nu[i], Some(accel[i]), &feedback, self.dt_s)
         });
         for (c, o) in self.commands.iter_mut().zip(&outputs) {
             *c = o.thruster.command;
