@@ -157,7 +157,7 @@ velocity_controller_surge:
     c_initial: 1.0
     c_min: 0.2
     c_max: 40.0
-    tuning_gain: 10.0
+    tuning_gain: 9.0
     freeze_fraction: 0.02
     freeze_band_factor: 10.0
     back_off_factor: 0.8
@@ -166,6 +166,7 @@ velocity_controller_surge:
     step_threshold: 1e-6
     subsample_switching: true
     mu_window_cycles: 2
+    mu_window_s: 0.01
 thruster_controller_surge:
   ros__parameters:
     mode: adaptive
@@ -190,7 +191,7 @@ velocity_controller_sway:
     c_initial: 1.0
     c_min: 0.2
     c_max: 40.0
-    tuning_gain: 10.0
+    tuning_gain: 9.0
     freeze_fraction: 0.02
     freeze_band_factor: 10.0
     back_off_factor: 0.8
@@ -199,6 +200,7 @@ velocity_controller_sway:
     step_threshold: 1e-6
     subsample_switching: true
     mu_window_cycles: 2
+    mu_window_s: 0.01
 thruster_controller_sway:
   ros__parameters:
     mode: adaptive
@@ -223,7 +225,7 @@ velocity_controller_heave:
     c_initial: 1.0
     c_min: 0.2
     c_max: 40.0
-    tuning_gain: 10.0
+    tuning_gain: 9.0
     freeze_fraction: 0.02
     freeze_band_factor: 10.0
     back_off_factor: 0.8
@@ -232,6 +234,7 @@ velocity_controller_heave:
     step_threshold: 1e-6
     subsample_switching: true
     mu_window_cycles: 2
+    mu_window_s: 0.01
 thruster_controller_heave:
   ros__parameters:
     mode: adaptive
@@ -256,7 +259,7 @@ velocity_controller_roll:
     c_initial: 1.0
     c_min: 0.2
     c_max: 40.0
-    tuning_gain: 10.0
+    tuning_gain: 9.0
     freeze_fraction: 0.02
     freeze_band_factor: 10.0
     back_off_factor: 0.8
@@ -265,6 +268,7 @@ velocity_controller_roll:
     step_threshold: 1e-6
     subsample_switching: true
     mu_window_cycles: 2
+    mu_window_s: 0.01
 thruster_controller_roll:
   ros__parameters:
     mode: adaptive
@@ -289,7 +293,7 @@ velocity_controller_pitch:
     c_initial: 1.0
     c_min: 0.2
     c_max: 40.0
-    tuning_gain: 10.0
+    tuning_gain: 9.0
     freeze_fraction: 0.02
     freeze_band_factor: 10.0
     back_off_factor: 0.8
@@ -298,6 +302,7 @@ velocity_controller_pitch:
     step_threshold: 1e-6
     subsample_switching: true
     mu_window_cycles: 2
+    mu_window_s: 0.01
 thruster_controller_pitch:
   ros__parameters:
     mode: adaptive
@@ -322,7 +327,7 @@ velocity_controller_yaw:
     c_initial: 1.0
     c_min: 0.2
     c_max: 40.0
-    tuning_gain: 10.0
+    tuning_gain: 9.0
     freeze_fraction: 0.02
     freeze_band_factor: 10.0
     back_off_factor: 0.8
@@ -331,6 +336,7 @@ velocity_controller_yaw:
     step_threshold: 1e-6
     subsample_switching: true
     mu_window_cycles: 2
+    mu_window_s: 0.01
 thruster_controller_yaw:
   ros__parameters:
     mode: adaptive

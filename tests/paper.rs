@@ -22,7 +22,7 @@ fn find<'a>(rows: &'a [PaperRow], vehicle: &str, drag: &str, thruster: &str) -> 
 }
 
 #[test]
-fn ideal_thrusters_meet_the_paper_bounds_except_mu() {
+fn ideal_thrusters_meet_the_paper_bounds() {
     let rows = rows();
     for drag in ["quadratic", "linear"] {
         let light = find(&rows, "light", drag, "ideal");
@@ -61,7 +61,6 @@ fn ideal_thrusters_error_after_three_seconds_is_under_a_thousandth_of_the_step()
 }
 
 #[test]
-#[ignore = "open (issue 2): light/quadratic/ideal mu_final is 0.825, below 0.85"]
 fn ideal_thrusters_mu_final_is_within_five_hundredths_of_mu_max() {
     let rows = rows();
     for r in rows.iter().filter(|r| r.thruster == "ideal") {

@@ -124,9 +124,8 @@ fn every_params_file_validates_and_matches_its_preset() {
         let path = root.join(format!("{preset}.yaml"));
         run_ok(&["params", "check"], &path);
         let dump = uvss().args(["params", "dump", preset]).output().unwrap();
-        assert_eq!(
-            String::from_utf8_lossy(&dump.stdout),
-            std::fs::read_to_string(&path).unwrap(),
+        assert!(
+            String::from_utf8_lossy(&dump.stdout) == std::fs::read_to_string(&path).unwrap(),
             "params/{preset}.yaml is stale: regenerate with `uvss params dump {preset}`"
         );
     }

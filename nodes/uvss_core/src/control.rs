@@ -5,6 +5,6 @@ pub mod relay;
 pub mod thruster;
 pub mod vss;
 
-pub use mu_meter::{MuMeter, Structure};
+pub use mu_meter::{MuMeter, Structure, SwitchTime};
 pub use relay::Relay;
 pub use vss::{TuningPhase, VssController, VssInput, VssOutput, VssParams};

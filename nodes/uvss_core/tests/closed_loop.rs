@@ -269,7 +269,6 @@ fn adaptive_thruster_tracks_its_reference_model_with_half_wrong_parameters() {
 }
 
 #[test]
-#[ignore = "open (issue 2): the tuner is sensitive to single relay decisions; light C moves 1.7 % (8.46 vs 8.60)"]
 fn halving_the_plant_step_changes_the_paper_metrics_by_less_than_half_a_percent() {
     for vehicle in [PaperVehicle::Light, PaperVehicle::Heavy] {
         let case = PaperCase {

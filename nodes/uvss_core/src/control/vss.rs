@@ -20,11 +20,15 @@
 //!   C ← C·exp(γ·(μ_max − μ_eff)·dt). C moves smoothly: a jump ΔC moves s by ΔC·e and, once that
 //!   is comparable to Δs, forces spurious switches. The multiplicative form is fast at small C,
 //!   where μ ≈ 0.5 hardly depends on C, and slow near the degenerate slope.
-//! - **μ_eff** is the last completed μ (or the time-weighted μ of the last `mu_window_cycles`
-//!   cycles), or the one computed with the open hyperbolic interval once that has outlasted the
-//!   last completed hyperbolic interval (see [`MuMeter::mu_effective`]). When instead an interval
-//!   on the other structure is overdue, s is held outside the band (C rose faster than the loop
-//!   can follow) and C is held: computing μ from that interval would raise C further and run away.
+//! - **μ_eff** is the time share on the hyperbolic structure over the last completed cycles (at
+//!   least `mu_window_cycles` of them and `mu_window_s` seconds), from the instants the relay
+//!   actually changed, not from the interpolated crossings ([`MuMeter::mu_tuning`] says why: fed
+//!   with interpolated instants of one-sample intervals the tuner is chaotic). While a
+//!   hyperbolic interval is open, μ_eff is at least its length against the last other interval:
+//!   past the degenerate slope that interval never ends and every completed μ goes stale.
+//!   Increases of C fade out while an interval on the other structure outlasts the last one
+//!   (s held outside the band: C rose faster than the loop can follow). Every piece is
+//!   continuous in time, so a difference of 1e-13 in the plant state stays that small.
 //! - **Freeze.** C adapts only while |e| > max(freeze_fraction·|e₀|, freeze_band_factor·Δs/C),
 //!   e₀ the error right after the step. Late in the transient switching loses its meaning and μ
 //!   drops towards 0.5; once |e| falls below the threshold C is frozen until the next step, and
@@ -43,12 +47,13 @@
 //!   thruster); raising C fast on it is how C runs away, so the rate uses max(μ, `mu_floor`).
 //! - **Clamp** C to [c_min, c_max].
 //!
-//! Switching instants are interpolated between samples (where s crossed ±Δs) when
-//! `subsample_switching` is on: at 1 kHz the heavy vehicle's short intervals last a few samples.
+//! The reported μ (per cycle, [`MuMeter::mu`]) uses switching instants interpolated between
+//! samples (where s crossed ±Δs) when `subsample_switching` is on: at 1 kHz the heavy vehicle's
+//! short intervals last a few samples.
 
 use serde::{Deserialize, Serialize};
 
-use super::mu_meter::{MuMeter, Structure};
+use super::mu_meter::{MuMeter, Structure, SwitchTime};
 use super::relay::Relay;
 use crate::params::{Checker, ParamError};
 
@@ -73,7 +78,8 @@ pub struct VssParams {
     pub c_min: f64,
     /// Upper clamp of C, 1/s.
     pub c_max: f64,
-    /// γ: gain of dC/dt = γ·C·(μ_max − μ_eff), 1/s. Study: 10. 0 turns tuning off.
+    /// γ: gain of dC/dt = γ·C·(μ_max − μ_eff), 1/s. Default 9 (the study: 10); 0 turns tuning
+    /// off. Above about 10 the heavy vehicle's C passes the degenerate slope before μ shows it.
     pub tuning_gain: f64,
     /// Adapt only while |e| exceeds this share of the step's initial error. Study: 0.02.
     pub freeze_fraction: f64,
@@ -90,9 +96,12 @@ pub struct VssParams {
     pub step_threshold: f64,
     /// Interpolate switching instants between samples.
     pub subsample_switching: bool,
-    /// The tuner uses μ over this many cycles (time-weighted), 1 to 8. Default 2: at 1 kHz early
-    /// intervals last one or two samples and a single cycle's μ is mostly quantisation.
+    /// The tuner uses μ over at least this many cycles (time-weighted), 1 to 8. Default 2: at
+    /// 1 kHz early intervals last one or two samples and a single cycle's μ is mostly
+    /// quantisation.
     pub mu_window_cycles: u32,
+    /// … and over at least this long, s (whole cycles). Default 0.01: ten samples at 1 kHz.
+    pub mu_window_s: f64,
 }
 
 impl Default for VssParams {
@@ -106,7 +115,7 @@ impl Default for VssParams {
             c_initial: 1.0,
             c_min: 0.2,
             c_max: 40.0,
-            tuning_gain: 10.0,
+            tuning_gain: 9.0,
             freeze_fraction: 0.02,
             freeze_band_factor: 10.0,
             back_off_factor: 0.8,
@@ -115,6 +124,7 @@ impl Default for VssParams {
             step_threshold: 1e-6,
             subsample_switching: true,
             mu_window_cycles: 2,
+            mu_window_s: 0.01,
         }
     }
 }
@@ -151,6 +161,7 @@ impl VssParams {
             });
         }
         c.positive("step_threshold", self.step_threshold)?;
+        c.non_negative("mu_window_s", self.mu_window_s)?;
         if !(1..=8).contains(&self.mu_window_cycles) {
             return Err(ParamError::OutOfRange {
                 name: c.name("mu_window_cycles"),
@@ -351,7 +362,13 @@ impl VssController {
                 // The first switch after the step ends the reaching interval.
                 self.step.sliding = true;
             }
-            self.meter.on_switch(t_switch, Structure::of(g, e));
+            self.meter.on_switch(
+                SwitchTime {
+                    crossing_s: t_switch,
+                    applied_s: t,
+                },
+                Structure::of(g, e),
+            );
         }
 
         self.tune(e, t, dt_s);
@@ -372,7 +389,11 @@ impl VssController {
             mu: self.meter.mu().unwrap_or(f64::NAN),
             mu_effective: self
                 .meter
-                .mu_effective(t, self.params.mu_window_cycles as usize)
+                .mu_tuning(
+                    t,
+                    self.params.mu_window_cycles as usize,
+                    self.params.mu_window_s,
+                )
                 .unwrap_or(f64::NAN),
             t_hyperbolic_s: self.meter.last_hyperbolic_s().unwrap_or(f64::NAN),
             t_other_s: self.meter.last_other_s().unwrap_or(f64::NAN),
@@ -415,14 +436,17 @@ impl VssController {
             self.sliding_losses += 1;
             return;
         }
-        if let Some(mu) = self.meter.mu_effective(t, p.mu_window_cycles as usize) {
+        if let Some(mu) = self
+            .meter
+            .mu_tuning(t, p.mu_window_cycles as usize, p.mu_window_s)
+        {
             st.phase = TuningPhase::Adapting;
-            if self.meter.other_overdue(t) {
+            let mut rate = p.tuning_gain * (p.mu_max - mu.max(p.mu_floor));
+            if rate > 0.0 {
                 // C rising faster than the loop can follow holds s outside the band; raising it
-                // further on a μ that only looks low would run away. Hold C.
-                return;
+                // further on a μ that only looks low would run away.
+                rate *= self.meter.increase_allowance(t);
             }
-            let rate = p.tuning_gain * (p.mu_max - mu.max(p.mu_floor));
             self.c = (self.c * (rate * dt_s).exp()).clamp(p.c_min, p.c_max);
         }
     }

@@ -23,7 +23,7 @@ pub const GRAVITY: f64 = 9.81;
 pub const DOF_NAMES: [&str; 6] = ["surge", "sway", "heave", "roll", "pitch", "yaw"];
 
 /// Rigid body, hydrodynamics and hydrostatics of a vehicle. Coefficients are positive
-/// magnitudes: Fossen's X_u̇ = −added_mass[0], X_u = −linear_damping[0], X_u|u| = −quadratic_damping[0].
+/// magnitudes: Fossen's X_u̇ = −`added_mass[0]`, X_u = −`linear_damping[0]`, X_u|u| = −`quadratic_damping[0]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct VehicleParams {
