@@ -180,6 +180,7 @@ thruster_controller_surge:
     rated_thrust: 8000.0
     voltage_limit: 300.0
     speed_feedback: 0.5
+    thrust_integral_rate: 20.0
     forgetting: 0.999
     initial_covariance: 100.0
 velocity_controller_sway:
@@ -214,6 +215,7 @@ thruster_controller_sway:
     rated_thrust: 9600.0
     voltage_limit: 300.0
     speed_feedback: 0.5
+    thrust_integral_rate: 20.0
     forgetting: 0.999
     initial_covariance: 100.0
 velocity_controller_heave:
@@ -248,6 +250,7 @@ thruster_controller_heave:
     rated_thrust: 10560.0
     voltage_limit: 300.0
     speed_feedback: 0.5
+    thrust_integral_rate: 20.0
     forgetting: 0.999
     initial_covariance: 100.0
 velocity_controller_roll:
@@ -282,6 +285,7 @@ thruster_controller_roll:
     rated_thrust: 1714.2857142857142
     voltage_limit: 300.0
     speed_feedback: 0.5
+    thrust_integral_rate: 20.0
     forgetting: 0.999
     initial_covariance: 100.0
 velocity_controller_pitch:
@@ -316,6 +320,7 @@ thruster_controller_pitch:
     rated_thrust: 2971.4285714285716
     voltage_limit: 300.0
     speed_feedback: 0.5
+    thrust_integral_rate: 20.0
     forgetting: 0.999
     initial_covariance: 100.0
 velocity_controller_yaw:
@@ -350,5 +355,6 @@ thruster_controller_yaw:
     rated_thrust: 2971.4285714285716
     voltage_limit: 300.0
     speed_feedback: 0.5
+    thrust_integral_rate: 20.0
     forgetting: 0.999
     initial_covariance: 100.0

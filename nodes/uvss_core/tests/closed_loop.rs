@@ -281,8 +281,16 @@ fn halving_the_plant_step_changes_the_paper_metrics_by_less_than_half_a_percent(
         let mut b = a.clone();
         a.plant_substeps = 4;
         b.plant_substeps = 8;
-        let ma = step_metrics(&a.run().unwrap(), 2.0).unwrap();
-        let mb = step_metrics(&b.run().unwrap(), 2.0).unwrap();
+        let (sa, sb) = (a.run().unwrap(), b.run().unwrap());
+        // The tuner is continuous in the plant state: the C series agree far below any bound.
+        let dc = sa
+            .iter()
+            .zip(&sb)
+            .map(|(x, y)| (x.c - y.c).abs())
+            .fold(0.0, f64::max);
+        assert!(dc < 1e-6, "{vehicle:?}: C series differ by {dc:e}");
+        let ma = step_metrics(&sa, 2.0).unwrap();
+        let mb = step_metrics(&sb, 2.0).unwrap();
         let rel = |x: f64, y: f64| ((x - y) / x).abs();
         assert!(
             rel(ma.c_final, mb.c_final) < 0.005,
@@ -330,6 +338,51 @@ fn tuner_does_not_run_away_without_thruster_adaptation() {
                 "{vehicle:?} lag {lag_s} gain {gain}: overshoot {}",
                 m.overshoot
             );
+        }
+    }
+}
+
+#[test]
+fn every_preset_vehicle_follows_a_combined_step_with_adaptive_thrusters() {
+    // The full 6-DOF model with all couplings and realistic rotors under adaptive control: surge,
+    // sway, heave and yaw step at once while roll and pitch hold zero. Every DOF settles to
+    // within 1 % of its step (roll and pitch within 0.01 rad/s) in 10 s, overshoot under 5 %, no
+    // NaN anywhere. (Constant roll or pitch *rates* are no test: the righting moment then grows
+    // without bound.)
+    for name in uvss_core::presets::PRESET_NAMES {
+        let set = uvss_core::presets::by_name(name).unwrap();
+        let mut sim =
+            VehicleSim::new(&set, &set.real_thrusters, &set.thruster_control, 1000.0, 4).unwrap();
+        let setpoint = Vector6::new(-0.5, 0.2, 0.2, 0.0, 0.0, 0.3);
+        let mut overshoot = [0.0f64; 6];
+        for _ in 0..10_000 {
+            let out = sim.step(&setpoint);
+            for (i, o) in out.iter().enumerate() {
+                assert!(
+                    o.vss.u.is_finite() && o.thruster.command.is_finite(),
+                    "{name}: NaN in DOF {i}"
+                );
+            }
+            let nu = sim.state().velocity;
+            for i in [0, 1, 2, 5] {
+                overshoot[i] = overshoot[i].max((nu[i] - setpoint[i]) / setpoint[i]);
+            }
+        }
+        let nu = sim.state().velocity;
+        for i in [0, 1, 2, 5] {
+            let err = ((nu[i] - setpoint[i]) / setpoint[i]).abs();
+            assert!(
+                err < 0.01,
+                "{name} DOF {i}: final error {err:.4} of the step"
+            );
+            assert!(
+                overshoot[i] < 0.05,
+                "{name} DOF {i}: overshoot {:.4}",
+                overshoot[i]
+            );
+        }
+        for i in [3, 4] {
+            assert!(nu[i].abs() < 0.01, "{name} DOF {i}: {} rad/s", nu[i]);
         }
     }
 }

@@ -19,7 +19,12 @@
 //!    V = ψᵀ·(dΩ/dt, Ω, Ω|Ω|) with ψ = (J, k₁, k₂)/k_t. The command is
 //!    V_k = ψ̂ᵀ·(r_k, Ω_k, Ω_k|Ω_k|), r_k = (Ω_d(k+1) − Ω_d(k))/dt + κ·(Ω_d(k) − Ω_k)/dt:
 //!    feed-forward of the desired speed's rate plus a speed correction of gain κ per step.
-//! 5. **Rotor estimate.** Every step the pair (V_{k−1} as applied, after the voltage limit;
+//! 5. **Thrust integral.** The thrust target of step 3 is τ_m(k+1) + z, with
+//!    z ← z + k_z·dt·(τ_m(k) − T_k): whatever the estimates still get wrong (small thrusts below
+//!    the estimation threshold, a drifting map) would leave a steady thrust error, and through
+//!    the velocity law's k_u2 term a static velocity error. Not integrated while the voltage
+//!    limit holds the rotor back.
+//! 6. **Rotor estimate.** Every step the pair (V_{k−1} as applied, after the voltage limit;
 //!    ((Ω_k − Ω_{k−1})/dt, Ω_{k−1}, Ω_{k−1}|Ω_{k−1}|)) is one exact linear regression sample for ψ;
 //!    recursive least squares with forgetting, regressors scaled by the nominal values. Using the
 //!    applied voltage keeps saturation from corrupting the estimate.
@@ -68,6 +73,8 @@ pub struct ThrusterControlParams {
     pub voltage_limit: f64,
     /// κ: share of the speed error corrected per step, in (0, 1].
     pub speed_feedback: f64,
+    /// Rate of the integral correction of the thrust error, 1/s (adaptive mode). Default 20.
+    pub thrust_integral_rate: f64,
     /// RLS forgetting factor λ per step, in (0.9, 1].
     pub forgetting: f64,
     /// Initial RLS covariance of the scaled parameters (larger: faster first adaptation).
@@ -88,6 +95,7 @@ impl Default for ThrusterControlParams {
             rated_thrust: 1.0,
             voltage_limit: f64::INFINITY,
             speed_feedback: 0.5,
+            thrust_integral_rate: 20.0,
             forgetting: 0.999,
             initial_covariance: 100.0,
         }
@@ -111,6 +119,7 @@ impl ThrusterControlParams {
             c.positive("rated_thrust", self.rated_thrust)?;
             c.positive("voltage_limit", self.voltage_limit)?;
             c.half_open("speed_feedback", self.speed_feedback, 0.0, 1.0)?;
+            c.non_negative("thrust_integral_rate", self.thrust_integral_rate)?;
             c.half_open("forgetting", self.forgetting, 0.9, 1.0)?;
             c.positive("initial_covariance", self.initial_covariance)?;
         }
@@ -219,6 +228,9 @@ struct Inversion {
     map_left: Rls<2>,
     speed_target: f64,
     previous: Option<(f64, f64)>, // (Ω, V applied) of the last step
+    /// τ_m the last command aimed at, and the integral correction of the thrust target.
+    aimed: Option<f64>,
+    thrust_integral: f64,
 }
 
 impl Inversion {
@@ -247,6 +259,8 @@ impl Inversion {
             map_left: map,
             speed_target: 0.0,
             previous: None,
+            aimed: None,
+            thrust_integral: 0.0,
         }
     }
 
@@ -296,7 +310,20 @@ impl Inversion {
                 }
             }
         }
-        let target_next = self.speed_for(thrust_target);
+        if self.adapt {
+            // What the model and rotor estimates still get wrong (small thrusts below the
+            // estimation threshold, a drifting map) shows as a steady thrust error; integrate it
+            // out, but not while the voltage limit holds the rotor back.
+            if let (Some(aimed), Some((_, v_prev))) = (self.aimed, self.previous) {
+                let error = aimed - fb.thrust;
+                let saturated = v_prev.abs() >= p.voltage_limit && error * v_prev > 0.0;
+                if !saturated {
+                    self.thrust_integral += p.thrust_integral_rate * dt_s * error;
+                }
+            }
+            self.aimed = Some(thrust_target);
+        }
+        let target_next = self.speed_for(thrust_target + self.thrust_integral);
         if self.previous.is_none() {
             self.speed_target = speed;
         }
