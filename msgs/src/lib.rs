@@ -1,22 +1,298 @@
-//! uvss message definitions. `msg/*.msg` is the source of truth (the ROS 2 interface package
-//! `uvss_msgs`); the Rust types that mirror them field for field come with the node suite.
+//! The message types of uvss, field for field in `.msg` order so that their plain CDR is what a
+//! ROS 2 peer sends: the standard ROS 2 messages the suite uses and its own (`msg/*.msg`, the
+//! source of truth of the ROS 2 interface package `uvss_msgs`).
+//!
+//! Every type has `TYPE` (`pkg/msg/Name`) and, for uvss's own, `DEFINITION` (the `.msg` text).
 
-/// The `.msg` text of `uvss_msgs/msg/TuningState`, as MCAP schemas carry it.
-pub const TUNING_STATE_MSG: &str = include_str!("../msg/TuningState.msg");
-/// The `.msg` text of `uvss_msgs/msg/ThrusterState`.
-pub const THRUSTER_STATE_MSG: &str = include_str!("../msg/ThrusterState.msg");
+use serde::{Deserialize, Serialize};
+use serde_big_array::BigArray;
+
+/// A ROS 2 message type: its package and name.
+pub trait RosMessage: Serialize + for<'de> Deserialize<'de> + Clone + Send + 'static {
+    /// Package, e.g. `geometry_msgs`.
+    const PACKAGE: &'static str;
+    /// Type name, e.g. `Twist`.
+    const NAME: &'static str;
+}
+
+macro_rules! ros_message {
+    ($t:ty, $pkg:literal, $name:literal) => {
+        impl RosMessage for $t {
+            const PACKAGE: &'static str = $pkg;
+            const NAME: &'static str = $name;
+        }
+    };
+}
+
+/// builtin_interfaces/Time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Time {
+    pub sec: i32,
+    pub nanosec: u32,
+}
+
+impl Time {
+    /// From nanoseconds since the epoch of the clock.
+    pub fn from_nanos(ns: u64) -> Self {
+        Self {
+            sec: (ns / 1_000_000_000).min(i32::MAX as u64) as i32,
+            nanosec: (ns % 1_000_000_000) as u32,
+        }
+    }
+
+    /// Nanoseconds; negative times count as 0.
+    pub fn nanos(&self) -> u64 {
+        (self.sec.max(0) as u64) * 1_000_000_000 + u64::from(self.nanosec)
+    }
+
+    pub fn seconds(&self) -> f64 {
+        f64::from(self.sec) + f64::from(self.nanosec) * 1e-9
+    }
+}
+
+/// std_msgs/Header.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Header {
+    pub stamp: Time,
+    pub frame_id: String,
+}
+ros_message!(Header, "std_msgs", "Header");
+
+/// geometry_msgs/Vector3.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Vector3 {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+}
+
+/// geometry_msgs/Point.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Point {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+}
+
+/// geometry_msgs/Quaternion.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Quaternion {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+    pub w: f64,
+}
+
+impl Default for Quaternion {
+    fn default() -> Self {
+        Self {
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+            w: 1.0,
+        }
+    }
+}
+
+/// geometry_msgs/Twist.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Twist {
+    pub linear: Vector3,
+    pub angular: Vector3,
+}
+ros_message!(Twist, "geometry_msgs", "Twist");
+
+/// geometry_msgs/TwistStamped.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct TwistStamped {
+    pub header: Header,
+    pub twist: Twist,
+}
+ros_message!(TwistStamped, "geometry_msgs", "TwistStamped");
+
+/// geometry_msgs/Accel.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Accel {
+    pub linear: Vector3,
+    pub angular: Vector3,
+}
+
+/// geometry_msgs/AccelStamped.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct AccelStamped {
+    pub header: Header,
+    pub accel: Accel,
+}
+ros_message!(AccelStamped, "geometry_msgs", "AccelStamped");
+
+/// geometry_msgs/Pose.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Pose {
+    pub position: Point,
+    pub orientation: Quaternion,
+}
+
+/// geometry_msgs/PoseStamped.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct PoseStamped {
+    pub header: Header,
+    pub pose: Pose,
+}
+ros_message!(PoseStamped, "geometry_msgs", "PoseStamped");
+
+/// geometry_msgs/PoseWithCovariance.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PoseWithCovariance {
+    pub pose: Pose,
+    #[serde(with = "BigArray")]
+    pub covariance: [f64; 36],
+}
+
+/// geometry_msgs/TwistWithCovariance.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TwistWithCovariance {
+    pub twist: Twist,
+    #[serde(with = "BigArray")]
+    pub covariance: [f64; 36],
+}
+
+/// nav_msgs/Odometry: pose in `header.frame_id`, twist in `child_frame_id`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Odometry {
+    pub header: Header,
+    pub child_frame_id: String,
+    pub pose: PoseWithCovariance,
+    pub twist: TwistWithCovariance,
+}
+ros_message!(Odometry, "nav_msgs", "Odometry");
+
+/// rosgraph_msgs/Clock.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Clock {
+    pub clock: Time,
+}
+ros_message!(Clock, "rosgraph_msgs", "Clock");
+
+/// geometry_msgs/Transform.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Transform {
+    pub translation: Vector3,
+    pub rotation: Quaternion,
+}
+
+/// geometry_msgs/TransformStamped.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct TransformStamped {
+    pub header: Header,
+    pub child_frame_id: String,
+    pub transform: Transform,
+}
+
+/// tf2_msgs/TFMessage.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct TfMessage {
+    pub transforms: Vec<TransformStamped>,
+}
+ros_message!(TfMessage, "tf2_msgs", "TFMessage");
+
+/// uvss_msgs/TuningState (see `msg/TuningState.msg`).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct TuningState {
+    pub header: Header,
+    pub dof: String,
+    pub setpoint: f64,
+    pub velocity: f64,
+    pub error: f64,
+    pub error_rate: f64,
+    pub s: f64,
+    pub relay: i8,
+    pub c: f64,
+    pub mu: f64,
+    pub mu_max: f64,
+    pub t_hyperbolic: f64,
+    pub t_other: f64,
+    pub cycles: u32,
+    pub tuning: bool,
+    pub u: f64,
+    pub thrust: f64,
+}
+ros_message!(TuningState, "uvss_msgs", "TuningState");
+
+/// uvss_msgs/ThrusterState (see `msg/ThrusterState.msg`).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct ThrusterState {
+    pub header: Header,
+    pub dof: String,
+    pub command: f64,
+    pub thrust_reference: f64,
+    pub thrust: f64,
+    pub voltage: f64,
+    pub rotor_speed: f64,
+    pub adapting: bool,
+    pub parameters: Vec<f64>,
+}
+ros_message!(ThrusterState, "uvss_msgs", "ThrusterState");
+
+/// uvss_msgs/ControlSignal (internal).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct ControlSignal {
+    pub header: Header,
+    pub step: u64,
+    pub u: f64,
+}
+ros_message!(ControlSignal, "uvss_msgs", "ControlSignal");
+
+/// uvss_msgs/ThrusterCommand (internal).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct ThrusterCommand {
+    pub header: Header,
+    pub step: u64,
+    pub command: f64,
+}
+ros_message!(ThrusterCommand, "uvss_msgs", "ThrusterCommand");
+
+/// uvss_msgs/ThrusterTelemetry (internal).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct ThrusterTelemetry {
+    pub header: Header,
+    pub step: u64,
+    pub thrust: f64,
+    pub rotor_speed: f64,
+}
+ros_message!(ThrusterTelemetry, "uvss_msgs", "ThrusterTelemetry");
+
+/// `.msg` texts of uvss's own messages, by type name.
+pub const DEFINITIONS: [(&str, &str); 5] = [
+    ("TuningState", include_str!("../msg/TuningState.msg")),
+    ("ThrusterState", include_str!("../msg/ThrusterState.msg")),
+    ("ControlSignal", include_str!("../msg/ControlSignal.msg")),
+    (
+        "ThrusterCommand",
+        include_str!("../msg/ThrusterCommand.msg"),
+    ),
+    (
+        "ThrusterTelemetry",
+        include_str!("../msg/ThrusterTelemetry.msg"),
+    ),
+];
 
 #[cfg(test)]
 mod tests {
-    #[test]
-    fn fixed_fields_in_order() {
-        let fields: Vec<&str> = super::TUNING_STATE_MSG
-            .lines()
-            .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+    use super::*;
+
+    /// Field names of a `.msg` text, in order.
+    fn fields(text: &str) -> Vec<&str> {
+        text.lines()
+            .map(|l| l.split('#').next().unwrap_or("").trim())
+            .filter(|l| !l.is_empty())
             .map(|l| l.split_whitespace().nth(1).unwrap_or(""))
-            .collect();
+            .collect()
+    }
+
+    #[test]
+    fn tuning_state_has_the_fixed_fields_in_order() {
         assert_eq!(
-            fields,
+            fields(DEFINITIONS[0].1),
             [
                 "header",
                 "dof",
@@ -37,5 +313,32 @@ mod tests {
                 "thrust"
             ]
         );
+        assert_eq!(
+            fields(DEFINITIONS[1].1),
+            [
+                "header",
+                "dof",
+                "command",
+                "thrust_reference",
+                "thrust",
+                "voltage",
+                "rotor_speed",
+                "adapting",
+                "parameters"
+            ]
+        );
+    }
+
+    #[test]
+    fn time_round_trips_nanoseconds() {
+        let t = Time::from_nanos(3_000_000_123);
+        assert_eq!(
+            t,
+            Time {
+                sec: 3,
+                nanosec: 123
+            }
+        );
+        assert_eq!(t.nanos(), 3_000_000_123);
     }
 }

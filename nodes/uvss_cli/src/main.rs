@@ -9,7 +9,10 @@ use uvss_cli::{
     bench_vehicle, load_vehicle, paper_sets, render_table, run_paper, write_csv, write_figures,
     PaperRow,
 };
-use uvss_core::param_file::render_vehicle_set;
+use uvss_core::param_file::{render_vehicle_set, RunMode};
+use uvss_core::plant::DOF_NAMES;
+use uvss_core::sim::metrics::step_metrics;
+use uvss_nodes::launch::{launch, sibling_bin_dir, LaunchOptions, Thrusters};
 use uvss_core::presets::{by_name, PRESET_NAMES};
 
 #[derive(Parser)]
@@ -56,6 +59,36 @@ enum Command {
         vehicle: String,
         #[arg(long)]
         json: bool,
+    },
+    /// Start the node suite (every node its own process) and run it.
+    Launch {
+        /// ROS 2 parameter file(s); default: the built-in paper light vehicle.
+        #[arg(long = "params")]
+        params: Vec<PathBuf>,
+        /// lockstep (deterministic) or realtime (paced by the wall clock).
+        #[arg(long, default_value = "lockstep")]
+        mode: String,
+        /// Sim seconds to run.
+        #[arg(long, default_value_t = 5.0)]
+        duration: f64,
+        /// Velocity step DOF=VALUE@SIM_SECONDS (repeatable), applied at that control step.
+        #[arg(long = "step")]
+        steps: Vec<String>,
+        /// ideal (first-order), adaptive or nonadaptive; default: as the parameter file says.
+        #[arg(long)]
+        thrusters: Option<String>,
+        /// Directory for the nodes' logs.
+        #[arg(long, default_value = "out/launch")]
+        logs: PathBuf,
+        /// Print the per-DOF table as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// The paper's light-vehicle step over DDS in lockstep, every node its own process,
+    /// loopback-only; prints the μ/C table.
+    Demo {
+        #[arg(long, default_value = "out/launch")]
+        logs: PathBuf,
     },
     /// Parameter files.
     Params {
@@ -137,6 +170,26 @@ fn run(cli: Cli) -> Result<()> {
                 );
             }
         }
+        Command::Launch { params, mode, duration, steps, thrusters, logs, json } => {
+            let run_mode = match mode.as_str() {
+                "lockstep" => RunMode::Lockstep,
+                "realtime" => RunMode::Realtime,
+                other => bail!("--mode {other}: expected lockstep or realtime"),
+            };
+            let thrusters = thrusters.as_deref().map(parse_thrusters).transpose()?;
+            launch_and_report(params, Some(run_mode), duration, steps, thrusters, logs, json)?;
+        }
+        Command::Demo { logs } => {
+            launch_and_report(
+                vec![],
+                Some(RunMode::Lockstep),
+                5.0,
+                vec!["surge=-1.0@0.0".into()],
+                Some(Thrusters::Ideal),
+                logs,
+                false,
+            )?;
+        }
         Command::Params { command } => match command {
             ParamsCommand::Dump { preset: name } => {
                 print!("{}", render_vehicle_set(&preset(&name)?)?)
@@ -151,6 +204,83 @@ fn run(cli: Cli) -> Result<()> {
                 }
             }
         },
+    }
+    Ok(())
+}
+
+fn parse_thrusters(s: &str) -> Result<Thrusters> {
+    Ok(match s {
+        "ideal" => Thrusters::Ideal,
+        "adaptive" => Thrusters::Adaptive,
+        "nonadaptive" => Thrusters::Nonadaptive,
+        other => bail!("--thrusters {other}: expected ideal, adaptive or nonadaptive"),
+    })
+}
+
+/// Launch the suite, then print each stepped DOF's step response and tuning.
+fn launch_and_report(
+    mut params: Vec<PathBuf>,
+    run_mode: Option<RunMode>,
+    duration_s: f64,
+    steps: Vec<String>,
+    thrusters: Option<Thrusters>,
+    logs: PathBuf,
+    json: bool,
+) -> Result<()> {
+    let mut temp = None;
+    if params.is_empty() {
+        let path = std::env::temp_dir().join(format!("uvss-paper-light-{}.yaml", std::process::id()));
+        std::fs::write(&path, render_vehicle_set(&preset("paper_light")?)?)?;
+        params.push(path.clone());
+        temp = Some(path);
+    }
+    let opts = LaunchOptions {
+        bin_dir: sibling_bin_dir()?,
+        params,
+        run_mode,
+        duration_s,
+        steps,
+        thrusters,
+        log_dir: Some(logs),
+        extra_params: vec![],
+    };
+    let runtime = tokio::runtime::Builder::new_current_thread().enable_all().build()?;
+    let report = runtime.block_on(launch(&opts));
+    if let Some(t) = temp {
+        let _ = std::fs::remove_file(t);
+    }
+    let report = report?;
+    let mut rows = Vec::new();
+    for (i, dof) in DOF_NAMES.iter().enumerate() {
+        let samples = report.samples(i);
+        if let Some(m) = step_metrics(&samples, (duration_s / 3.0).min(2.0)) {
+            rows.push(serde_json::json!({
+                "dof": dof, "c_final": m.c_final, "mu_final": m.mu_final, "overshoot": m.overshoot,
+                "static_error": m.static_error, "settle_time": m.settle_time, "cycles": m.cycles,
+                "steps_recorded": samples.len(),
+            }));
+        }
+    }
+    if json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+    } else {
+        println!("| dof | C final | μ final | overshoot | static error | 2 % settling | cycles | steps |");
+        println!("|---|---|---|---|---|---|---|---|");
+        for r in &rows {
+            println!(
+                "| {} | {:.2} | {:.3} | {:.2} % | {:.3} % | {:.3} s | {} | {} |",
+                r["dof"].as_str().unwrap_or(""),
+                r["c_final"].as_f64().unwrap_or(f64::NAN),
+                r["mu_final"].as_f64().unwrap_or(f64::NAN),
+                100.0 * r["overshoot"].as_f64().unwrap_or(f64::NAN),
+                100.0 * r["static_error"].as_f64().unwrap_or(f64::NAN),
+                r["settle_time"].as_f64().unwrap_or(f64::NAN),
+                r["cycles"], r["steps_recorded"]
+            );
+        }
+        if let Some(stats) = &report.plant_stats {
+            println!("plant: {}", stats.trim());
+        }
     }
     Ok(())
 }

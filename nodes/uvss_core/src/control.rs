@@ -2,6 +2,7 @@
 
 pub mod mu_meter;
 pub mod relay;
+pub mod spatial;
 pub mod thruster;
 pub mod vss;
 

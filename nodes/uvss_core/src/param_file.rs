@@ -6,7 +6,7 @@
 //! checked: an unknown one is an error that names it, never a silent default.
 
 use serde::de::DeserializeOwned;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use serde_yaml::{Mapping, Value};
 
 use crate::control::thruster::ThrusterControlParams;
@@ -15,8 +15,69 @@ use crate::params::ParamError;
 use crate::plant::{ThrusterParams, VehicleParams, DOF_NAMES};
 use crate::presets::VehicleSet;
 
-/// Parameters every ROS 2 node has, accepted in any block and not part of the typed parameters.
-const ROS_NODE_PARAMETERS: [&str; 1] = ["use_sim_time"];
+/// Parameters every node of the suite has (usually set once in `/**`), read by
+/// [`ParamFile::suite`] and not part of the per-node typed parameters.
+const ROS_NODE_PARAMETERS: [&str; 5] = [
+    "use_sim_time",
+    "control_rate_hz",
+    "run_mode",
+    "step_timeout_s",
+    "plant_substeps",
+];
+
+/// How the plant advances.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RunMode {
+    /// Step k → k+1 only when all six thruster commands of step k have arrived: deterministic.
+    Lockstep,
+    /// Paced by the wall clock at the control period, using the commands as they arrive.
+    Realtime,
+}
+
+/// The parameters every node of the suite shares.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SuiteParams {
+    /// Take time from `/clock` (the plant publishes it).
+    pub use_sim_time: bool,
+    /// Control rate, Hz: one plant step and one step of every controller per period.
+    pub control_rate_hz: f64,
+    pub run_mode: RunMode,
+    /// Lockstep: how long the plant waits for a thruster command before it warns, counts the
+    /// miss and uses the last command, s (wall time).
+    pub step_timeout_s: f64,
+    /// RK4 steps of the plant per control step.
+    pub plant_substeps: u32,
+}
+
+impl Default for SuiteParams {
+    fn default() -> Self {
+        Self {
+            use_sim_time: true,
+            control_rate_hz: 1000.0,
+            run_mode: RunMode::Lockstep,
+            step_timeout_s: 0.5,
+            plant_substeps: 4,
+        }
+    }
+}
+
+impl SuiteParams {
+    pub fn validate(&self, prefix: &str) -> Result<(), ParamError> {
+        let c = crate::params::Checker::new(prefix);
+        c.open("control_rate_hz", self.control_rate_hz, 1.0, 100_000.0)?;
+        c.open("step_timeout_s", self.step_timeout_s, 0.0, 3600.0)?;
+        if !(1..=1000).contains(&self.plant_substeps) {
+            return Err(ParamError::OutOfRange {
+                name: c.name("plant_substeps"),
+                value: f64::from(self.plant_substeps),
+                bound: "an integer from 1 to 1000".into(),
+            });
+        }
+        Ok(())
+    }
+}
 
 fn file_error(source: &str, reason: impl Into<String>) -> ParamError {
     ParamError::File {
@@ -100,6 +161,65 @@ impl ParamFile {
             }
         }
         Ok(file)
+    }
+
+    /// Lay `other` over this file: its values win, block by block and key by key (ROS applies
+    /// several `--params-file`s in order).
+    pub fn merge(&mut self, other: ParamFile) {
+        for (key, value) in other.wildcard {
+            self.wildcard.retain(|(k, _)| *k != key);
+            self.wildcard.push((key, value));
+        }
+        for (node, params) in other.blocks {
+            let idx = match self.blocks.iter().position(|(n, _)| *n == node) {
+                Some(i) => i,
+                None => {
+                    self.blocks.push((node, Vec::new()));
+                    self.blocks.len() - 1
+                }
+            };
+            for (key, value) in params {
+                let block = &mut self.blocks[idx].1;
+                block.retain(|(k, _)| *k != key);
+                block.push((key, value));
+            }
+        }
+    }
+
+    /// Set `key` of `node` to `value` (YAML text, as `-p key:=value` gives it), over the file.
+    pub fn set(&mut self, node: &str, key: &str, value: &str) -> Result<(), ParamError> {
+        let parsed: Value = serde_yaml::from_str(value).map_err(|e| {
+            file_error(
+                &self.source,
+                format!("{node}: value `{value}` of `{key}`: {e}"),
+            )
+        })?;
+        let idx = match self.blocks.iter().position(|(n, _)| n == node) {
+            Some(i) => i,
+            None => {
+                self.blocks.push((node.to_string(), Vec::new()));
+                self.blocks.len() - 1
+            }
+        };
+        let block = &mut self.blocks[idx].1;
+        block.retain(|(k, _)| k != key);
+        block.push((key.to_string(), parsed));
+        Ok(())
+    }
+
+    /// The suite-wide parameters as `node` sees them, validated.
+    pub fn suite(&self, node: &str) -> Result<SuiteParams, ParamError> {
+        let mut tree = serde_yaml::to_value(SuiteParams::default())
+            .map_err(|e| file_error(&self.source, e.to_string()))?;
+        for (key, value, _) in self.flat(node) {
+            if ROS_NODE_PARAMETERS.contains(&key.as_str()) {
+                set_path(&mut tree, &key, value);
+            }
+        }
+        let suite: SuiteParams = serde_yaml::from_value(tree)
+            .map_err(|e| file_error(&self.source, format!("{node}: {e}")))?;
+        suite.validate(node)?;
+        Ok(suite)
     }
 
     /// Node names that have a block.
@@ -258,9 +378,8 @@ pub fn render_vehicle_set(set: &VehicleSet) -> Result<String, ParamError> {
     let err = |e: serde_yaml::Error| file_error(&set.name, e.to_string());
     let mut top = Mapping::new();
     let mut wildcard = Mapping::new();
-    let mut common = Mapping::new();
-    common.insert("use_sim_time".into(), Value::Bool(true));
-    wildcard.insert("ros__parameters".into(), Value::Mapping(common));
+    let common = serde_yaml::to_value(SuiteParams::default()).map_err(err)?;
+    wildcard.insert("ros__parameters".into(), common);
     top.insert("/**".into(), Value::Mapping(wildcard));
 
     let mut plant = Mapping::new();

@@ -131,7 +131,13 @@ fn assemble(
     rated: [f64; 6],
 ) -> VehicleSet {
     let t_d_s = 0.1;
-    let real_thrusters: [ThrusterParams; 6] = std::array::from_fn(|i| real_thruster(rated[i]));
+    // The first-order fields of the real thrusters are the DOF's model, so that switching a
+    // thruster's `model` to `first_order` gives the ideal thruster of that DOF.
+    let real_thrusters: [ThrusterParams; 6] = std::array::from_fn(|i| ThrusterParams {
+        t_d_s,
+        k_d,
+        ..real_thruster(rated[i])
+    });
     VehicleSet {
         name: name.to_string(),
         velocity: std::array::from_fn(|i| velocity_params(nominal_mass[i], k_d, t_d_s)),

@@ -1,0 +1,269 @@
+//! `plant_simulator`: the 6-DOF vehicle (`uvss_core::plant::SixDofPlant`) with its six
+//! thrusters' physics. Publishes, per control step, `odometry` (pose in `odom`, ENU; twist in
+//! `base_link`, FLU), `acceleration`, `<dof>/thruster_telemetry`, `/clock` and `/tf`; consumes
+//! `<dof>/thruster_command`.
+//!
+//! Lockstep: step k → k+1 only once all six commands of step k have arrived; a command missing
+//! for `step_timeout_s` is warned about, counted, and the last one is used. Realtime: paced by
+//! the wall clock, using the newest commands.
+//!
+//! Own arguments: `--duration SECONDS` (sim time, then exit), `--wait-readers N` (start once
+//! `odometry` has N readers; default 7, the suite's six velocity controllers and the
+//! spatial-attitude controller; 0 starts at once), `--stats FILE` (timing summary, JSON).
+
+use std::pin::pin;
+use std::time::{Duration, Instant};
+
+use anyhow::{anyhow, Result};
+use futures::stream::{select_all, StreamExt};
+use uvss_core::param_file::RunMode;
+use uvss_core::plant::{SixDofPlant, Thruster, DOF_NAMES};
+use uvss_core::presets::{paper, DragLaw, PaperVehicle};
+use uvss_msgs::{
+    Accel, AccelStamped, Clock, Odometry, Point, Pose, PoseWithCovariance, Quaternion, TfMessage,
+    ThrusterCommand, ThrusterTelemetry, Transform, TransformStamped, TwistWithCovariance, Vector3,
+};
+use uvss_nodes::frames::{self, BODY_SIGN};
+use uvss_nodes::node_util::{array_twist, flag_value};
+use uvss_nodes::shell::{run_node, shutdown_signal, Shell};
+use uvss_nodes::stamp;
+
+struct Outputs {
+    odometry: ros2_client::Publisher<Odometry>,
+    acceleration: ros2_client::Publisher<AccelStamped>,
+    telemetry: Vec<ros2_client::Publisher<ThrusterTelemetry>>,
+    clock: ros2_client::Publisher<Clock>,
+    tf: ros2_client::Publisher<TfMessage>,
+}
+
+/// Publish everything the controllers need for step `k`, in FLU/ENU.
+async fn publish_step(out: &Outputs, plant: &SixDofPlant, commands_frd: &[f64; 6], k: u64, rate: f64) {
+    let state = plant.state();
+    let eta = state.pose;
+    let nu = frames::body(&state.velocity);
+    let accel = frames::body(&plant.acceleration(commands_frd));
+    let header = stamp::header(k, rate, "odom");
+    let p = frames::world_position([eta[0], eta[1], eta[2]]);
+    let q = frames::attitude_to_enu(eta[3], eta[4], eta[5]);
+    let orientation = Quaternion { x: q.i, y: q.j, z: q.k, w: q.w };
+    let position = Point { x: p[0], y: p[1], z: p[2] };
+    let nu_a: [f64; 6] = std::array::from_fn(|i| nu[i]);
+    let _ = out.clock.async_publish(Clock { clock: header.stamp }).await;
+    for i in 0..6 {
+        let r = plant.thruster_reading(i);
+        let _ = out.telemetry[i]
+            .async_publish(ThrusterTelemetry {
+                header: stamp::header(k, rate, "base_link"),
+                step: k,
+                thrust: BODY_SIGN[i] * r.thrust,
+                rotor_speed: BODY_SIGN[i] * r.rotor_speed,
+            })
+            .await;
+    }
+    let _ = out
+        .acceleration
+        .async_publish(AccelStamped {
+            header: stamp::header(k, rate, "base_link"),
+            accel: Accel {
+                linear: Vector3 { x: accel[0], y: accel[1], z: accel[2] },
+                angular: Vector3 { x: accel[3], y: accel[4], z: accel[5] },
+            },
+        })
+        .await;
+    let _ = out
+        .odometry
+        .async_publish(Odometry {
+            header: header.clone(),
+            child_frame_id: "base_link".into(),
+            pose: PoseWithCovariance { pose: Pose { position, orientation }, covariance: [0.0; 36] },
+            twist: TwistWithCovariance { twist: array_twist(&nu_a), covariance: [0.0; 36] },
+        })
+        .await;
+    let _ = out
+        .tf
+        .async_publish(TfMessage {
+            transforms: vec![TransformStamped {
+                header,
+                child_frame_id: "base_link".into(),
+                transform: Transform {
+                    translation: Vector3 { x: p[0], y: p[1], z: p[2] },
+                    rotation: orientation,
+                },
+            }],
+        })
+        .await;
+}
+
+fn percentile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let idx = ((sorted.len() - 1) as f64 * q).round() as usize;
+    sorted[idx]
+}
+
+async fn run() -> Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let (mut shell, own) = Shell::start("plant_simulator", args)?;
+    let parse = |name: &str, default: f64| -> Result<f64> {
+        match flag_value(&own, name) {
+            None => Ok(default),
+            Some(v) => v.parse::<f64>().ok().filter(|x| x.is_finite() && *x >= 0.0)
+                .ok_or_else(|| anyhow!("{name} {v}: expected a number >= 0")),
+        }
+    };
+    let duration_s = parse("--duration", f64::INFINITY)?;
+    let wait_readers = parse("--wait-readers", 7.0)? as usize;
+    let stats_file = flag_value(&own, "--stats").map(String::from);
+
+    let set = shell.params.vehicle_set(&paper(PaperVehicle::Light, DragLaw::Quadratic))?;
+    let thrusters: Vec<Thruster> = set
+        .real_thrusters
+        .iter()
+        .map(|t| Thruster::new(t.clone()))
+        .collect::<Result<_, _>>()?;
+    let thrusters: [Thruster; 6] = thrusters.try_into().map_err(|_| anyhow!("six thrusters"))?;
+    let mut plant = SixDofPlant::new(set.vehicle.clone(), thrusters)?;
+    let suite = shell.suite.clone();
+    let rate = suite.control_rate_hz;
+    let dt = 1.0 / rate;
+
+    let outputs = Outputs {
+        odometry: shell.publisher("odometry")?,
+        acceleration: shell.publisher("acceleration")?,
+        telemetry: DOF_NAMES
+            .iter()
+            .map(|d| shell.publisher(&format!("{d}/thruster_telemetry")))
+            .collect::<Result<_>>()?,
+        clock: shell.publisher("/clock")?,
+        tf: shell.publisher("/tf")?,
+    };
+    let command_subs: Vec<ros2_client::Subscription<ThrusterCommand>> = DOF_NAMES
+        .iter()
+        .map(|d| shell.subscription(&format!("{d}/thruster_command")))
+        .collect::<Result<_>>()?;
+    shell.spawn_spinner()?;
+
+    let mut shutdown = pin!(shutdown_signal());
+    // Start once the controllers are listening, so that step 0 reaches all of them.
+    let waiting_since = Instant::now();
+    // Every controller's readers must be matched: odometry (six velocity controllers and the
+    // spatial-attitude controller), acceleration (six), each telemetry (velocity and thruster
+    // controller), and a writer on each command topic.
+    let ready = |shell: &Shell| {
+        wait_readers == 0
+            || (outputs.odometry.get_subscription_count(&shell.node) >= wait_readers
+                && outputs.acceleration.get_subscription_count(&shell.node) >= wait_readers.min(6)
+                && outputs.telemetry.iter().all(|t| t.get_subscription_count(&shell.node) >= 2)
+                && command_subs.iter().all(|s| s.get_publisher_count(&shell.node) > 0))
+    };
+    while !ready(&shell) {
+        tokio::select! {
+            _ = &mut shutdown => return Ok(()),
+            _ = tokio::time::sleep(Duration::from_millis(20)) => {}
+        }
+        if waiting_since.elapsed() > Duration::from_secs(60) {
+            return Err(anyhow!("the controllers did not appear within 60 s"));
+        }
+    }
+    shell.info(&format!(
+        "vehicle {} ({:?} at {rate} Hz), starting",
+        set.name, suite.run_mode
+    ));
+
+    let mut commands = pin!(select_all(
+        command_subs.iter().enumerate().map(|(i, s)| s.async_stream().map(move |r| (i, r)).boxed_local())
+    ));
+    let mut k: u64 = 0;
+    let mut applied = [0.0f64; 6]; // FRD
+    let mut received: [Option<u64>; 6] = [None; 6];
+    let mut missed: u64 = 0;
+    let mut rejected: u64 = 0;
+    let mut latencies_us: Vec<f64> = Vec::new();
+    let timeout = Duration::from_secs_f64(suite.step_timeout_s);
+    let started = Instant::now();
+    let period = Duration::from_secs_f64(dt);
+    let mut published_at = Instant::now();
+    publish_step(&outputs, &plant, &applied, k, rate).await;
+    let mut deadline = tokio::time::Instant::now() + match suite.run_mode {
+        RunMode::Lockstep => timeout,
+        RunMode::Realtime => period,
+    };
+    let mut arrived_this_step = [false; 6];
+
+    loop {
+        let all_in = arrived_this_step.iter().all(|x| *x);
+        let advance = match suite.run_mode {
+            RunMode::Lockstep => all_in,
+            RunMode::Realtime => false,
+        };
+        if !advance {
+            tokio::select! {
+                _ = &mut shutdown => break,
+                Some((i, r)) = commands.next() => {
+                    match r {
+                        Ok((m, _)) if !m.command.is_finite() => {
+                            rejected += 1;
+                            shell.warn(&format!("{}/thruster_command: `command` = {} is not finite (rejected: {rejected})", DOF_NAMES[i], m.command));
+                        }
+                        Ok((m, _)) => {
+                            if m.step == k && !arrived_this_step[i] {
+                                arrived_this_step[i] = true;
+                                latencies_us.push(published_at.elapsed().as_secs_f64() * 1e6);
+                            }
+                            if received[i].is_none_or(|r| m.step >= r) && m.step <= k {
+                                received[i] = Some(m.step);
+                                applied[i] = BODY_SIGN[i] * m.command;
+                            }
+                        }
+                        Err(e) => {
+                            rejected += 1;
+                            shell.warn(&format!("{}/thruster_command: undecodable message: {e:?} (rejected: {rejected})", DOF_NAMES[i]));
+                        }
+                    }
+                    continue;
+                }
+                _ = tokio::time::sleep_until(deadline) => {
+                    let late: Vec<&str> = (0..6).filter(|i| !arrived_this_step[*i]).map(|i| DOF_NAMES[i]).collect();
+                    if !late.is_empty() {
+                        missed += 1;
+                        if suite.run_mode == RunMode::Lockstep {
+                            shell.warn(&format!("step {k}: no thruster command from {} within {:?}; using the last (missed steps: {missed})", late.join(", "), timeout));
+                        }
+                    }
+                }
+            }
+        }
+        // Advance one step with the commands held.
+        plant.step(&applied, dt, suite.plant_substeps);
+        k += 1;
+        arrived_this_step = [false; 6];
+        published_at = Instant::now();
+        publish_step(&outputs, &plant, &applied, k, rate).await;
+        deadline = match suite.run_mode {
+            RunMode::Lockstep => tokio::time::Instant::now() + timeout,
+            RunMode::Realtime => deadline + period,
+        };
+        if k as f64 * dt >= duration_s - 1e-9 {
+            break;
+        }
+    }
+    let wall = started.elapsed().as_secs_f64();
+    latencies_us.sort_by(f64::total_cmp);
+    let summary = format!(
+        "{{\"steps\": {k}, \"sim_seconds\": {:.6}, \"wall_seconds\": {wall:.6}, \"real_time_factor\": {:.4}, \"missed_steps\": {missed}, \"rejected_inputs\": {rejected}, \"latency_us_p50\": {:.1}, \"latency_us_p99\": {:.1}}}",
+        k as f64 * dt,
+        k as f64 * dt / wall,
+        percentile(&latencies_us, 0.5),
+        percentile(&latencies_us, 0.99),
+    );
+    shell.info(&format!("done: {summary}"));
+    if let Some(f) = stats_file {
+        std::fs::write(&f, summary + "\n").map_err(|e| anyhow!("cannot write --stats {f}: {e}"))?;
+    }
+    Ok(())
+}
+
+fn main() -> std::process::ExitCode {
+    run_node(run())
+}

@@ -1,0 +1,110 @@
+//! `thruster_controller --dof DOF`: makes the DOF's thruster follow the first-order reference
+//! model T_d·dτ_m/dt + τ_m = K_d·u (adaptively, with the nominal parameters, or passing u
+//! straight to a first-order thruster).
+//!
+//! Subscribes `<dof>/control` and `<dof>/thruster_telemetry`; for each step with both it runs
+//! `uvss_core::control::thruster::ThrusterController::step` and publishes
+//! `<dof>/thruster_command` and `<dof>/thruster_state`.
+
+use std::pin::pin;
+
+use anyhow::Result;
+use futures::StreamExt;
+use uvss_core::control::thruster::{ThrusterControlParams, ThrusterController, ThrusterFeedback};
+use uvss_core::plant::DOF_NAMES;
+use uvss_core::presets::{paper, DragLaw, PaperVehicle};
+use uvss_msgs::{ControlSignal, ThrusterCommand, ThrusterState, ThrusterTelemetry};
+use uvss_nodes::join::StepJoin;
+use uvss_nodes::node_util::dof_arg;
+use uvss_nodes::shell::{run_node, shutdown_signal, Shell};
+use uvss_nodes::stamp;
+
+#[derive(Default)]
+struct Inputs {
+    u: Option<f64>,
+    feedback: Option<ThrusterFeedback>,
+}
+
+impl Inputs {
+    fn complete(&self) -> bool {
+        self.u.is_some() && self.feedback.is_some()
+    }
+}
+
+async fn run() -> Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let (own, _) = uvss_nodes::ros_args::parse(&args)?;
+    let dof = dof_arg(&own)?;
+    let dof_name = DOF_NAMES[dof];
+    let (mut shell, _) = Shell::start(&format!("thruster_controller_{dof_name}"), args)?;
+    let defaults = paper(PaperVehicle::Light, DragLaw::Quadratic).thruster_control[dof].clone();
+    let params: ThrusterControlParams = shell.params.typed(&shell.name, "", &defaults)?;
+    params.validate(&shell.name)?;
+    let mut controller = ThrusterController::new(params)?;
+    let rate = shell.suite.control_rate_hz;
+
+    let control_sub = shell.subscription::<ControlSignal>(&format!("{dof_name}/control"))?;
+    let telemetry_sub = shell.subscription::<ThrusterTelemetry>(&format!("{dof_name}/thruster_telemetry"))?;
+    let command_pub = shell.publisher::<ThrusterCommand>(&format!("{dof_name}/thruster_command"))?;
+    let state_pub = shell.publisher::<ThrusterState>(&format!("{dof_name}/thruster_state"))?;
+    shell.spawn_spinner()?;
+    shell.info(&format!("driving the {dof_name} thruster"));
+
+    let mut control = pin!(control_sub.async_stream());
+    let mut telemetry = pin!(telemetry_sub.async_stream());
+    let mut shutdown = pin!(shutdown_signal());
+    let mut join = StepJoin::<Inputs>::default();
+    let mut last_step: Option<u64> = None;
+    let mut rejected: u64 = 0;
+    let mut reject = |shell: &Shell, what: String| {
+        rejected += 1;
+        shell.warn(&format!("{what} (rejected inputs: {rejected})"));
+    };
+    loop {
+        tokio::select! {
+            _ = &mut shutdown => break,
+            Some(r) = control.next() => match r {
+                Ok((m, _)) if !m.u.is_finite() => reject(&shell, format!("control: `u` = {} is not finite", m.u)),
+                Ok((m, _)) => if let Some(e) = join.entry(m.step) { e.u = Some(m.u) },
+                Err(e) => reject(&shell, format!("control: undecodable message: {e:?}")),
+            },
+            Some(r) = telemetry.next() => match r {
+                Ok((m, _)) if !(m.thrust.is_finite() && m.rotor_speed.is_finite()) =>
+                    reject(&shell, format!("thruster_telemetry: `thrust` = {}, `rotor_speed` = {}: not finite", m.thrust, m.rotor_speed)),
+                Ok((m, _)) => if let Some(e) = join.entry(m.step) {
+                    e.feedback = Some(ThrusterFeedback { rotor_speed: m.rotor_speed, thrust: m.thrust });
+                },
+                Err(e) => reject(&shell, format!("thruster_telemetry: undecodable message: {e:?}")),
+            },
+        }
+        while let Some((k, input)) = join.take_ready(Inputs::complete) {
+            let (Some(u), Some(feedback)) = (input.u, input.feedback) else { continue };
+            let steps = last_step.map_or(1, |l| k.saturating_sub(l).max(1));
+            last_step = Some(k);
+            let out = controller.step(u, &feedback, steps as f64 / rate);
+            let header = stamp::header(k, rate, "base_link");
+            let _ = command_pub
+                .async_publish(ThrusterCommand { header: header.clone(), step: k, command: out.command })
+                .await;
+            let _ = state_pub
+                .async_publish(ThrusterState {
+                    header,
+                    dof: dof_name.to_string(),
+                    command: u,
+                    thrust_reference: out.thrust_reference,
+                    thrust: out.thrust,
+                    voltage: out.command,
+                    rotor_speed: feedback.rotor_speed,
+                    adapting: out.adapting,
+                    parameters: out.parameters.to_vec(),
+                })
+                .await;
+        }
+    }
+    shell.info("shutting down");
+    Ok(())
+}
+
+fn main() -> std::process::ExitCode {
+    run_node(run())
+}

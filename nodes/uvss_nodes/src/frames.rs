@@ -1,0 +1,73 @@
+//! REP 103 at the edges: the core works in NED (world) and FRD (body), ROS topics carry ENU and
+//! FLU. Both changes are reflections, their own inverses.
+
+use uvss_core::nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector6};
+
+/// Sign that turns a body DOF between FRD and FLU: surge and roll keep their sense; sway,
+/// heave, pitch and yaw flip.
+pub const BODY_SIGN: [f64; 6] = [1.0, -1.0, -1.0, 1.0, -1.0, -1.0];
+
+/// A body 6-vector (velocity, acceleration, generalised force) FRD ↔ FLU.
+pub fn body(v: &Vector6<f64>) -> Vector6<f64> {
+    Vector6::from_fn(|i, _| v[i] * BODY_SIGN[i])
+}
+
+/// NED ↔ ENU for a position.
+pub fn world_position(p: [f64; 3]) -> [f64; 3] {
+    [p[1], p[0], -p[2]]
+}
+
+fn world_flip() -> Matrix3<f64> {
+    Matrix3::new(0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, -1.0)
+}
+
+fn body_flip() -> Matrix3<f64> {
+    Matrix3::from_diagonal(&uvss_core::nalgebra::Vector3::new(1.0, -1.0, -1.0))
+}
+
+/// Attitude of FRD in NED (ZYX Euler φ, θ, ψ) as the quaternion of FLU in ENU.
+pub fn attitude_to_enu(phi: f64, theta: f64, psi: f64) -> UnitQuaternion<f64> {
+    let r_ned_frd = uvss_core::plant::fossen::rotation(phi, theta, psi);
+    let r = world_flip() * r_ned_frd * body_flip();
+    UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r))
+}
+
+/// Heading ψ (NED, clockwise from north) of an ENU quaternion of FLU.
+pub fn heading_ned(q: &UnitQuaternion<f64>) -> f64 {
+    let r = world_flip() * q.to_rotation_matrix().matrix() * body_flip();
+    r[(1, 0)].atan2(r[(0, 0)])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn level_north_facing_is_enu_yaw_ninety_degrees() {
+        let q = attitude_to_enu(0.0, 0.0, 0.0);
+        // FRD facing north = FLU facing +y (north) in ENU: yaw +90°
+        let (_, _, yaw) = q.euler_angles();
+        assert!((yaw - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        // heading east in NED (ψ = 90°) is ENU yaw 0
+        let (_, _, yaw) = attitude_to_enu(0.0, 0.0, std::f64::consts::FRAC_PI_2).euler_angles();
+        assert!(yaw.abs() < 1e-12);
+    }
+
+    #[test]
+    fn heading_round_trips() {
+        for psi in [-2.0, -0.3, 0.0, 0.7, 3.0] {
+            let q = attitude_to_enu(0.1, -0.2, psi);
+            assert!((heading_ned(&q) - psi).abs() < 1e-12, "{psi}");
+        }
+    }
+
+    #[test]
+    fn reflections_are_involutions() {
+        let v = Vector6::new(1.0, 2.0, 3.0, 4.0, 5.0, 6.0);
+        assert_eq!(body(&body(&v)), v);
+        assert_eq!(
+            world_position(world_position([1.0, 2.0, 3.0])),
+            [1.0, 2.0, 3.0]
+        );
+    }
+}

@@ -1,0 +1,300 @@
+//! The launcher: every node of the suite as a child process, an observer that records the
+//! tuning state and odometry, clean shutdown, and a report of any child that died.
+
+use std::path::{Path, PathBuf};
+use std::pin::pin;
+use std::process::Stdio;
+use std::time::Duration;
+
+use anyhow::{anyhow, bail, Context as _, Result};
+use futures::stream::{select_all, StreamExt};
+use tokio::process::{Child, Command};
+use uvss_core::param_file::RunMode;
+use uvss_core::plant::DOF_NAMES;
+use uvss_core::sim::metrics::Sample;
+use uvss_msgs::TuningState;
+
+use crate::shell::{self, Shell};
+
+/// What drives the thrust in a launched suite.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Thrusters {
+    /// First-order thrusters with pass-through thruster controllers.
+    Ideal,
+    /// The parameter file's rotor thrusters under adaptive control.
+    Adaptive,
+    /// The same rotors under the fixed nominal inversion.
+    Nonadaptive,
+}
+
+/// How to launch the suite.
+#[derive(Debug, Clone)]
+pub struct LaunchOptions {
+    /// Directory of the node binaries.
+    pub bin_dir: PathBuf,
+    pub params: Vec<PathBuf>,
+    pub run_mode: Option<RunMode>,
+    /// Sim seconds to run; the plant stops there and the launcher shuts the suite down.
+    pub duration_s: f64,
+    /// Scheduled steps `dof=value@seconds`, applied at their exact control step.
+    pub steps: Vec<String>,
+    pub thrusters: Option<Thrusters>,
+    /// Where each node's log goes (`<node>.log`); `None` inherits the launcher's stderr.
+    pub log_dir: Option<PathBuf>,
+    /// Extra `-p name:=value` for every node.
+    pub extra_params: Vec<String>,
+}
+
+/// What a launch observed.
+#[derive(Debug, Clone, Default)]
+pub struct LaunchReport {
+    /// Tuning state of each DOF, one per control step, in step order.
+    pub tuning: [Vec<TuningState>; 6],
+    /// The plant's timing summary (JSON), when it wrote one.
+    pub plant_stats: Option<String>,
+}
+
+impl LaunchReport {
+    /// The tuning state of `dof` as metric samples.
+    pub fn samples(&self, dof: usize) -> Vec<Sample> {
+        let mut tuned = false;
+        self.tuning[dof]
+            .iter()
+            .map(|m| {
+                tuned |= m.tuning;
+                Sample {
+                    t: m.header.stamp.seconds(),
+                    v_d: m.setpoint,
+                    v: m.velocity,
+                    e: m.error,
+                    e_dot: m.error_rate,
+                    s: m.s,
+                    g: m.relay,
+                    c: m.c,
+                    mu: m.mu,
+                    u: m.u,
+                    tau: m.thrust,
+                    cycles: m.cycles,
+                    tuning: m.tuning,
+                    stopped: tuned && !m.tuning,
+                }
+            })
+            .collect()
+    }
+}
+
+struct Node {
+    name: String,
+    child: Child,
+}
+
+/// The environment of the children: the caller's, with loopback-only discovery unless the ROS
+/// variables already say what to do.
+fn child_env(cmd: &mut Command) {
+    if std::env::var_os("ROS_LOCALHOST_ONLY").is_none()
+        && std::env::var_os("ROS_AUTOMATIC_DISCOVERY_RANGE").is_none()
+    {
+        cmd.env("ROS_LOCALHOST_ONLY", "1");
+    }
+}
+
+fn spawn(opts: &LaunchOptions, binary: &str, name: &str, own: &[String], params: &[String]) -> Result<Node> {
+    let path = opts.bin_dir.join(binary);
+    let mut cmd = Command::new(&path);
+    cmd.args(own).arg("--ros-args");
+    for p in &opts.params {
+        cmd.arg("--params-file").arg(p);
+    }
+    for p in opts.extra_params.iter().chain(params) {
+        cmd.arg("-p").arg(p);
+    }
+    child_env(&mut cmd);
+    cmd.stdin(Stdio::null()).stdout(Stdio::null());
+    match &opts.log_dir {
+        Some(dir) => {
+            let log = std::fs::File::create(dir.join(format!("{name}.log")))
+                .with_context(|| format!("cannot create the log of {name} in {}", dir.display()))?;
+            cmd.stderr(log);
+        }
+        None => {
+            cmd.stderr(Stdio::inherit());
+        }
+    }
+    cmd.kill_on_drop(true);
+    let child = cmd
+        .spawn()
+        .with_context(|| format!("cannot start {} (build the node binaries first)", path.display()))?;
+    Ok(Node { name: name.to_string(), child })
+}
+
+fn terminate(node: &Node) {
+    if let Some(pid) = node.child.id().and_then(|p| rustix::process::Pid::from_raw(p as i32)) {
+        let _ = rustix::process::kill_process(pid, rustix::process::Signal::TERM);
+    }
+}
+
+/// Start the suite, run it for `opts.duration_s` sim seconds, shut it down and report.
+pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
+    if let Some(dir) = &opts.log_dir {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    }
+    for s in &opts.steps {
+        uvss_core::control::spatial::parse_step(s).map_err(|e| anyhow!("--step: {e}"))?;
+    }
+    if !(opts.duration_s.is_finite() && opts.duration_s > 0.0) {
+        bail!("--duration {}: must be a positive number of seconds", opts.duration_s);
+    }
+    // The observer: a node of our own that records what the controllers publish.
+    if std::env::var_os("ROS_LOCALHOST_ONLY").is_none()
+        && std::env::var_os("ROS_AUTOMATIC_DISCOVERY_RANGE").is_none()
+    {
+        // Only this process and its children read it; set before any thread starts DDS.
+        std::env::set_var("ROS_LOCALHOST_ONLY", "1");
+    }
+    let (mut observer, _) = Shell::start("uvss_launcher", vec![])?;
+    let subs: Vec<ros2_client::Subscription<TuningState>> = DOF_NAMES
+        .iter()
+        .map(|d| observer.subscription(&format!("{d}/tuning_state")))
+        .collect::<Result<_>>()?;
+    observer.spawn_spinner()?;
+
+    let mut common: Vec<String> = Vec::new();
+    if let Some(mode) = opts.run_mode {
+        common.push(format!(
+            "run_mode:={}",
+            match mode {
+                RunMode::Lockstep => "lockstep",
+                RunMode::Realtime => "realtime",
+            }
+        ));
+    }
+    let stats = std::env::temp_dir().join(format!("uvss-plant-stats-{}.json", std::process::id()));
+    let _ = std::fs::remove_file(&stats);
+    let mut plant_params = common.clone();
+    let mut thruster_params = common.clone();
+    match opts.thrusters {
+        Some(Thrusters::Ideal) => {
+            for d in DOF_NAMES {
+                plant_params.push(format!("thrusters.{d}.model:=first_order"));
+            }
+            thruster_params.push("mode:=pass_through".into());
+        }
+        Some(Thrusters::Adaptive) => thruster_params.push("mode:=adaptive".into()),
+        Some(Thrusters::Nonadaptive) => thruster_params.push("mode:=nonadaptive".into()),
+        None => {}
+    }
+    let mut nodes = Vec::new();
+    for d in DOF_NAMES {
+        nodes.push(spawn(
+            opts,
+            "velocity_controller",
+            &format!("velocity_controller_{d}"),
+            &["--dof".into(), d.into(), "--wait-state-readers".into(), "1".into()],
+            &common,
+        )?);
+        nodes.push(spawn(
+            opts,
+            "thruster_controller",
+            &format!("thruster_controller_{d}"),
+            &["--dof".into(), d.into()],
+            &thruster_params,
+        )?);
+    }
+    let mut sac_params = common.clone();
+    if !opts.steps.is_empty() {
+        let list: Vec<String> = opts.steps.iter().map(|s| format!("\"{s}\"")).collect();
+        sac_params.push(format!("schedule:=[{}]", list.join(", ")));
+    }
+    nodes.push(spawn(opts, "spatial_attitude_controller", "spatial_attitude_controller", &[], &sac_params)?);
+    let mut plant = spawn(
+        opts,
+        "plant_simulator",
+        "plant_simulator",
+        &[
+            "--duration".into(),
+            format!("{}", opts.duration_s),
+            "--stats".into(),
+            stats.display().to_string(),
+        ],
+        &plant_params,
+    )?;
+
+    let mut report = LaunchReport::default();
+    let mut streams = pin!(select_all(
+        subs.iter().enumerate().map(|(i, s)| s.async_stream().map(move |r| (i, r)).boxed_local())
+    ));
+    let mut shutdown = pin!(shell::shutdown_signal());
+    let mut failure: Option<String> = None;
+    let mut plant_done = false;
+    loop {
+        tokio::select! {
+            _ = &mut shutdown => {
+                failure = Some("interrupted".into());
+                break;
+            }
+            status = plant.child.wait(), if !plant_done => {
+                plant_done = true;
+                match status {
+                    Ok(s) if s.success() => {}
+                    Ok(s) => failure = Some(format!("plant_simulator exited with {s}")),
+                    Err(e) => failure = Some(format!("plant_simulator: {e}")),
+                }
+                if failure.is_some() { break; }
+            }
+            Some((i, r)) = streams.next() => {
+                if let Ok((m, _)) = r {
+                    report.tuning[i].push(m);
+                }
+            }
+            _ = tokio::time::sleep(Duration::from_millis(200)) => {
+                for n in nodes.iter_mut() {
+                    if let Ok(Some(status)) = n.child.try_wait() {
+                        failure.get_or_insert(format!("{} died: {status}", n.name));
+                    }
+                }
+                if failure.is_some() { break; }
+                if plant_done {
+                    // Every step the plant finished has its tuning state; drained.
+                    break;
+                }
+            }
+        }
+    }
+    for n in &nodes {
+        terminate(n);
+    }
+    terminate(&plant);
+    for n in nodes.iter_mut().chain(std::iter::once(&mut plant)) {
+        match tokio::time::timeout(Duration::from_secs(5), n.child.wait()).await {
+            Ok(Ok(status)) if !status.success() && failure.is_none() && status.code().is_some() => {
+                failure = Some(format!("{} exited with {status}", n.name));
+            }
+            Ok(_) => {}
+            Err(_) => {
+                let _ = n.child.start_kill();
+                failure.get_or_insert(format!("{} did not stop within 5 s of SIGTERM; killed", n.name));
+            }
+        }
+    }
+    report.plant_stats = std::fs::read_to_string(&stats).ok();
+    let _ = std::fs::remove_file(&stats);
+    for t in report.tuning.iter_mut() {
+        t.sort_by_key(|m| m.header.stamp.nanos());
+        t.dedup_by_key(|m| m.header.stamp.nanos());
+    }
+    if let Some(f) = failure {
+        bail!("{f}{}", opts.log_dir.as_ref().map(|d| format!(" (node logs in {})", d.display())).unwrap_or_default());
+    }
+    Ok(report)
+}
+
+/// The directory of the running executable, where cargo puts the node binaries.
+pub fn sibling_bin_dir() -> Result<PathBuf> {
+    let exe = std::env::current_exe().context("cannot find the running executable")?;
+    let dir = exe.parent().ok_or_else(|| anyhow!("executable has no directory"))?;
+    // Test binaries live in target/<profile>/deps.
+    if dir.file_name().is_some_and(|n| n == "deps") {
+        return Ok(dir.parent().unwrap_or(Path::new(".")).to_path_buf());
+    }
+    Ok(dir.to_path_buf())
+}

@@ -1,0 +1,66 @@
+//! Small pieces the node binaries share.
+
+use anyhow::{anyhow, Result};
+use uvss_core::plant::DOF_NAMES;
+use uvss_msgs::{Twist, Vector3};
+
+/// The DOF named by `--dof NAME` in the program's own arguments.
+pub fn dof_arg(args: &[String]) -> Result<usize> {
+    let pos = args
+        .iter()
+        .position(|a| a == "--dof")
+        .ok_or_else(|| anyhow!("missing --dof (one of {})", DOF_NAMES.join(", ")))?;
+    let name = args
+        .get(pos + 1)
+        .ok_or_else(|| anyhow!("--dof needs a value (one of {})", DOF_NAMES.join(", ")))?;
+    DOF_NAMES
+        .iter()
+        .position(|d| d == name)
+        .ok_or_else(|| anyhow!("--dof {name}: unknown DOF (one of {})", DOF_NAMES.join(", ")))
+}
+
+/// The value of `--name VALUE` among the program's own arguments.
+pub fn flag_value<'a>(args: &'a [String], name: &str) -> Option<&'a str> {
+    args.iter()
+        .position(|a| a == name)
+        .and_then(|i| args.get(i + 1))
+        .map(String::as_str)
+}
+
+/// A twist as six numbers: linear xyz, angular xyz.
+pub fn twist_array(t: &Twist) -> [f64; 6] {
+    [
+        t.linear.x,
+        t.linear.y,
+        t.linear.z,
+        t.angular.x,
+        t.angular.y,
+        t.angular.z,
+    ]
+}
+
+/// Six numbers as a twist.
+pub fn array_twist(v: &[f64; 6]) -> Twist {
+    Twist {
+        linear: Vector3 { x: v[0], y: v[1], z: v[2] },
+        angular: Vector3 { x: v[3], y: v[4], z: v[5] },
+    }
+}
+
+/// Names of the six components, for messages about them.
+pub const TWIST_FIELDS: [&str; 6] = [
+    "linear.x",
+    "linear.y",
+    "linear.z",
+    "angular.x",
+    "angular.y",
+    "angular.z",
+];
+
+/// The first non-finite component of `v`, with its name.
+pub fn first_non_finite(v: &[f64], names: &[&'static str]) -> Option<(&'static str, f64)> {
+    v.iter()
+        .zip(names)
+        .find(|(x, _)| !x.is_finite())
+        .map(|(x, n)| (*n, *x))
+}
