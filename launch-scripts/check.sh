@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
-# The project's checks, as CI runs them: formatting, lints, every test. Cargo fetches the crates
-# the tests need; nothing else is required yet. Tests run inside a loopback-only network
-# namespace (launch-scripts/netns.sh) so that any DDS traffic they start stays on this machine.
+# The project's checks, as CI runs them: formatting, lints, every test. Cargo fetches the crates;
+# pip installs the Cyclone DDS Python binding, the non-Rust DDS peer of the interop tests. The
+# tests run inside a loopback-only network namespace (launch-scripts/netns.sh) so that no DDS
+# traffic they start can leave this machine, and one at a time, so that two suites never share
+# a DDS domain (and the 2 cores).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+python3 -m pip install --quiet --disable-pip-version-check cyclonedds==11.0.1
 cargo fmt --all -- --check
 cargo clippy --all-targets --workspace --locked -- -D warnings
-launch-scripts/netns.sh cargo test --workspace --locked
+launch-scripts/netns.sh cargo test --workspace --locked -- --test-threads=1

@@ -251,15 +251,17 @@ pub struct ThrusterCommand {
 }
 ros_message!(ThrusterCommand, "uvss_msgs", "ThrusterCommand");
 
-/// uvss_msgs/ThrusterTelemetry (internal).
+/// uvss_msgs/DofFeedback (internal).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-pub struct ThrusterTelemetry {
+pub struct DofFeedback {
     pub header: Header,
     pub step: u64,
+    pub velocity: f64,
+    pub acceleration: f64,
     pub thrust: f64,
     pub rotor_speed: f64,
 }
-ros_message!(ThrusterTelemetry, "uvss_msgs", "ThrusterTelemetry");
+ros_message!(DofFeedback, "uvss_msgs", "DofFeedback");
 
 /// `.msg` texts of uvss's own messages, by type name.
 pub const DEFINITIONS: [(&str, &str); 5] = [
@@ -270,10 +272,7 @@ pub const DEFINITIONS: [(&str, &str); 5] = [
         "ThrusterCommand",
         include_str!("../msg/ThrusterCommand.msg"),
     ),
-    (
-        "ThrusterTelemetry",
-        include_str!("../msg/ThrusterTelemetry.msg"),
-    ),
+    ("DofFeedback", include_str!("../msg/DofFeedback.msg")),
 ];
 
 #[cfg(test)]

@@ -11,9 +11,9 @@ use uvss_cli::{
 };
 use uvss_core::param_file::{render_vehicle_set, RunMode};
 use uvss_core::plant::DOF_NAMES;
+use uvss_core::presets::{by_name, PRESET_NAMES};
 use uvss_core::sim::metrics::step_metrics;
 use uvss_nodes::launch::{launch, sibling_bin_dir, LaunchOptions, Thrusters};
-use uvss_core::presets::{by_name, PRESET_NAMES};
 
 #[derive(Parser)]
 #[command(
@@ -170,14 +170,30 @@ fn run(cli: Cli) -> Result<()> {
                 );
             }
         }
-        Command::Launch { params, mode, duration, steps, thrusters, logs, json } => {
+        Command::Launch {
+            params,
+            mode,
+            duration,
+            steps,
+            thrusters,
+            logs,
+            json,
+        } => {
             let run_mode = match mode.as_str() {
                 "lockstep" => RunMode::Lockstep,
                 "realtime" => RunMode::Realtime,
                 other => bail!("--mode {other}: expected lockstep or realtime"),
             };
             let thrusters = thrusters.as_deref().map(parse_thrusters).transpose()?;
-            launch_and_report(params, Some(run_mode), duration, steps, thrusters, logs, json)?;
+            launch_and_report(
+                params,
+                Some(run_mode),
+                duration,
+                steps,
+                thrusters,
+                logs,
+                json,
+            )?;
         }
         Command::Demo { logs } => {
             launch_and_report(
@@ -229,7 +245,8 @@ fn launch_and_report(
 ) -> Result<()> {
     let mut temp = None;
     if params.is_empty() {
-        let path = std::env::temp_dir().join(format!("uvss-paper-light-{}.yaml", std::process::id()));
+        let path =
+            std::env::temp_dir().join(format!("uvss-paper-light-{}.yaml", std::process::id()));
         std::fs::write(&path, render_vehicle_set(&preset("paper_light")?)?)?;
         params.push(path.clone());
         temp = Some(path);
@@ -244,7 +261,9 @@ fn launch_and_report(
         log_dir: Some(logs),
         extra_params: vec![],
     };
-    let runtime = tokio::runtime::Builder::new_current_thread().enable_all().build()?;
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()?;
     let report = runtime.block_on(launch(&opts));
     if let Some(t) = temp {
         let _ = std::fs::remove_file(t);
@@ -275,7 +294,8 @@ fn launch_and_report(
                 100.0 * r["overshoot"].as_f64().unwrap_or(f64::NAN),
                 100.0 * r["static_error"].as_f64().unwrap_or(f64::NAN),
                 r["settle_time"].as_f64().unwrap_or(f64::NAN),
-                r["cycles"], r["steps_recorded"]
+                r["cycles"],
+                r["steps_recorded"]
             );
         }
         if let Some(stats) = &report.plant_stats {

@@ -32,6 +32,11 @@ impl<T: Default> StepJoin<T> {
         Some(self.pending.entry(step).or_default())
     }
 
+    /// The newest step handed out.
+    pub fn last_done(&self) -> Option<u64> {
+        self.done
+    }
+
     /// The oldest complete set, dropping incomplete ones before it.
     pub fn take_ready(&mut self, complete: impl Fn(&T) -> bool) -> Option<(u64, T)> {
         let step = *self.pending.iter().find(|(_, v)| complete(v))?.0;

@@ -98,7 +98,13 @@ fn child_env(cmd: &mut Command) {
     }
 }
 
-fn spawn(opts: &LaunchOptions, binary: &str, name: &str, own: &[String], params: &[String]) -> Result<Node> {
+fn spawn(
+    opts: &LaunchOptions,
+    binary: &str,
+    name: &str,
+    own: &[String],
+    params: &[String],
+) -> Result<Node> {
     let path = opts.bin_dir.join(binary);
     let mut cmd = Command::new(&path);
     cmd.args(own).arg("--ros-args");
@@ -121,14 +127,24 @@ fn spawn(opts: &LaunchOptions, binary: &str, name: &str, own: &[String], params:
         }
     }
     cmd.kill_on_drop(true);
-    let child = cmd
-        .spawn()
-        .with_context(|| format!("cannot start {} (build the node binaries first)", path.display()))?;
-    Ok(Node { name: name.to_string(), child })
+    let child = cmd.spawn().with_context(|| {
+        format!(
+            "cannot start {} (build the node binaries first)",
+            path.display()
+        )
+    })?;
+    Ok(Node {
+        name: name.to_string(),
+        child,
+    })
 }
 
 fn terminate(node: &Node) {
-    if let Some(pid) = node.child.id().and_then(|p| rustix::process::Pid::from_raw(p as i32)) {
+    if let Some(pid) = node
+        .child
+        .id()
+        .and_then(|p| rustix::process::Pid::from_raw(p as i32))
+    {
         let _ = rustix::process::kill_process(pid, rustix::process::Signal::TERM);
     }
 }
@@ -142,7 +158,10 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
         uvss_core::control::spatial::parse_step(s).map_err(|e| anyhow!("--step: {e}"))?;
     }
     if !(opts.duration_s.is_finite() && opts.duration_s > 0.0) {
-        bail!("--duration {}: must be a positive number of seconds", opts.duration_s);
+        bail!(
+            "--duration {}: must be a positive number of seconds",
+            opts.duration_s
+        );
     }
     // The observer: a node of our own that records what the controllers publish.
     if std::env::var_os("ROS_LOCALHOST_ONLY").is_none()
@@ -189,7 +208,12 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
             opts,
             "velocity_controller",
             &format!("velocity_controller_{d}"),
-            &["--dof".into(), d.into(), "--wait-state-readers".into(), "1".into()],
+            &[
+                "--dof".into(),
+                d.into(),
+                "--wait-state-readers".into(),
+                "1".into(),
+            ],
             &common,
         )?);
         nodes.push(spawn(
@@ -205,7 +229,13 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
         let list: Vec<String> = opts.steps.iter().map(|s| format!("\"{s}\"")).collect();
         sac_params.push(format!("schedule:=[{}]", list.join(", ")));
     }
-    nodes.push(spawn(opts, "spatial_attitude_controller", "spatial_attitude_controller", &[], &sac_params)?);
+    nodes.push(spawn(
+        opts,
+        "spatial_attitude_controller",
+        "spatial_attitude_controller",
+        &["--wait-readers".into(), "6".into()],
+        &sac_params,
+    )?);
     let mut plant = spawn(
         opts,
         "plant_simulator",
@@ -220,9 +250,10 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
     )?;
 
     let mut report = LaunchReport::default();
-    let mut streams = pin!(select_all(
-        subs.iter().enumerate().map(|(i, s)| s.async_stream().map(move |r| (i, r)).boxed_local())
-    ));
+    let mut streams =
+        pin!(select_all(subs.iter().enumerate().map(|(i, s)| {
+            s.async_stream().map(move |r| (i, r)).boxed_local()
+        })));
     let mut shutdown = pin!(shell::shutdown_signal());
     let mut failure: Option<String> = None;
     let mut plant_done = false;
@@ -272,7 +303,10 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
             Ok(_) => {}
             Err(_) => {
                 let _ = n.child.start_kill();
-                failure.get_or_insert(format!("{} did not stop within 5 s of SIGTERM; killed", n.name));
+                failure.get_or_insert(format!(
+                    "{} did not stop within 5 s of SIGTERM; killed",
+                    n.name
+                ));
             }
         }
     }
@@ -283,7 +317,13 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
         t.dedup_by_key(|m| m.header.stamp.nanos());
     }
     if let Some(f) = failure {
-        bail!("{f}{}", opts.log_dir.as_ref().map(|d| format!(" (node logs in {})", d.display())).unwrap_or_default());
+        bail!(
+            "{f}{}",
+            opts.log_dir
+                .as_ref()
+                .map(|d| format!(" (node logs in {})", d.display()))
+                .unwrap_or_default()
+        );
     }
     Ok(report)
 }
@@ -291,7 +331,9 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
 /// The directory of the running executable, where cargo puts the node binaries.
 pub fn sibling_bin_dir() -> Result<PathBuf> {
     let exe = std::env::current_exe().context("cannot find the running executable")?;
-    let dir = exe.parent().ok_or_else(|| anyhow!("executable has no directory"))?;
+    let dir = exe
+        .parent()
+        .ok_or_else(|| anyhow!("executable has no directory"))?;
     // Test binaries live in target/<profile>/deps.
     if dir.file_name().is_some_and(|n| n == "deps") {
         return Ok(dir.parent().unwrap_or(Path::new(".")).to_path_buf());

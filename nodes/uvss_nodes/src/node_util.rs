@@ -13,10 +13,12 @@ pub fn dof_arg(args: &[String]) -> Result<usize> {
     let name = args
         .get(pos + 1)
         .ok_or_else(|| anyhow!("--dof needs a value (one of {})", DOF_NAMES.join(", ")))?;
-    DOF_NAMES
-        .iter()
-        .position(|d| d == name)
-        .ok_or_else(|| anyhow!("--dof {name}: unknown DOF (one of {})", DOF_NAMES.join(", ")))
+    DOF_NAMES.iter().position(|d| d == name).ok_or_else(|| {
+        anyhow!(
+            "--dof {name}: unknown DOF (one of {})",
+            DOF_NAMES.join(", ")
+        )
+    })
 }
 
 /// The value of `--name VALUE` among the program's own arguments.
@@ -42,8 +44,16 @@ pub fn twist_array(t: &Twist) -> [f64; 6] {
 /// Six numbers as a twist.
 pub fn array_twist(v: &[f64; 6]) -> Twist {
     Twist {
-        linear: Vector3 { x: v[0], y: v[1], z: v[2] },
-        angular: Vector3 { x: v[3], y: v[4], z: v[5] },
+        linear: Vector3 {
+            x: v[0],
+            y: v[1],
+            z: v[2],
+        },
+        angular: Vector3 {
+            x: v[3],
+            y: v[4],
+            z: v[5],
+        },
     }
 }
 

@@ -27,6 +27,14 @@ pub fn reliable_qos() -> QosProfile {
         .history(History::KeepLast { depth: 10 })
 }
 
+/// The QoS of the suite's internal per-step topics (acceleration, thruster telemetry, control
+/// signals, thruster commands): best-effort, keep-last 10. On loopback nothing is lost but to
+/// overload, and lockstep covers a loss with its timeout; reliability would double the packets
+/// per step (data plus acknowledgements) on the suite's critical path.
+pub fn internal_qos() -> QosProfile {
+    best_effort_qos()
+}
+
 /// Best-effort keep-last 10: a reader with it matches best-effort and reliable writers alike
 /// (simulators and `ros2 bag play` publish `/clock` either way).
 pub fn best_effort_qos() -> QosProfile {
@@ -134,7 +142,15 @@ impl Shell {
 
     /// A reliable publisher on `name` (resolved and remapped).
     pub fn publisher<M: RosMessage>(&mut self, name: &str) -> Result<Publisher<M>> {
-        let qos = reliable_qos();
+        self.publisher_with(name, reliable_qos())
+    }
+
+    /// A publisher with its own QoS.
+    pub fn publisher_with<M: RosMessage>(
+        &mut self,
+        name: &str,
+        qos: QosProfile,
+    ) -> Result<Publisher<M>> {
         let topic = self.topic::<M>(name, &qos)?;
         self.node
             .create_publisher(&topic, Some(qos))
@@ -170,6 +186,18 @@ impl Shell {
             }
         });
         Ok(())
+    }
+
+    /// Wait until `publisher` has at least `readers` matched readers: the first sample of a
+    /// volatile topic reaches only readers matched when it is written. Polls the match count.
+    pub async fn wait_for_readers<M: serde::Serialize>(
+        &self,
+        publisher: &Publisher<M>,
+        readers: usize,
+    ) {
+        while publisher.get_subscription_count(&self.node) < readers {
+            tokio::time::sleep(std::time::Duration::from_millis(5)).await;
+        }
     }
 
     pub fn info(&self, msg: &str) {

@@ -1,15 +1,16 @@
 //! `plant_simulator`: the 6-DOF vehicle (`uvss_core::plant::SixDofPlant`) with its six
-//! thrusters' physics. Publishes, per control step, `odometry` (pose in `odom`, ENU; twist in
-//! `base_link`, FLU), `acceleration`, `<dof>/thruster_telemetry`, `/clock` and `/tf`; consumes
-//! `<dof>/thruster_command`.
+//! thrusters' physics. Publishes, per control step, `<dof>/feedback` (v, dv/dt, thrust and rotor
+//! speed of each DOF, FLU), `odometry` (pose in `odom`, ENU; twist in `base_link`, FLU), `/clock`
+//! and `/tf`; consumes `<dof>/thruster_command`.
 //!
 //! Lockstep: step k → k+1 only once all six commands of step k have arrived; a command missing
 //! for `step_timeout_s` is warned about, counted, and the last one is used. Realtime: paced by
 //! the wall clock, using the newest commands.
 //!
 //! Own arguments: `--duration SECONDS` (sim time, then exit), `--wait-readers N` (start once
-//! `odometry` has N readers; default 7, the suite's six velocity controllers and the
-//! spatial-attitude controller; 0 starts at once), `--stats FILE` (timing summary, JSON).
+//! every feedback topic has N readers, its velocity and thruster controller, and `odometry` the
+//! spatial-attitude controller; default 2, 0 starts at once), `--stats FILE` (timing summary,
+//! JSON).
 
 use std::pin::pin;
 use std::time::{Duration, Instant};
@@ -20,24 +21,32 @@ use uvss_core::param_file::RunMode;
 use uvss_core::plant::{SixDofPlant, Thruster, DOF_NAMES};
 use uvss_core::presets::{paper, DragLaw, PaperVehicle};
 use uvss_msgs::{
-    Accel, AccelStamped, Clock, Odometry, Point, Pose, PoseWithCovariance, Quaternion, TfMessage,
-    ThrusterCommand, ThrusterTelemetry, Transform, TransformStamped, TwistWithCovariance, Vector3,
+    Clock, DofFeedback, Odometry, Point, Pose, PoseWithCovariance, Quaternion, TfMessage,
+    ThrusterCommand, Transform, TransformStamped, TwistWithCovariance, Vector3,
 };
 use uvss_nodes::frames::{self, BODY_SIGN};
 use uvss_nodes::node_util::{array_twist, flag_value};
-use uvss_nodes::shell::{run_node, shutdown_signal, Shell};
+use uvss_nodes::shell::{internal_qos, run_node, shutdown_signal, Shell};
 use uvss_nodes::stamp;
+
+/// Lockstep: how long to wait for a step's commands before sending the step again.
+const RESEND: Duration = Duration::from_millis(20);
 
 struct Outputs {
     odometry: ros2_client::Publisher<Odometry>,
-    acceleration: ros2_client::Publisher<AccelStamped>,
-    telemetry: Vec<ros2_client::Publisher<ThrusterTelemetry>>,
+    feedback: Vec<ros2_client::Publisher<DofFeedback>>,
     clock: ros2_client::Publisher<Clock>,
     tf: ros2_client::Publisher<TfMessage>,
 }
 
 /// Publish everything the controllers need for step `k`, in FLU/ENU.
-async fn publish_step(out: &Outputs, plant: &SixDofPlant, commands_frd: &[f64; 6], k: u64, rate: f64) {
+async fn publish_step(
+    out: &Outputs,
+    plant: &SixDofPlant,
+    commands_frd: &[f64; 6],
+    k: u64,
+    rate: f64,
+) {
     let state = plant.state();
     let eta = state.pose;
     let nu = frames::body(&state.velocity);
@@ -45,29 +54,35 @@ async fn publish_step(out: &Outputs, plant: &SixDofPlant, commands_frd: &[f64; 6
     let header = stamp::header(k, rate, "odom");
     let p = frames::world_position([eta[0], eta[1], eta[2]]);
     let q = frames::attitude_to_enu(eta[3], eta[4], eta[5]);
-    let orientation = Quaternion { x: q.i, y: q.j, z: q.k, w: q.w };
-    let position = Point { x: p[0], y: p[1], z: p[2] };
+    let orientation = Quaternion {
+        x: q.i,
+        y: q.j,
+        z: q.k,
+        w: q.w,
+    };
+    let position = Point {
+        x: p[0],
+        y: p[1],
+        z: p[2],
+    };
     let nu_a: [f64; 6] = std::array::from_fn(|i| nu[i]);
-    let _ = out.clock.async_publish(Clock { clock: header.stamp }).await;
     for i in 0..6 {
         let r = plant.thruster_reading(i);
-        let _ = out.telemetry[i]
-            .async_publish(ThrusterTelemetry {
+        let _ = out.feedback[i]
+            .async_publish(DofFeedback {
                 header: stamp::header(k, rate, "base_link"),
                 step: k,
+                velocity: nu[i],
+                acceleration: accel[i],
                 thrust: BODY_SIGN[i] * r.thrust,
                 rotor_speed: BODY_SIGN[i] * r.rotor_speed,
             })
             .await;
     }
     let _ = out
-        .acceleration
-        .async_publish(AccelStamped {
-            header: stamp::header(k, rate, "base_link"),
-            accel: Accel {
-                linear: Vector3 { x: accel[0], y: accel[1], z: accel[2] },
-                angular: Vector3 { x: accel[3], y: accel[4], z: accel[5] },
-            },
+        .clock
+        .async_publish(Clock {
+            clock: header.stamp,
         })
         .await;
     let _ = out
@@ -75,8 +90,17 @@ async fn publish_step(out: &Outputs, plant: &SixDofPlant, commands_frd: &[f64; 6
         .async_publish(Odometry {
             header: header.clone(),
             child_frame_id: "base_link".into(),
-            pose: PoseWithCovariance { pose: Pose { position, orientation }, covariance: [0.0; 36] },
-            twist: TwistWithCovariance { twist: array_twist(&nu_a), covariance: [0.0; 36] },
+            pose: PoseWithCovariance {
+                pose: Pose {
+                    position,
+                    orientation,
+                },
+                covariance: [0.0; 36],
+            },
+            twist: TwistWithCovariance {
+                twist: array_twist(&nu_a),
+                covariance: [0.0; 36],
+            },
         })
         .await;
     let _ = out
@@ -86,7 +110,11 @@ async fn publish_step(out: &Outputs, plant: &SixDofPlant, commands_frd: &[f64; 6
                 header,
                 child_frame_id: "base_link".into(),
                 transform: Transform {
-                    translation: Vector3 { x: p[0], y: p[1], z: p[2] },
+                    translation: Vector3 {
+                        x: p[0],
+                        y: p[1],
+                        z: p[2],
+                    },
                     rotation: orientation,
                 },
             }],
@@ -108,15 +136,20 @@ async fn run() -> Result<()> {
     let parse = |name: &str, default: f64| -> Result<f64> {
         match flag_value(&own, name) {
             None => Ok(default),
-            Some(v) => v.parse::<f64>().ok().filter(|x| x.is_finite() && *x >= 0.0)
+            Some(v) => v
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite() && *x >= 0.0)
                 .ok_or_else(|| anyhow!("{name} {v}: expected a number >= 0")),
         }
     };
     let duration_s = parse("--duration", f64::INFINITY)?;
-    let wait_readers = parse("--wait-readers", 7.0)? as usize;
+    let wait_readers = parse("--wait-readers", 2.0)? as usize;
     let stats_file = flag_value(&own, "--stats").map(String::from);
 
-    let set = shell.params.vehicle_set(&paper(PaperVehicle::Light, DragLaw::Quadratic))?;
+    let set = shell
+        .params
+        .vehicle_set(&paper(PaperVehicle::Light, DragLaw::Quadratic))?;
     let thrusters: Vec<Thruster> = set
         .real_thrusters
         .iter()
@@ -130,32 +163,35 @@ async fn run() -> Result<()> {
 
     let outputs = Outputs {
         odometry: shell.publisher("odometry")?,
-        acceleration: shell.publisher("acceleration")?,
-        telemetry: DOF_NAMES
+        feedback: DOF_NAMES
             .iter()
-            .map(|d| shell.publisher(&format!("{d}/thruster_telemetry")))
+            .map(|d| shell.publisher_with(&format!("{d}/feedback"), internal_qos()))
             .collect::<Result<_>>()?,
         clock: shell.publisher("/clock")?,
         tf: shell.publisher("/tf")?,
     };
     let command_subs: Vec<ros2_client::Subscription<ThrusterCommand>> = DOF_NAMES
         .iter()
-        .map(|d| shell.subscription(&format!("{d}/thruster_command")))
+        .map(|d| shell.subscription_with(&format!("{d}/thruster_command"), internal_qos()))
         .collect::<Result<_>>()?;
     shell.spawn_spinner()?;
 
     let mut shutdown = pin!(shutdown_signal());
     // Start once the controllers are listening, so that step 0 reaches all of them.
     let waiting_since = Instant::now();
-    // Every controller's readers must be matched: odometry (six velocity controllers and the
-    // spatial-attitude controller), acceleration (six), each telemetry (velocity and thruster
-    // controller), and a writer on each command topic.
+    // Every controller's readers must be matched before step 0: each feedback topic's
+    // (velocity and thruster controller), odometry's (spatial-attitude controller), and a writer
+    // on each command topic.
     let ready = |shell: &Shell| {
         wait_readers == 0
-            || (outputs.odometry.get_subscription_count(&shell.node) >= wait_readers
-                && outputs.acceleration.get_subscription_count(&shell.node) >= wait_readers.min(6)
-                && outputs.telemetry.iter().all(|t| t.get_subscription_count(&shell.node) >= 2)
-                && command_subs.iter().all(|s| s.get_publisher_count(&shell.node) > 0))
+            || (outputs
+                .feedback
+                .iter()
+                .all(|t| t.get_subscription_count(&shell.node) >= wait_readers)
+                && outputs.odometry.get_subscription_count(&shell.node) >= 1
+                && command_subs
+                    .iter()
+                    .all(|s| s.get_publisher_count(&shell.node) > 0))
     };
     while !ready(&shell) {
         tokio::select! {
@@ -171,9 +207,10 @@ async fn run() -> Result<()> {
         set.name, suite.run_mode
     ));
 
-    let mut commands = pin!(select_all(
-        command_subs.iter().enumerate().map(|(i, s)| s.async_stream().map(move |r| (i, r)).boxed_local())
-    ));
+    let mut commands =
+        pin!(select_all(command_subs.iter().enumerate().map(|(i, s)| {
+            s.async_stream().map(move |r| (i, r)).boxed_local()
+        })));
     let mut k: u64 = 0;
     let mut applied = [0.0f64; 6]; // FRD
     let mut received: [Option<u64>; 6] = [None; 6];
@@ -185,11 +222,14 @@ async fn run() -> Result<()> {
     let period = Duration::from_secs_f64(dt);
     let mut published_at = Instant::now();
     publish_step(&outputs, &plant, &applied, k, rate).await;
-    let mut deadline = tokio::time::Instant::now() + match suite.run_mode {
-        RunMode::Lockstep => timeout,
-        RunMode::Realtime => period,
-    };
+    let mut deadline = tokio::time::Instant::now()
+        + match suite.run_mode {
+            RunMode::Lockstep => timeout,
+            RunMode::Realtime => period,
+        };
     let mut arrived_this_step = [false; 6];
+    let mut resends: u64 = 0;
+    let mut resend_at = tokio::time::Instant::now() + RESEND;
 
     loop {
         let all_in = arrived_this_step.iter().all(|x| *x);
@@ -223,6 +263,14 @@ async fn run() -> Result<()> {
                     }
                     continue;
                 }
+                _ = tokio::time::sleep_until(resend_at), if suite.run_mode == RunMode::Lockstep => {
+                    // A best-effort sample of this step went missing (typically while the
+                    // graph settles): send the step again; the controllers answer repeats.
+                    publish_step(&outputs, &plant, &applied, k, rate).await;
+                    resends += 1;
+                    resend_at = tokio::time::Instant::now() + RESEND;
+                    continue;
+                }
                 _ = tokio::time::sleep_until(deadline) => {
                     let late: Vec<&str> = (0..6).filter(|i| !arrived_this_step[*i]).map(|i| DOF_NAMES[i]).collect();
                     if !late.is_empty() {
@@ -240,6 +288,7 @@ async fn run() -> Result<()> {
         arrived_this_step = [false; 6];
         published_at = Instant::now();
         publish_step(&outputs, &plant, &applied, k, rate).await;
+        resend_at = tokio::time::Instant::now() + RESEND;
         deadline = match suite.run_mode {
             RunMode::Lockstep => tokio::time::Instant::now() + timeout,
             RunMode::Realtime => deadline + period,
@@ -251,7 +300,7 @@ async fn run() -> Result<()> {
     let wall = started.elapsed().as_secs_f64();
     latencies_us.sort_by(f64::total_cmp);
     let summary = format!(
-        "{{\"steps\": {k}, \"sim_seconds\": {:.6}, \"wall_seconds\": {wall:.6}, \"real_time_factor\": {:.4}, \"missed_steps\": {missed}, \"rejected_inputs\": {rejected}, \"latency_us_p50\": {:.1}, \"latency_us_p99\": {:.1}}}",
+        "{{\"steps\": {k}, \"sim_seconds\": {:.6}, \"wall_seconds\": {wall:.6}, \"real_time_factor\": {:.4}, \"missed_steps\": {missed}, \"resent_steps\": {resends}, \"rejected_inputs\": {rejected}, \"latency_us_p50\": {:.1}, \"latency_us_p99\": {:.1}}}",
         k as f64 * dt,
         k as f64 * dt / wall,
         percentile(&latencies_us, 0.5),

@@ -1,12 +1,17 @@
 //! `spatial_attitude_controller`: passes `cmd_vel` (held) to `velocity_setpoint`, or drives the
-//! vehicle to `goal_pose` with `uvss_core::control::spatial::SpatialController`; one setpoint
-//! per control step, stamped with the step of the odometry it answers.
+//! vehicle to `goal_pose` with `uvss_core::control::spatial::SpatialController`. On the
+//! odometry of step k it publishes the setpoint of step k+1 (and, the first time, of step k):
+//! the velocity controllers have it before the plant's step k+1, so this loop is off the
+//! per-step critical path; scheduled steps still apply at their exact step, and the outer loop
+//! acts on a pose one step old.
 
 use std::pin::pin;
 
 use anyhow::Result;
 use futures::StreamExt;
-use uvss_core::control::spatial::{Goal, PlanarPose, SpatialController, SpatialEvent, SpatialParams};
+use uvss_core::control::spatial::{
+    Goal, PlanarPose, SpatialController, SpatialEvent, SpatialParams,
+};
 use uvss_core::nalgebra::{Quaternion, UnitQuaternion};
 use uvss_msgs::{Odometry, PoseStamped, Twist, TwistStamped};
 use uvss_nodes::node_util::{array_twist, twist_array};
@@ -26,7 +31,9 @@ fn yaw_of(q: &uvss_msgs::Quaternion) -> Option<f64> {
 async fn run() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let (mut shell, _) = Shell::start("spatial_attitude_controller", args)?;
-    let params: SpatialParams = shell.params.typed(&shell.name, "", &SpatialParams::default())?;
+    let params: SpatialParams = shell
+        .params
+        .typed(&shell.name, "", &SpatialParams::default())?;
     params.validate(&shell.name)?;
     let mut controller = SpatialController::new(params)?;
     let rate = shell.suite.control_rate_hz;
@@ -36,12 +43,24 @@ async fn run() -> Result<()> {
     let odometry_sub = shell.subscription::<Odometry>("odometry")?;
     let setpoint_pub = shell.publisher::<TwistStamped>("velocity_setpoint")?;
     shell.spawn_spinner()?;
+    // `--wait-readers N`: the setpoint of step 0 must reach all N velocity controllers.
+    let (own, _) = uvss_nodes::ros_args::parse(&std::env::args().skip(1).collect::<Vec<_>>())?;
+    let wait_readers: usize = uvss_nodes::node_util::flag_value(&own, "--wait-readers")
+        .map(|v| {
+            v.parse()
+                .map_err(|_| anyhow::anyhow!("--wait-readers {v}: expected a count"))
+        })
+        .transpose()?
+        .unwrap_or(0);
+    shell.wait_for_readers(&setpoint_pub, wait_readers).await;
 
     let mut cmds = pin!(cmd_sub.async_stream());
     let mut goals = pin!(goal_sub.async_stream());
     let mut odometry = pin!(odometry_sub.async_stream());
     let mut shutdown = pin!(shutdown_signal());
     let mut now_s = 0.0;
+    let mut next_step: Option<u64> = None;
+    let mut sent: Vec<TwistStamped> = Vec::new();
     let mut rejected: u64 = 0;
     let mut reject = |shell: &Shell, what: String| {
         rejected += 1;
@@ -79,14 +98,30 @@ async fn run() -> Result<()> {
                         reject(&shell, "odometry: `pose.pose.orientation` is not a rotation".into());
                         continue;
                     };
-                    let pose = PlanarPose { position: [p.x, p.y, p.z], yaw };
-                    let (setpoint, event) = controller.step(now_s, &pose);
-                    if event == SpatialEvent::Arrived {
-                        shell.info(&format!("goal reached at ({:.3}, {:.3}, {:.3}), yaw {:.3}", p.x, p.y, p.z, yaw));
+                    if next_step == Some(k + 1) {
+                        // The plant repeats step k: repeat the setpoints already sent.
+                        for m in &sent {
+                            let _ = setpoint_pub.async_publish(m.clone()).await;
+                        }
+                        continue;
                     }
-                    let _ = setpoint_pub
-                        .async_publish(TwistStamped { header: stamp::header(k, rate, "base_link"), twist: array_twist(&setpoint) })
-                        .await;
+                    let pose = PlanarPose { position: [p.x, p.y, p.z], yaw };
+                    let first = next_step.is_none();
+                    sent.clear();
+                    for step in [k, k + 1] {
+                        if step < k + 1 && !first {
+                            continue;
+                        }
+                        let t = step as f64 / rate;
+                        let (setpoint, event) = controller.step(t, &pose);
+                        if event == SpatialEvent::Arrived {
+                            shell.info(&format!("goal reached at ({:.3}, {:.3}, {:.3}), yaw {:.3}", p.x, p.y, p.z, yaw));
+                        }
+                        let m = TwistStamped { header: stamp::header(step, rate, "base_link"), twist: array_twist(&setpoint) };
+                        let _ = setpoint_pub.async_publish(m.clone()).await;
+                        sent.push(m);
+                    }
+                    next_step = Some(k + 1);
                 }
                 Err(e) => reject(&shell, format!("odometry: undecodable message: {e:?}")),
             },

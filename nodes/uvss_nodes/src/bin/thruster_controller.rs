@@ -2,7 +2,7 @@
 //! model T_d·dτ_m/dt + τ_m = K_d·u (adaptively, with the nominal parameters, or passing u
 //! straight to a first-order thruster).
 //!
-//! Subscribes `<dof>/control` and `<dof>/thruster_telemetry`; for each step with both it runs
+//! Subscribes `<dof>/control` and `<dof>/feedback`; for each step with both it runs
 //! `uvss_core::control::thruster::ThrusterController::step` and publishes
 //! `<dof>/thruster_command` and `<dof>/thruster_state`.
 
@@ -13,10 +13,10 @@ use futures::StreamExt;
 use uvss_core::control::thruster::{ThrusterControlParams, ThrusterController, ThrusterFeedback};
 use uvss_core::plant::DOF_NAMES;
 use uvss_core::presets::{paper, DragLaw, PaperVehicle};
-use uvss_msgs::{ControlSignal, ThrusterCommand, ThrusterState, ThrusterTelemetry};
+use uvss_msgs::{ControlSignal, DofFeedback, ThrusterCommand, ThrusterState};
 use uvss_nodes::join::StepJoin;
 use uvss_nodes::node_util::dof_arg;
-use uvss_nodes::shell::{run_node, shutdown_signal, Shell};
+use uvss_nodes::shell::{internal_qos, run_node, shutdown_signal, Shell};
 use uvss_nodes::stamp;
 
 #[derive(Default)]
@@ -43,18 +43,26 @@ async fn run() -> Result<()> {
     let mut controller = ThrusterController::new(params)?;
     let rate = shell.suite.control_rate_hz;
 
-    let control_sub = shell.subscription::<ControlSignal>(&format!("{dof_name}/control"))?;
-    let telemetry_sub = shell.subscription::<ThrusterTelemetry>(&format!("{dof_name}/thruster_telemetry"))?;
-    let command_pub = shell.publisher::<ThrusterCommand>(&format!("{dof_name}/thruster_command"))?;
+    let control_sub =
+        shell.subscription_with::<ControlSignal>(&format!("{dof_name}/control"), internal_qos())?;
+    let feedback_sub =
+        shell.subscription_with::<DofFeedback>(&format!("{dof_name}/feedback"), internal_qos())?;
+    let command_pub = shell.publisher_with::<ThrusterCommand>(
+        &format!("{dof_name}/thruster_command"),
+        internal_qos(),
+    )?;
     let state_pub = shell.publisher::<ThrusterState>(&format!("{dof_name}/thruster_state"))?;
     shell.spawn_spinner()?;
     shell.info(&format!("driving the {dof_name} thruster"));
+    // The plant must hear step 0.
+    shell.wait_for_readers(&command_pub, 1).await;
 
     let mut control = pin!(control_sub.async_stream());
-    let mut telemetry = pin!(telemetry_sub.async_stream());
+    let mut feedback_stream = pin!(feedback_sub.async_stream());
     let mut shutdown = pin!(shutdown_signal());
     let mut join = StepJoin::<Inputs>::default();
     let mut last_step: Option<u64> = None;
+    let mut last_command: Option<ThrusterCommand> = None;
     let mut rejected: u64 = 0;
     let mut reject = |shell: &Shell, what: String| {
         rejected += 1;
@@ -65,27 +73,40 @@ async fn run() -> Result<()> {
             _ = &mut shutdown => break,
             Some(r) = control.next() => match r {
                 Ok((m, _)) if !m.u.is_finite() => reject(&shell, format!("control: `u` = {} is not finite", m.u)),
+                Ok((m, _)) if join.last_done() == Some(m.step) => {
+                    if let Some(c) = &last_command { let _ = command_pub.async_publish(c.clone()).await; }
+                }
                 Ok((m, _)) => if let Some(e) = join.entry(m.step) { e.u = Some(m.u) },
                 Err(e) => reject(&shell, format!("control: undecodable message: {e:?}")),
             },
-            Some(r) = telemetry.next() => match r {
+            Some(r) = feedback_stream.next() => match r {
                 Ok((m, _)) if !(m.thrust.is_finite() && m.rotor_speed.is_finite()) =>
-                    reject(&shell, format!("thruster_telemetry: `thrust` = {}, `rotor_speed` = {}: not finite", m.thrust, m.rotor_speed)),
+                    reject(&shell, format!("feedback: `thrust` = {}, `rotor_speed` = {}: not finite", m.thrust, m.rotor_speed)),
+                Ok((m, _)) if join.last_done() == Some(m.step) => {
+                    // The plant repeats a step whose command it is missing: repeat ours.
+                    if let Some(c) = &last_command { let _ = command_pub.async_publish(c.clone()).await; }
+                }
                 Ok((m, _)) => if let Some(e) = join.entry(m.step) {
                     e.feedback = Some(ThrusterFeedback { rotor_speed: m.rotor_speed, thrust: m.thrust });
                 },
-                Err(e) => reject(&shell, format!("thruster_telemetry: undecodable message: {e:?}")),
+                Err(e) => reject(&shell, format!("feedback: undecodable message: {e:?}")),
             },
         }
         while let Some((k, input)) = join.take_ready(Inputs::complete) {
-            let (Some(u), Some(feedback)) = (input.u, input.feedback) else { continue };
+            let (Some(u), Some(feedback)) = (input.u, input.feedback) else {
+                continue;
+            };
             let steps = last_step.map_or(1, |l| k.saturating_sub(l).max(1));
             last_step = Some(k);
             let out = controller.step(u, &feedback, steps as f64 / rate);
             let header = stamp::header(k, rate, "base_link");
-            let _ = command_pub
-                .async_publish(ThrusterCommand { header: header.clone(), step: k, command: out.command })
-                .await;
+            let command = ThrusterCommand {
+                header: header.clone(),
+                step: k,
+                command: out.command,
+            };
+            let _ = command_pub.async_publish(command.clone()).await;
+            last_command = Some(command);
             let _ = state_pub
                 .async_publish(ThrusterState {
                     header,

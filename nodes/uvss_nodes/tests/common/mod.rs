@@ -1,0 +1,56 @@
+//! Helpers of the system tests: they start real node processes over DDS. The whole test run is
+//! inside a loopback-only network namespace (`launch-scripts/check.sh`), so no test traffic
+//! leaves the machine; the children are told `ROS_LOCALHOST_ONLY=1` as well.
+
+#![allow(dead_code, clippy::unwrap_used)]
+
+use std::path::PathBuf;
+
+use uvss_core::param_file::render_vehicle_set;
+use uvss_core::presets::VehicleSet;
+use uvss_nodes::launch::{launch, LaunchOptions, LaunchReport, Thrusters};
+
+/// Directory of the node binaries cargo built for these tests.
+pub fn bin_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_BIN_EXE_plant_simulator"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
+}
+
+/// A parameter file of `set` in a fresh temporary directory (kept for the logs).
+pub fn params_file(set: &VehicleSet, test: &str) -> (PathBuf, PathBuf) {
+    let dir = std::env::temp_dir().join(format!("uvss-{test}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("params.yaml");
+    std::fs::write(&file, render_vehicle_set(set).unwrap()).unwrap();
+    (file, dir)
+}
+
+/// Launch the suite in lockstep with ideal thrusters and the given steps.
+pub fn run_suite(
+    set: &VehicleSet,
+    test: &str,
+    duration_s: f64,
+    steps: &[&str],
+    thrusters: Thrusters,
+) -> LaunchReport {
+    std::env::set_var("ROS_LOCALHOST_ONLY", "1");
+    let (file, dir) = params_file(set, test);
+    let opts = LaunchOptions {
+        bin_dir: bin_dir(),
+        params: vec![file],
+        run_mode: Some(uvss_core::param_file::RunMode::Lockstep),
+        duration_s,
+        steps: steps.iter().map(|s| s.to_string()).collect(),
+        thrusters: Some(thrusters),
+        log_dir: Some(dir.join("logs")),
+        extra_params: vec![],
+    };
+    let rt = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .unwrap();
+    rt.block_on(launch(&opts)).unwrap()
+}
