@@ -7,7 +7,7 @@ Each struct mirrors its .msg field for field; the typename is the DDS name ROS 2
 from dataclasses import dataclass, field
 
 from cyclonedds.idl import IdlStruct
-from cyclonedds.idl.types import array, int8, int32, sequence, uint32, uint64, float64
+from cyclonedds.idl.types import array, int8, int32, sequence, uint8, uint32, float64
 
 
 @dataclass
@@ -105,4 +105,18 @@ class TuningState(IdlStruct, typename="uvss_msgs::msg::dds_::TuningState_"):
 
 @dataclass
 class Gid(IdlStruct, typename="rmw_dds_common::msg::dds_::Gid_"):
-    data: array[int8, 16] = field(default_factory=lambda: [0] * 16)
+    data: array[uint8, 16] = field(default_factory=lambda: [0] * 16)
+
+
+@dataclass
+class NodeEntitiesInfo(IdlStruct, typename="rmw_dds_common::msg::dds_::NodeEntitiesInfo_"):
+    node_namespace: str = ""
+    node_name: str = ""
+    reader_gid_seq: sequence[Gid] = field(default_factory=list)
+    writer_gid_seq: sequence[Gid] = field(default_factory=list)
+
+
+@dataclass
+class ParticipantEntitiesInfo(IdlStruct, typename="rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_"):
+    gid: Gid = field(default_factory=Gid)
+    node_entities_info_seq: sequence[NodeEntitiesInfo] = field(default_factory=list)

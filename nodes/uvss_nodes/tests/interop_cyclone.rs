@@ -1,0 +1,37 @@
+//! A real non-Rust ROS 2 peer: Cyclone DDS (the ROS 2 Tier-1 middleware) through its Python
+//! binding commands the suite exactly as `ros2 topic pub /uuv/cmd_vel` does, decodes odometry
+//! and the surge tuning state, sees the surge step converge within the paper's bounds, and finds
+//! all fourteen nodes in `ros_discovery_info` (`tests/peer/interop_peer.py`).
+
+#![allow(clippy::unwrap_used)] // test helpers: a failed unwrap is a failed test
+
+mod common;
+
+use std::process::Command;
+
+use uvss_core::presets::{paper, DragLaw, PaperVehicle};
+use uvss_nodes::launch::Thrusters;
+
+#[test]
+fn cyclone_peer_commands_the_suite_and_decodes_it() {
+    let suite = std::thread::spawn(|| {
+        let set = paper(PaperVehicle::Light, DragLaw::Quadratic);
+        common::run_suite(&set, "interop", 12.0, &[], Thrusters::Ideal)
+    });
+    let script =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/peer/interop_peer.py");
+    let out = Command::new("python3")
+        .arg(&script)
+        .args(["--timeout", "90"])
+        .output()
+        .unwrap();
+    let report = suite.join().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    eprintln!("{stdout}");
+    assert!(
+        out.status.success(),
+        "the Cyclone peer's checks failed:\n{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(report.tuning[0].len() > 1000, "the suite ran");
+}

@@ -1,0 +1,106 @@
+"""A ROS 2 user on Cyclone DDS, the ROS 2 Tier-1 middleware: it commands the uvss suite as
+`ros2 topic pub /uuv/cmd_vel geometry_msgs/msg/Twist "{linear: {x: -1.0}}"` does and checks,
+from what it decodes, that the surge velocity reaches -1 m/s and that mu and C converge.
+
+Exit code 0 when every check holds; the findings are printed as JSON either way.
+Usage: interop_peer.py [--timeout SECONDS]
+"""
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from cyclonedds.core import Policy, Qos  # noqa: E402
+from cyclonedds.domain import DomainParticipant  # noqa: E402
+from cyclonedds.pub import DataWriter  # noqa: E402
+from cyclonedds.sub import DataReader  # noqa: E402
+from cyclonedds.topic import Topic  # noqa: E402
+
+from ros2_types import Odometry, ParticipantEntitiesInfo, TuningState, Twist, Vector3  # noqa: E402
+
+EXPECTED_NODES = (
+    ["plant_simulator", "spatial_attitude_controller"]
+    + [f"velocity_controller_{d}" for d in ("surge", "sway", "heave", "roll", "pitch", "yaw")]
+    + [f"thruster_controller_{d}" for d in ("surge", "sway", "heave", "roll", "pitch", "yaw")]
+)
+SETTLE_AFTER_STEP_S = 2.5
+
+
+def main() -> int:
+    timeout = float(sys.argv[sys.argv.index("--timeout") + 1]) if "--timeout" in sys.argv else 90.0
+    dp = DomainParticipant(0)
+    reliable = Qos(Policy.Reliability.Reliable(max_blocking_time=1), Policy.History.KeepLast(10))
+    # As `ros2 topic pub`: reliable, volatile, keep-last 10.
+    cmd = DataWriter(dp, Topic(dp, "rt/uuv/cmd_vel", Twist), qos=reliable)
+    odom = DataReader(dp, Topic(dp, "rt/uuv/odometry", Odometry), qos=Qos(
+        Policy.Reliability.Reliable(max_blocking_time=1), Policy.History.KeepLast(2000)))
+    tuning = DataReader(dp, Topic(dp, "rt/uuv/surge/tuning_state", TuningState), qos=Qos(
+        Policy.Reliability.Reliable(max_blocking_time=1), Policy.History.KeepLast(2000)))
+    graph = DataReader(dp, Topic(dp, "ros_discovery_info", ParticipantEntitiesInfo), qos=Qos(
+        Policy.Reliability.Reliable(max_blocking_time=1), Policy.Durability.TransientLocal,
+        Policy.History.KeepLast(100)))
+
+    states, velocities, nodes = [], {}, {}
+    step_at = None
+    end = time.time() + timeout
+    last_pub = 0.0
+    while time.time() < end:
+        if time.time() - last_pub > 0.2:
+            cmd.write(Twist(linear=Vector3(x=-1.0)))
+            last_pub = time.time()
+        for s in tuning.take(N=2000):
+            if isinstance(s, TuningState):
+                states.append(s)
+                t = s.header.stamp.sec + 1e-9 * s.header.stamp.nanosec
+                if step_at is None and s.setpoint == -1.0:
+                    step_at = t
+        for s in odom.take(N=2000):
+            if isinstance(s, Odometry):
+                t = s.header.stamp.sec + 1e-9 * s.header.stamp.nanosec
+                velocities[t] = s.twist.twist.linear.x
+        for s in graph.take(N=100):
+            if isinstance(s, ParticipantEntitiesInfo):
+                for n in s.node_entities_info_seq:
+                    nodes[f"{n.node_namespace}/{n.node_name}"] = True
+        if step_at is not None and states:
+            t_last = states[-1].header.stamp.sec + 1e-9 * states[-1].header.stamp.nanosec
+            if t_last - step_at >= SETTLE_AFTER_STEP_S and all(
+                    f"/uuv/{n}" in nodes for n in EXPECTED_NODES):
+                break
+        time.sleep(0.01)
+
+    findings = {"tuning_states": len(states), "odometry": len(velocities), "nodes": sorted(nodes)}
+    ok = True
+
+    def check(name, cond, value):
+        nonlocal ok
+        findings[name] = {"ok": bool(cond), "value": value}
+        ok = ok and bool(cond)
+
+    check("step_seen", step_at is not None, step_at)
+    missing = [n for n in EXPECTED_NODES if f"/uuv/{n}" not in nodes]
+    check("all_fourteen_nodes", not missing, missing)
+    if step_at is not None and velocities:
+        after = [v for t, v in sorted(velocities.items()) if t >= step_at]
+        check("velocity_reaches_step", bool(after) and abs(after[-1] + 1.0) < 0.01, after[-1] if after else None)
+        check("overshoot_below_1_percent", bool(after) and min(after) > -1.01, min(after) if after else None)
+        step_states = [s for s in states if s.setpoint == -1.0]
+        cycle_mu, last_cycles, stopped = [], None, False
+        for s in step_states:
+            stopped = stopped or (not s.tuning and s.cycles > 0)
+            if not stopped and s.cycles != last_cycles and s.mu == s.mu:
+                cycle_mu.append(s.mu)
+            last_cycles = s.cycles
+        mu_final = statistics.median(cycle_mu[-10:]) if cycle_mu else float("nan")
+        c_final = step_states[-1].c if step_states else float("nan")
+        check("mu_final_within_0.05_of_0.9", abs(mu_final - 0.9) <= 0.05, mu_final)
+        check("c_final_light_in_7_to_9.5", 7.0 <= c_final <= 9.5, c_final)
+    print(json.dumps(findings, indent=1))
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
