@@ -195,6 +195,20 @@ pub struct TfMessage {
 }
 ros_message!(TfMessage, "tf2_msgs", "TFMessage");
 
+/// rcl_interfaces/Log: what nodes write to `/rosout`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Log {
+    pub stamp: Time,
+    /// 10 debug, 20 info, 30 warn, 40 error, 50 fatal.
+    pub level: u8,
+    pub name: String,
+    pub msg: String,
+    pub file: String,
+    pub function: String,
+    pub line: u32,
+}
+ros_message!(Log, "rcl_interfaces", "Log");
+
 /// uvss_msgs/TuningState (see `msg/TuningState.msg`).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct TuningState {

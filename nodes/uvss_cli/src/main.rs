@@ -12,7 +12,7 @@ use uvss_cli::{
 use uvss_core::param_file::{render_vehicle_set, RunMode};
 use uvss_core::plant::DOF_NAMES;
 use uvss_core::presets::{by_name, PRESET_NAMES};
-use uvss_core::sim::metrics::step_metrics;
+use uvss_core::sim::metrics::{split_steps, step_metrics};
 use uvss_nodes::launch::{launch, sibling_bin_dir, LaunchOptions, Thrusters};
 
 #[derive(Parser)]
@@ -260,6 +260,7 @@ fn launch_and_report(
         thrusters,
         log_dir: Some(logs),
         extra_params: vec![],
+        goal: None,
     };
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
@@ -272,7 +273,10 @@ fn launch_and_report(
     let mut rows = Vec::new();
     for (i, dof) in DOF_NAMES.iter().enumerate() {
         let samples = report.samples(i);
-        if let Some(m) = step_metrics(&samples, (duration_s / 3.0).min(2.0)) {
+        for m in split_steps(&samples)
+            .into_iter()
+            .filter_map(|s| step_metrics(s, (duration_s / 3.0).min(2.0)))
+        {
             rows.push(serde_json::json!({
                 "dof": dof, "c_final": m.c_final, "mu_final": m.mu_final, "overshoot": m.overshoot,
                 "static_error": m.static_error, "settle_time": m.settle_time, "cycles": m.cycles,

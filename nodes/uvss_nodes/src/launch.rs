@@ -12,7 +12,7 @@ use tokio::process::{Child, Command};
 use uvss_core::param_file::RunMode;
 use uvss_core::plant::DOF_NAMES;
 use uvss_core::sim::metrics::Sample;
-use uvss_msgs::TuningState;
+use uvss_msgs::{Header, Log, Odometry, Pose, PoseStamped, TuningState};
 
 use crate::shell::{self, Shell};
 
@@ -43,6 +43,8 @@ pub struct LaunchOptions {
     pub log_dir: Option<PathBuf>,
     /// Extra `-p name:=value` for every node.
     pub extra_params: Vec<String>,
+    /// A goal pose (x, y, z in `odom`, ENU; yaw) for the launcher to send once the suite runs.
+    pub goal: Option<[f64; 4]>,
 }
 
 /// What a launch observed.
@@ -52,6 +54,10 @@ pub struct LaunchReport {
     pub tuning: [Vec<TuningState>; 6],
     /// The plant's timing summary (JSON), when it wrote one.
     pub plant_stats: Option<String>,
+    /// Everything the nodes wrote to `/rosout`: node name, level, message.
+    pub rosout: Vec<(String, u8, String)>,
+    /// Odometry, every 10 ms of sim time.
+    pub odometry: Vec<Odometry>,
 }
 
 impl LaunchReport {
@@ -175,6 +181,12 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
         .iter()
         .map(|d| observer.subscription(&format!("{d}/tuning_state")))
         .collect::<Result<_>>()?;
+    let rosout_sub = observer.subscription_with::<Log>(
+        "/rosout",
+        shell::reliable_qos().history(ros2_client::qos::History::KeepLast { depth: 1000 }),
+    )?;
+    let odometry_sub = observer.subscription::<Odometry>("odometry")?;
+    let goal_pub = observer.publisher::<PoseStamped>("goal_pose")?;
     observer.spawn_spinner()?;
 
     let mut common: Vec<String> = Vec::new();
@@ -254,6 +266,9 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
         pin!(select_all(subs.iter().enumerate().map(|(i, s)| {
             s.async_stream().map(move |r| (i, r)).boxed_local()
         })));
+    let mut rosout = pin!(rosout_sub.async_stream());
+    let mut odometry = pin!(odometry_sub.async_stream());
+    let mut goal_pending = opts.goal;
     let mut shutdown = pin!(shell::shutdown_signal());
     let mut failure: Option<String> = None;
     let mut plant_done = false;
@@ -275,6 +290,27 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
             Some((i, r)) = streams.next() => {
                 if let Ok((m, _)) = r {
                     report.tuning[i].push(m);
+                }
+            }
+            Some(r) = rosout.next() => {
+                if let Ok((m, _)) = r {
+                    report.rosout.push((m.name, m.level, m.msg));
+                }
+            }
+            Some(r) = odometry.next() => {
+                if let Ok((m, _)) = r {
+                    let ready = stamp_ms(&m) >= 100 && goal_pub.get_subscription_count(&observer.node) > 0;
+                    if let Some(g) = goal_pending.filter(|_| ready) {
+                        goal_pending = None;
+                        let (s, c) = (0.5 * g[3]).sin_cos();
+                        let mut pose = Pose::default();
+                        pose.position = uvss_msgs::Point { x: g[0], y: g[1], z: g[2] };
+                        pose.orientation = uvss_msgs::Quaternion { x: 0.0, y: 0.0, z: s, w: c };
+                        let _ = goal_pub.async_publish(PoseStamped { header: Header { stamp: m.header.stamp, frame_id: "odom".into() }, pose }).await;
+                    }
+                    if stamp_ms(&m) % 10 == 0 {
+                        report.odometry.push(m);
+                    }
                 }
             }
             _ = tokio::time::sleep(Duration::from_millis(200)) => {
@@ -326,6 +362,10 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
         );
     }
     Ok(report)
+}
+
+fn stamp_ms(m: &Odometry) -> u64 {
+    m.header.stamp.nanos() / 1_000_000
 }
 
 /// The directory of the running executable, where cargo puts the node binaries.

@@ -141,9 +141,56 @@ pub fn step_metrics(samples: &[Sample], tail_s: f64) -> Option<StepMetrics> {
     })
 }
 
+/// The series cut where the setpoint changes: one slice per velocity step, each starting at
+/// the first sample of its new setpoint. Samples before the first change (e.g. at rest) are not
+/// a step unless the series starts away from its setpoint.
+pub fn split_steps(samples: &[Sample]) -> Vec<&[Sample]> {
+    let mut starts: Vec<usize> = Vec::new();
+    if samples.first().is_some_and(|x| x.v_d != x.v) {
+        starts.push(0);
+    }
+    for i in 1..samples.len() {
+        if samples[i].v_d != samples[i - 1].v_d {
+            starts.push(i);
+        }
+    }
+    starts
+        .iter()
+        .enumerate()
+        .map(|(n, &a)| &samples[a..starts.get(n + 1).copied().unwrap_or(samples.len())])
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn steps_are_cut_at_setpoint_changes() {
+        let mk = |v_d: f64, v: f64| Sample {
+            v_d,
+            v,
+            ..Sample::default()
+        };
+        let s = vec![
+            mk(0.0, 0.0),
+            mk(0.0, 0.0),
+            mk(-1.0, 0.0),
+            mk(-1.0, -0.5),
+            mk(0.5, -1.0),
+        ];
+        let steps = split_steps(&s);
+        assert_eq!(
+            steps.iter().map(|x| x.len()).collect::<Vec<_>>(),
+            vec![2, 1]
+        );
+        assert_eq!(steps[0][0].v_d, -1.0);
+        assert_eq!(
+            split_steps(&s[2..]).len(),
+            2,
+            "a series that starts off its setpoint is a step"
+        );
+    }
 
     #[test]
     fn overshoot_settling_and_median() {

@@ -28,17 +28,17 @@ pub fn params_file(set: &VehicleSet, test: &str) -> (PathBuf, PathBuf) {
     (file, dir)
 }
 
-/// Launch the suite in lockstep with ideal thrusters and the given steps.
-pub fn run_suite(
+/// Options for a lockstep run of `set` with the given steps and thrusters.
+pub fn options(
     set: &VehicleSet,
     test: &str,
     duration_s: f64,
     steps: &[&str],
     thrusters: Thrusters,
-) -> LaunchReport {
+) -> LaunchOptions {
     std::env::set_var("ROS_LOCALHOST_ONLY", "1");
     let (file, dir) = params_file(set, test);
-    let opts = LaunchOptions {
+    LaunchOptions {
         bin_dir: bin_dir(),
         params: vec![file],
         run_mode: Some(uvss_core::param_file::RunMode::Lockstep),
@@ -47,10 +47,26 @@ pub fn run_suite(
         thrusters: Some(thrusters),
         log_dir: Some(dir.join("logs")),
         extra_params: vec![],
-    };
+        goal: None,
+    }
+}
+
+/// Run the suite with `opts` to the end.
+pub fn run(opts: &LaunchOptions) -> LaunchReport {
     let rt = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()
         .unwrap();
-    rt.block_on(launch(&opts)).unwrap()
+    rt.block_on(launch(opts)).unwrap()
+}
+
+/// Launch the suite in lockstep with the given steps and thrusters.
+pub fn run_suite(
+    set: &VehicleSet,
+    test: &str,
+    duration_s: f64,
+    steps: &[&str],
+    thrusters: Thrusters,
+) -> LaunchReport {
+    run(&options(set, test, duration_s, steps, thrusters))
 }
