@@ -166,6 +166,11 @@ impl ParamFile {
     /// Lay `other` over this file: its values win, block by block and key by key (ROS applies
     /// several `--params-file`s in order).
     pub fn merge(&mut self, other: ParamFile) {
+        self.source = if self.source.is_empty() {
+            other.source.clone()
+        } else {
+            format!("{}, {}", self.source, other.source)
+        };
         for (key, value) in other.wildcard {
             self.wildcard.retain(|(k, _)| *k != key);
             self.wildcard.push((key, value));
@@ -209,15 +214,18 @@ impl ParamFile {
 
     /// The suite-wide parameters as `node` sees them, validated.
     pub fn suite(&self, node: &str) -> Result<SuiteParams, ParamError> {
-        let mut tree = serde_yaml::to_value(SuiteParams::default())
+        let base = serde_yaml::to_value(SuiteParams::default())
             .map_err(|e| file_error(&self.source, e.to_string()))?;
+        let mut tree = base.clone();
+        let mut applied = Vec::new();
         for (key, value, _) in self.flat(node) {
             if ROS_NODE_PARAMETERS.contains(&key.as_str()) {
-                set_path(&mut tree, &key, value);
+                set_path(&mut tree, &key, value.clone());
+                applied.push((key, value));
             }
         }
         let suite: SuiteParams = serde_yaml::from_value(tree)
-            .map_err(|e| file_error(&self.source, format!("{node}: {e}")))?;
+            .map_err(|e| self.located::<SuiteParams>(node, &base, &applied, e))?;
         suite.validate(node)?;
         Ok(suite)
     }
@@ -261,8 +269,10 @@ impl ParamFile {
         } else {
             format!("{node}.{prefix}")
         };
-        let mut tree = serde_yaml::to_value(defaults)
+        let base = serde_yaml::to_value(defaults)
             .map_err(|e| file_error(&self.source, format!("{where_}: {e}")))?;
+        let mut tree = base.clone();
+        let mut applied: Vec<(String, Value)> = Vec::new();
         for (key, value, wildcard) in self.flat(node) {
             let rest = if prefix.is_empty() {
                 if ROS_NODE_PARAMETERS.contains(&key.as_str()) {
@@ -278,9 +288,32 @@ impl ParamFile {
             if wildcard && !has_path(&tree, rest) {
                 continue;
             }
-            set_path(&mut tree, rest, value);
+            set_path(&mut tree, rest, value.clone());
+            applied.push((rest.to_string(), value));
         }
-        serde_yaml::from_value(tree).map_err(|e| file_error(&self.source, format!("{where_}: {e}")))
+        serde_yaml::from_value(tree).map_err(|e| self.located::<T>(&where_, &base, &applied, e))
+    }
+
+    /// Name the key behind a deserialisation error: serde says what is wrong, not where.
+    fn located<T: DeserializeOwned>(
+        &self,
+        where_: &str,
+        base: &Value,
+        applied: &[(String, Value)],
+        error: serde_yaml::Error,
+    ) -> ParamError {
+        for (key, value) in applied {
+            let mut one = base.clone();
+            set_path(&mut one, key, value.clone());
+            if let Err(e) = serde_yaml::from_value::<T>(one) {
+                let shown = serde_yaml::to_string(value).unwrap_or_default();
+                return file_error(
+                    &self.source,
+                    format!("parameter `{where_}.{key}` = {}: {e}", shown.trim()),
+                );
+            }
+        }
+        file_error(&self.source, format!("{where_}: {error}"))
     }
 
     /// The keys of `node` that no typed view consumes (for the plant: neither `vehicle.*` nor

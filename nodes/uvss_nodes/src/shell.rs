@@ -102,7 +102,7 @@ impl Shell {
             .namespace
             .clone()
             .unwrap_or_else(|| DEFAULT_NAMESPACE.to_string());
-        let mut params = ParamFile::default();
+        let mut params = ParamFile::parse("the command line", "{}")?;
         for file in &ros.params_files {
             let text = std::fs::read_to_string(file)
                 .with_context(|| format!("cannot read --params-file {file}"))?;

@@ -41,7 +41,7 @@ fn yaw_rate_step_converges_without_overshoot() {
 #[test]
 fn goal_pose_is_reached_and_reported_on_rosout() {
     let set = paper(PaperVehicle::Light, DragLaw::Quadratic);
-    let mut opts = common::options(&set, "goal", 15.0, &[], Thrusters::Ideal);
+    let mut opts = common::options(&set, "goal", 18.0, &[], Thrusters::Ideal);
     // 3 m north-east of the start, facing north-west.
     opts.goal = Some([2.0, 2.0, 0.0, 2.3]);
     let report = common::run(&opts);

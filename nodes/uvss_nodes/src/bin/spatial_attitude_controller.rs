@@ -94,6 +94,10 @@ async fn run() -> Result<()> {
                     let k = stamp::step_of(&m.header.stamp, rate);
                     now_s = m.header.stamp.seconds();
                     let p = m.pose.pose.position;
+                    if let Some((field, v)) = [("x", p.x), ("y", p.y), ("z", p.z)].iter().find(|(_, v)| !v.is_finite()) {
+                        reject(&shell, format!("odometry: `pose.pose.position.{field}` = {v} is not finite"));
+                        continue;
+                    }
                     let Some(yaw) = yaw_of(&m.pose.pose.orientation) else {
                         reject(&shell, "odometry: `pose.pose.orientation` is not a rotation".into());
                         continue;
