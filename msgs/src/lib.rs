@@ -343,6 +343,17 @@ mod tests {
     }
 
     #[test]
+    fn the_interface_package_builds_every_message() {
+        let cmake = include_str!("../CMakeLists.txt");
+        for (name, _) in DEFINITIONS {
+            assert!(
+                cmake.contains(&format!("\"msg/{name}.msg\"")),
+                "{name} missing from CMakeLists.txt"
+            );
+        }
+    }
+
+    #[test]
     fn time_round_trips_nanoseconds() {
         let t = Time::from_nanos(3_000_000_123);
         assert_eq!(

@@ -285,7 +285,13 @@ fn launch_and_report(
         }
     }
     if json {
-        println!("{}", serde_json::to_string_pretty(&rows)?);
+        let stats: serde_json::Value = report
+            .plant_stats
+            .as_deref()
+            .and_then(|s| serde_json::from_str(s).ok())
+            .unwrap_or(serde_json::Value::Null);
+        let all = serde_json::json!({ "steps": rows, "plant": stats, "peak_rss_bytes": report.peak_rss_bytes });
+        println!("{}", serde_json::to_string_pretty(&all)?);
     } else {
         println!("| dof | C final | μ final | overshoot | static error | 2 % settling | cycles | steps |");
         println!("|---|---|---|---|---|---|---|---|");
@@ -305,6 +311,10 @@ fn launch_and_report(
         if let Some(stats) = &report.plant_stats {
             println!("plant: {}", stats.trim());
         }
+        println!(
+            "resident memory of the fourteen nodes, peak: {:.1} MB",
+            report.peak_rss_bytes as f64 / 1e6
+        );
     }
     Ok(())
 }

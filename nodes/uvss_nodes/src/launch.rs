@@ -58,6 +58,21 @@ pub struct LaunchReport {
     pub rosout: Vec<(String, u8, String)>,
     /// Odometry, every 10 ms of sim time.
     pub odometry: Vec<Odometry>,
+    /// Largest sum of the children's resident memory seen (sampled every 200 ms), bytes.
+    pub peak_rss_bytes: u64,
+}
+
+/// Resident memory of process `pid` from /proc, bytes (0 when unreadable).
+fn rss_bytes(pid: u32) -> u64 {
+    std::fs::read_to_string(format!("/proc/{pid}/status"))
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmRSS:"))
+                .and_then(|l| l.split_whitespace().nth(1))
+                .and_then(|kb| kb.parse::<u64>().ok())
+        })
+        .map_or(0, |kb| kb * 1024)
 }
 
 impl LaunchReport {
@@ -314,6 +329,13 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                 }
             }
             _ = tokio::time::sleep(Duration::from_millis(200)) => {
+                let rss: u64 = nodes
+                    .iter()
+                    .chain(std::iter::once(&plant))
+                    .filter_map(|n| n.child.id())
+                    .map(rss_bytes)
+                    .sum();
+                report.peak_rss_bytes = report.peak_rss_bytes.max(rss);
                 for n in nodes.iter_mut() {
                     if let Ok(Some(status)) = n.child.try_wait() {
                         failure.get_or_insert(format!("{} died: {status}", n.name));

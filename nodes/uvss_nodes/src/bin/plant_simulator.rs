@@ -30,7 +30,7 @@ use uvss_nodes::shell::{internal_qos, run_node, shutdown_signal, Shell};
 use uvss_nodes::stamp;
 
 /// Lockstep: how long to wait for a step's commands before sending the step again.
-const RESEND: Duration = Duration::from_millis(20);
+const RESEND: Duration = Duration::from_millis(10);
 
 struct Outputs {
     odometry: ros2_client::Publisher<Odometry>,
