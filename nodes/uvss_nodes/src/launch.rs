@@ -318,12 +318,13 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                     if let Some(g) = goal_pending.filter(|_| ready) {
                         goal_pending = None;
                         let (s, c) = (0.5 * g[3]).sin_cos();
-                        let mut pose = Pose::default();
-                        pose.position = uvss_msgs::Point { x: g[0], y: g[1], z: g[2] };
-                        pose.orientation = uvss_msgs::Quaternion { x: 0.0, y: 0.0, z: s, w: c };
+                        let pose = Pose {
+                            position: uvss_msgs::Point { x: g[0], y: g[1], z: g[2] },
+                            orientation: uvss_msgs::Quaternion { x: 0.0, y: 0.0, z: s, w: c },
+                        };
                         let _ = goal_pub.async_publish(PoseStamped { header: Header { stamp: m.header.stamp, frame_id: "odom".into() }, pose }).await;
                     }
-                    if stamp_ms(&m) % 10 == 0 {
+                    if stamp_ms(&m).is_multiple_of(10) {
                         report.odometry.push(m);
                     }
                 }
