@@ -4,7 +4,7 @@
   ros__parameters:
     use_sim_time: true
     control_rate_hz: 1000.0
-    mode: lockstep
+    run_mode: lockstep
     step_timeout_s: 0.5
     plant_substeps: 4
 plant_simulator:
@@ -53,7 +53,7 @@ plant_simulator:
       surge:
         model: bessa
         t_d_s: 0.1
-        k_d: 50.0
+        k_d: 1.0
         alpha: 0.0
         beta: 0.0
         inertia: 0.005
@@ -70,7 +70,7 @@ plant_simulator:
       sway:
         model: bessa
         t_d_s: 0.1
-        k_d: 50.0
+        k_d: 1.0
         alpha: 0.0
         beta: 0.0
         inertia: 0.005
@@ -87,7 +87,7 @@ plant_simulator:
       heave:
         model: bessa
         t_d_s: 0.1
-        k_d: 50.0
+        k_d: 1.0
         alpha: 0.0
         beta: 0.0
         inertia: 0.005
@@ -104,7 +104,7 @@ plant_simulator:
       roll:
         model: bessa
         t_d_s: 0.1
-        k_d: 50.0
+        k_d: 1.0
         alpha: 0.0
         beta: 0.0
         inertia: 0.005
@@ -121,7 +121,7 @@ plant_simulator:
       pitch:
         model: bessa
         t_d_s: 0.1
-        k_d: 50.0
+        k_d: 1.0
         alpha: 0.0
         beta: 0.0
         inertia: 0.005
@@ -138,7 +138,7 @@ plant_simulator:
       yaw:
         model: bessa
         t_d_s: 0.1
-        k_d: 50.0
+        k_d: 1.0
         alpha: 0.0
         beta: 0.0
         inertia: 0.005

@@ -4,7 +4,7 @@
   ros__parameters:
     use_sim_time: true
     control_rate_hz: 1000.0
-    mode: lockstep
+    run_mode: lockstep
     step_timeout_s: 0.5
     plant_substeps: 4
 plant_simulator:
