@@ -39,9 +39,11 @@ def main() -> int:
         Policy.Reliability.Reliable(max_blocking_time=1), Policy.History.KeepLast(2000)))
     tuning = DataReader(dp, Topic(dp, "rt/uuv/surge/tuning_state", TuningState), qos=Qos(
         Policy.Reliability.Reliable(max_blocking_time=1), Policy.History.KeepLast(2000)))
-    graph = DataReader(dp, Topic(dp, "ros_discovery_info", ParticipantEntitiesInfo), qos=Qos(
-        Policy.Reliability.Reliable(max_blocking_time=1), Policy.Durability.TransientLocal,
-        Policy.History.KeepLast(100)))
+    graph_topic = Topic(dp, "ros_discovery_info", ParticipantEntitiesInfo)
+    graph_qos = Qos(Policy.Reliability.Reliable(max_blocking_time=1), Policy.Durability.TransientLocal,
+                    Policy.History.KeepLast(100))
+    graph = DataReader(dp, graph_topic, qos=graph_qos)
+    graph_since = time.time()
 
     states, velocities, nodes = [], {}, {}
     step_at = None
@@ -65,6 +67,11 @@ def main() -> int:
             if isinstance(s, ParticipantEntitiesInfo):
                 for n in s.node_entities_info_seq:
                     nodes[f"{n.node_namespace}/{n.node_name}"] = True
+        if time.time() - graph_since > 5 and not all(f"/uuv/{n}" in nodes for n in EXPECTED_NODES):
+            # As a late joiner a fresh reader receives every participant's last graph sample
+            # (transient-local), covering one that went by while the graph was forming.
+            graph = DataReader(dp, graph_topic, qos=graph_qos)
+            graph_since = time.time()
         if step_at is not None and states:
             t_last = states[-1].header.stamp.sec + 1e-9 * states[-1].header.stamp.nanosec
             if t_last - step_at >= SETTLE_AFTER_STEP_S and all(
