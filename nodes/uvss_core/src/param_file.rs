@@ -373,6 +373,28 @@ impl ParamFile {
     }
 }
 
+/// `current` with the dotted `key` set to `value`: for run-time parameter changes, typed and
+/// checked like a file.
+pub fn with_value<T: Serialize + DeserializeOwned>(
+    current: &T,
+    key: &str,
+    value: Value,
+) -> Result<T, String> {
+    let mut tree = serde_yaml::to_value(current).map_err(|e| e.to_string())?;
+    if !has_path(&tree, key) {
+        return Err(format!("unknown parameter `{key}`"));
+    }
+    set_path(&mut tree, key, value);
+    serde_yaml::from_value(tree).map_err(|e| format!("`{key}`: {e}"))
+}
+
+/// The dotted keys of `value` and their leaves (the ROS 2 view of a typed parameter struct).
+pub fn flatten_value(value: &Value) -> Vec<(String, Value)> {
+    let mut out = Vec::new();
+    flatten("", value, &mut out);
+    out
+}
+
 fn has_path(tree: &Value, path: &str) -> bool {
     let mut node = tree;
     for part in path.split('.') {

@@ -2,12 +2,13 @@
 //! participant (domain, loopback-only), names and remaps, QoS, logging to `/rosout`, signals.
 
 use std::net::Ipv4Addr;
+use std::sync::{Arc, Mutex};
 
 use anyhow::{anyhow, Context as _, Result};
 use ros2_client::{
     qos::{Durability, History, Reliability, WhenFull},
-    Context, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, QosProfile,
-    Subscription,
+    Context, MessageTypeName, Name, Node, NodeName, NodeOptions, ParameterValue, Publisher,
+    QosProfile, Subscription,
 };
 use rustdds::DomainParticipantBuilder;
 use uvss_core::param_file::{ParamFile, SuiteParams};
@@ -77,6 +78,61 @@ pub fn context() -> Result<Context> {
     Context::from_domain_participant(participant).context("cannot create the ROS 2 context")
 }
 
+/// Typed parameters that the parameter services may change at run time.
+pub struct LiveParams<T> {
+    /// The values the node started with.
+    pub initial: T,
+    update: Arc<Mutex<Option<T>>>,
+}
+
+impl<T> LiveParams<T> {
+    /// A validated change accepted since the last call, if any.
+    pub fn take_update(&self) -> Option<T> {
+        self.update.lock().ok().and_then(|mut u| u.take())
+    }
+}
+
+fn to_parameter(v: &serde_yaml::Value) -> Option<ParameterValue> {
+    use serde_yaml::Value as V;
+    Some(match v {
+        V::Bool(b) => ParameterValue::Boolean(*b),
+        V::Number(n) if n.is_i64() || n.is_u64() => ParameterValue::Integer(n.as_i64()?),
+        V::Number(n) => ParameterValue::Double(n.as_f64()?),
+        V::String(s) => ParameterValue::String(s.clone()),
+        V::Sequence(items) if items.iter().all(|i| i.is_number()) && !items.is_empty() => {
+            ParameterValue::DoubleArray(items.iter().filter_map(|i| i.as_f64()).collect())
+        }
+        V::Sequence(items) => ParameterValue::StringArray(
+            items
+                .iter()
+                .filter_map(|i| i.as_str().map(String::from))
+                .collect(),
+        ),
+        _ => return None,
+    })
+}
+
+fn from_parameter(v: &ParameterValue) -> serde_yaml::Value {
+    use serde_yaml::Value as V;
+    match v {
+        ParameterValue::Boolean(b) => V::Bool(*b),
+        ParameterValue::Integer(i) => V::Number((*i).into()),
+        ParameterValue::Double(d) => V::Number((*d).into()),
+        ParameterValue::String(s) => V::String(s.clone()),
+        ParameterValue::DoubleArray(a) => {
+            V::Sequence(a.iter().map(|d| V::Number((*d).into())).collect())
+        }
+        ParameterValue::IntegerArray(a) => {
+            V::Sequence(a.iter().map(|i| V::Number((*i).into())).collect())
+        }
+        ParameterValue::BooleanArray(a) => V::Sequence(a.iter().map(|b| V::Bool(*b)).collect()),
+        ParameterValue::StringArray(a) => {
+            V::Sequence(a.iter().map(|s| V::String(s.clone())).collect())
+        }
+        ParameterValue::ByteArray(_) | ParameterValue::NotSet => V::Null,
+    }
+}
+
 /// A running node with its resolved configuration.
 pub struct Shell {
     pub node: Node,
@@ -93,6 +149,77 @@ impl Shell {
     /// Parse the command line (`args` without the program name), read the parameters and start
     /// the node `default_name` (or its `__node` remap). Returns the program's own arguments.
     pub fn start(default_name: &str, args: Vec<String>) -> Result<(Shell, Vec<String>)> {
+        Self::start_inner(default_name, args, |_, _| Ok(NodeOptions::new()))
+    }
+
+    /// Like [`Shell::start`], and declares the node's typed parameters `T` (read from the
+    /// parameter files over `defaults`, checked by `validate`) on the ROS 2 parameter services:
+    /// `ros2 param set` of any of them is checked the same way and, when valid, handed to the
+    /// node through [`LiveParams::take_update`]; an invalid one is refused with the reason.
+    pub fn start_with_params<T>(
+        default_name: &str,
+        args: Vec<String>,
+        defaults: &T,
+        validate: fn(&T, &str) -> Result<(), uvss_core::params::ParamError>,
+    ) -> Result<(Shell, Vec<String>, LiveParams<T>)>
+    where
+        T: serde::Serialize + serde::de::DeserializeOwned + Clone + Send + 'static,
+    {
+        let mut typed: Option<(T, Arc<Mutex<Option<T>>>)> = None;
+        let (shell, own) = Self::start_inner(default_name, args, |params, name| {
+            let initial: T = params.typed(name, "", defaults)?;
+            validate(&initial, name)?;
+            let current = Arc::new(Mutex::new(initial.clone()));
+            let update = Arc::new(Mutex::new(None));
+            let mut options = NodeOptions::new();
+            let tree = serde_yaml::to_value(&initial).map_err(|e| anyhow!("{name}: {e}"))?;
+            for (key, value) in uvss_core::param_file::flatten_value(&tree) {
+                if let Some(p) = to_parameter(&value) {
+                    options = options.declare_parameter(&key, p);
+                }
+            }
+            let node_name = name.to_string();
+            let check = {
+                let current = Arc::clone(&current);
+                let node_name = node_name.clone();
+                move |key: &str, value: &ParameterValue| -> Result<T, String> {
+                    let base = current
+                        .lock()
+                        .map_err(|_| "parameter state poisoned".to_string())?
+                        .clone();
+                    let candidate =
+                        uvss_core::param_file::with_value(&base, key, from_parameter(value))
+                            .map_err(|e| format!("{node_name}.{e}"))?;
+                    validate(&candidate, &node_name).map_err(|e| e.to_string())?;
+                    Ok(candidate)
+                }
+            };
+            let check2 = check.clone();
+            let (current2, update2) = (Arc::clone(&current), Arc::clone(&update));
+            options = options
+                .parameter_validator(Box::new(move |k, v| check(k, v).map(|_| ())))
+                .parameter_set_action(Box::new(move |k, v| {
+                    let new = check2(k, v)?;
+                    if let Ok(mut c) = current2.lock() {
+                        *c = new.clone();
+                    }
+                    if let Ok(mut u) = update2.lock() {
+                        *u = Some(new);
+                    }
+                    Ok(())
+                }));
+            typed = Some((initial, update));
+            Ok(options)
+        })?;
+        let (initial, update) = typed.ok_or_else(|| anyhow!("parameters were not read"))?;
+        Ok((shell, own, LiveParams { initial, update }))
+    }
+
+    fn start_inner(
+        default_name: &str,
+        args: Vec<String>,
+        options: impl FnOnce(&ParamFile, &str) -> Result<NodeOptions>,
+    ) -> Result<(Shell, Vec<String>)> {
         let (own, ros) = ros_args::parse(&args)?;
         let name = ros
             .node_name
@@ -115,8 +242,9 @@ impl Shell {
         let resolver = Resolver::new(&namespace, &name, ros.remaps.clone());
         let node_name = NodeName::new(resolver.namespace(), &name)
             .map_err(|e| anyhow!("node name `{namespace}/{name}`: {e:?}"))?;
+        let node_options = options(&params, &name)?.enable_rosout(true);
         let node = context()?
-            .new_node(node_name, NodeOptions::new().enable_rosout(true))
+            .new_node(node_name, node_options)
             .map_err(|e| anyhow!("cannot create node {name}: {e:?}"))?;
         Ok((
             Shell {

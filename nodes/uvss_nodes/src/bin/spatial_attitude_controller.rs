@@ -30,12 +30,13 @@ fn yaw_of(q: &uvss_msgs::Quaternion) -> Option<f64> {
 
 async fn run() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let (mut shell, _) = Shell::start("spatial_attitude_controller", args)?;
-    let params: SpatialParams = shell
-        .params
-        .typed(&shell.name, "", &SpatialParams::default())?;
-    params.validate(&shell.name)?;
-    let mut controller = SpatialController::new(params)?;
+    let (mut shell, _, live) = Shell::start_with_params(
+        "spatial_attitude_controller",
+        args,
+        &SpatialParams::default(),
+        |p, name| p.validate(name).map(|_| ()),
+    )?;
+    let mut controller = SpatialController::new(live.initial.clone())?;
     let rate = shell.suite.control_rate_hz;
 
     let cmd_sub = shell.subscription::<Twist>("cmd_vel")?;
@@ -67,6 +68,15 @@ async fn run() -> Result<()> {
         shell.warn(&format!("{what} (rejected inputs: {rejected})"));
     };
     loop {
+        if let Some(new) = live.take_update() {
+            match SpatialController::new(new) {
+                Ok(c) => {
+                    controller = c;
+                    shell.info("parameters changed; the held command and any goal are cleared");
+                }
+                Err(e) => shell.warn(&format!("parameter change refused: {e}")),
+            }
+        }
         tokio::select! {
             _ = &mut shutdown => break,
             Some(r) = cmds.next() => match r {

@@ -36,11 +36,14 @@ async fn run() -> Result<()> {
     let (own, _) = uvss_nodes::ros_args::parse(&args)?;
     let dof = dof_arg(&own)?;
     let dof_name = DOF_NAMES[dof];
-    let (mut shell, _) = Shell::start(&format!("thruster_controller_{dof_name}"), args)?;
     let defaults = paper(PaperVehicle::Light, DragLaw::Quadratic).thruster_control[dof].clone();
-    let params: ThrusterControlParams = shell.params.typed(&shell.name, "", &defaults)?;
-    params.validate(&shell.name)?;
-    let mut controller = ThrusterController::new(params)?;
+    let (mut shell, _, live) = Shell::start_with_params(
+        &format!("thruster_controller_{dof_name}"),
+        args,
+        &defaults,
+        ThrusterControlParams::validate,
+    )?;
+    let mut controller = ThrusterController::new(live.initial.clone())?;
     let rate = shell.suite.control_rate_hz;
 
     let control_sub =
@@ -91,6 +94,16 @@ async fn run() -> Result<()> {
                 },
                 Err(e) => reject(&shell, format!("feedback: undecodable message: {e:?}")),
             },
+        }
+        if let Some(new) = live.take_update() {
+            // A new reference model or nominal plant starts the estimates afresh.
+            match ThrusterController::new(new) {
+                Ok(c) => {
+                    controller = c;
+                    shell.info("parameters changed; the adaptive estimates start again");
+                }
+                Err(e) => shell.warn(&format!("parameter change refused: {e}")),
+            }
         }
         while let Some((k, input)) = join.take_ready(Inputs::complete) {
             let (Some(u), Some(feedback)) = (input.u, input.feedback) else {

@@ -35,12 +35,15 @@ async fn run() -> Result<()> {
     let (own, _) = uvss_nodes::ros_args::parse(&args)?;
     let dof = dof_arg(&own)?;
     let dof_name = DOF_NAMES[dof];
-    let (mut shell, _) = Shell::start(&format!("velocity_controller_{dof_name}"), args)?;
     let defaults = paper(PaperVehicle::Light, DragLaw::Quadratic).velocity[dof].clone();
-    let params: VssParams = shell.params.typed(&shell.name, "", &defaults)?;
-    params.validate(&shell.name)?;
-    let mu_max = params.mu_max;
-    let mut controller = VssController::new(params)?;
+    let (mut shell, _, live) = Shell::start_with_params(
+        &format!("velocity_controller_{dof_name}"),
+        args,
+        &defaults,
+        VssParams::validate,
+    )?;
+    let mut mu_max = live.initial.mu_max;
+    let mut controller = VssController::new(live.initial.clone())?;
     let rate = shell.suite.control_rate_hz;
 
     let setpoint_sub = shell.subscription::<TwistStamped>("velocity_setpoint")?;
@@ -107,6 +110,13 @@ async fn run() -> Result<()> {
                 }
                 Err(e) => reject(&shell, format!("feedback: undecodable message: {e:?}")),
             },
+        }
+        if let Some(new) = live.take_update() {
+            mu_max = new.mu_max;
+            match controller.set_params(new) {
+                Ok(()) => shell.info("parameters changed; C and the cycle history are kept"),
+                Err(e) => shell.warn(&format!("parameter change refused: {e}")),
+            }
         }
         while let Some((k, input)) = join.take_ready(Inputs::complete) {
             let steps = last_step.map_or(1, |l| k.saturating_sub(l).max(1));
