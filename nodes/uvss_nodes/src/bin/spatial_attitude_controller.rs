@@ -13,9 +13,9 @@ use uvss_core::control::spatial::{
     Goal, PlanarPose, SpatialController, SpatialEvent, SpatialParams,
 };
 use uvss_core::nalgebra::{Quaternion, UnitQuaternion};
-use uvss_msgs::{Odometry, PoseStamped, Twist, TwistStamped};
+use uvss_msgs::{Clock, Odometry, PoseStamped, Twist, TwistStamped};
 use uvss_nodes::node_util::{array_twist, twist_array};
-use uvss_nodes::shell::{run_node, shutdown_signal, Shell};
+use uvss_nodes::shell::{best_effort_qos, run_node, shutdown_signal, Shell};
 use uvss_nodes::stamp;
 
 fn yaw_of(q: &uvss_msgs::Quaternion) -> Option<f64> {
@@ -42,6 +42,11 @@ async fn run() -> Result<()> {
     let cmd_sub = shell.subscription::<Twist>("cmd_vel")?;
     let goal_sub = shell.subscription::<PoseStamped>("goal_pose")?;
     let odometry_sub = shell.subscription::<Odometry>("odometry")?;
+    // Sim time: `/clock` (rosgraph_msgs/Clock, best-effort or reliable writers alike) dates the
+    // commands whose hold may time out; without sim time the node uses the wall clock.
+    let clock_sub = shell.subscription_with::<Clock>("/clock", best_effort_qos())?;
+    let use_sim_time = shell.suite.use_sim_time;
+    let wall_start = std::time::Instant::now();
     let setpoint_pub = shell.publisher::<TwistStamped>("velocity_setpoint")?;
     shell.spawn_spinner()?;
     // `--wait-readers N`: the setpoint of step 0 must reach all N velocity controllers.
@@ -60,6 +65,7 @@ async fn run() -> Result<()> {
     let mut odometry = pin!(odometry_sub.async_stream());
     let mut shutdown = pin!(shutdown_signal());
     let mut now_s = 0.0;
+    let mut clock = pin!(clock_sub.async_stream());
     let mut next_step: Option<u64> = None;
     let mut sent: Vec<TwistStamped> = Vec::new();
     let mut rejected: u64 = 0;
@@ -80,11 +86,19 @@ async fn run() -> Result<()> {
         tokio::select! {
             _ = &mut shutdown => break,
             Some(r) = cmds.next() => match r {
-                Ok((m, _)) => if let Err(e) = controller.command(twist_array(&m), now_s) {
+                Ok((m, _)) => if let Err(e) = controller.command(
+                    twist_array(&m),
+                    if use_sim_time { now_s } else { wall_start.elapsed().as_secs_f64() },
+                ) {
                     reject(&shell, format!("cmd_vel: {e}"));
                 },
                 Err(e) => reject(&shell, format!("cmd_vel: undecodable message: {e:?}")),
             },
+            Some(Ok((m, _))) = clock.next() => {
+                if use_sim_time {
+                    now_s = m.clock.seconds();
+                }
+            }
             Some(r) = goals.next() => match r {
                 Ok((m, _)) => {
                     let p = m.pose.position;
@@ -102,7 +116,9 @@ async fn run() -> Result<()> {
             Some(r) = odometry.next() => match r {
                 Ok((m, _)) => {
                     let k = stamp::step_of(&m.header.stamp, rate);
-                    now_s = m.header.stamp.seconds();
+                    if !use_sim_time {
+                        now_s = wall_start.elapsed().as_secs_f64();
+                    }
                     let p = m.pose.pose.position;
                     if let Some((field, v)) = [("x", p.x), ("y", p.y), ("z", p.z)].iter().find(|(_, v)| !v.is_finite()) {
                         reject(&shell, format!("odometry: `pose.pose.position.{field}` = {v} is not finite"));
