@@ -287,6 +287,11 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
     let mut shutdown = pin!(shell::shutdown_signal());
     let mut failure: Option<String> = None;
     let mut plant_done = false;
+    let mut drained_ticks = 0;
+    // One timer for the whole run: a sleep made anew in every turn of the loop would never
+    // fire while messages keep arriving.
+    let mut housekeeping = tokio::time::interval(Duration::from_millis(200));
+    housekeeping.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
     loop {
         tokio::select! {
             _ = &mut shutdown => {
@@ -329,7 +334,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                     }
                 }
             }
-            _ = tokio::time::sleep(Duration::from_millis(200)) => {
+            _ = housekeeping.tick() => {
                 let rss: u64 = nodes
                     .iter()
                     .chain(std::iter::once(&plant))
@@ -344,8 +349,11 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                 }
                 if failure.is_some() { break; }
                 if plant_done {
-                    // Every step the plant finished has its tuning state; drained.
-                    break;
+                    drained_ticks += 1;
+                    // Every step the plant finished has its tuning state after a tick or two.
+                    if drained_ticks >= 2 {
+                        break;
+                    }
                 }
             }
         }

@@ -1,0 +1,61 @@
+//! The launcher reports a node that dies and shuts the rest of the suite down.
+
+#![allow(clippy::unwrap_used)] // test helpers: a failed unwrap is a failed test
+
+mod common;
+
+use std::time::{Duration, Instant};
+
+use uvss_core::presets::{paper, DragLaw, PaperVehicle};
+use uvss_nodes::launch::{launch, Thrusters};
+
+#[test]
+fn a_dead_child_is_reported_and_the_suite_stopped() {
+    let set = paper(PaperVehicle::Light, DragLaw::Quadratic);
+    let opts = common::options(&set, "death", 60.0, &["surge=-1@0"], Thrusters::Ideal);
+    let params = opts.params[0].display().to_string();
+    let plant_log = opts.log_dir.clone().unwrap().join("plant_simulator.log");
+    let suite = std::thread::spawn(move || {
+        let rt = tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()
+            .unwrap();
+        rt.block_on(launch(&opts))
+    });
+    // Once the plant steps, kill the surge thruster controller of this test's suite.
+    let start = Instant::now();
+    while !std::fs::read_to_string(&plant_log)
+        .unwrap_or_default()
+        .contains("starting")
+    {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "the suite did not start"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let killed = std::process::Command::new("pkill")
+        .args([
+            "-KILL",
+            "-f",
+            &format!("thruster_controller --dof surge --ros-args --params-file {params}"),
+        ])
+        .status()
+        .unwrap();
+    assert!(killed.success(), "no thruster controller to kill");
+    let err = suite.join().unwrap().unwrap_err().to_string();
+    assert!(err.contains("thruster_controller_surge died"), "{err}");
+    assert!(
+        start.elapsed() < Duration::from_secs(50),
+        "the launcher stopped the suite promptly"
+    );
+    let left = std::process::Command::new("pgrep")
+        .args(["-f", &params])
+        .output()
+        .unwrap();
+    assert!(
+        left.stdout.is_empty(),
+        "children left running: {}",
+        String::from_utf8_lossy(&left.stdout)
+    );
+}
