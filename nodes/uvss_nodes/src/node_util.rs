@@ -29,6 +29,24 @@ pub fn flag_value<'a>(args: &'a [String], name: &str) -> Option<&'a str> {
         .map(String::as_str)
 }
 
+/// The count given by `--name N` among the program's own arguments (0 when absent).
+pub fn count_flag(args: &[String], name: &str) -> Result<usize> {
+    flag_value(args, name)
+        .map(|v| {
+            v.parse()
+                .map_err(|_| anyhow!("{name} {v}: expected a count"))
+        })
+        .transpose()
+        .map(|n| n.unwrap_or(0))
+}
+
+/// The program's arguments, and its own ones (those outside `--ros-args`).
+pub fn program_args() -> Result<(Vec<String>, Vec<String>)> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let (own, _) = crate::ros_args::parse(&args)?;
+    Ok((args, own))
+}
+
 /// A twist as six numbers: linear xyz, angular xyz.
 pub fn twist_array(t: &Twist) -> [f64; 6] {
     [
@@ -58,14 +76,7 @@ pub fn array_twist(v: &[f64; 6]) -> Twist {
 }
 
 /// Names of the six components, for messages about them.
-pub const TWIST_FIELDS: [&str; 6] = [
-    "linear.x",
-    "linear.y",
-    "linear.z",
-    "angular.x",
-    "angular.y",
-    "angular.z",
-];
+pub use uvss_core::control::spatial::TWIST_FIELDS;
 
 /// The first non-finite component of `v`, with its name.
 pub fn first_non_finite(v: &[f64], names: &[&'static str]) -> Option<(&'static str, f64)> {

@@ -143,6 +143,7 @@ pub struct Shell {
     pub params: ParamFile,
     pub suite: SuiteParams,
     pub ros_args: RosArgs,
+    rejected: std::cell::Cell<u64>,
 }
 
 impl Shell {
@@ -254,6 +255,7 @@ impl Shell {
                 params,
                 suite,
                 ros_args: ros,
+                rejected: std::cell::Cell::new(0),
             },
             own,
         ))
@@ -326,6 +328,21 @@ impl Shell {
         while publisher.get_subscription_count(&self.node) < readers {
             tokio::time::sleep(std::time::Duration::from_millis(5)).await;
         }
+    }
+
+    /// An input refused (non-finite, out of range, undecodable): warn on `/rosout`, naming it,
+    /// with the running count.
+    pub fn reject(&self, what: &str) {
+        self.rejected.set(self.rejected.get() + 1);
+        self.warn(&format!(
+            "{what} (rejected inputs: {})",
+            self.rejected.get()
+        ));
+    }
+
+    /// Inputs refused so far.
+    pub fn rejected(&self) -> u64 {
+        self.rejected.get()
     }
 
     pub fn info(&self, msg: &str) {

@@ -179,7 +179,8 @@ fn wrap_angle(a: f64) -> f64 {
     r - std::f64::consts::PI
 }
 
-const FIELDS: [&str; 6] = [
+/// Names of a twist's six components (linear xyz, angular xyz), for messages about them.
+pub const TWIST_FIELDS: [&str; 6] = [
     "linear.x",
     "linear.y",
     "linear.z",
@@ -217,14 +218,14 @@ impl SpatialController {
             };
             if !x.is_finite() {
                 return Err(Rejected {
-                    field: FIELDS[i].into(),
+                    field: TWIST_FIELDS[i].into(),
                     value: *x,
                     reason: "not a finite number",
                 });
             }
             if x.abs() > limit {
                 return Err(Rejected {
-                    field: FIELDS[i].into(),
+                    field: TWIST_FIELDS[i].into(),
                     value: *x,
                     reason: "beyond the command limit",
                 });

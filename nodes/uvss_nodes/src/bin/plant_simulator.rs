@@ -215,7 +215,6 @@ async fn run() -> Result<()> {
     let mut applied = [0.0f64; 6]; // FRD
     let mut received: [Option<u64>; 6] = [None; 6];
     let mut missed: u64 = 0;
-    let mut rejected: u64 = 0;
     let mut latencies_us: Vec<f64> = Vec::new();
     let timeout = Duration::from_secs_f64(suite.step_timeout_s);
     let started = Instant::now();
@@ -243,8 +242,7 @@ async fn run() -> Result<()> {
                 Some((i, r)) = commands.next() => {
                     match r {
                         Ok((m, _)) if !m.command.is_finite() => {
-                            rejected += 1;
-                            shell.warn(&format!("{}/thruster_command: `command` = {} is not finite (rejected: {rejected})", DOF_NAMES[i], m.command));
+                            shell.reject(&format!("{}/thruster_command: `command` = {} is not finite", DOF_NAMES[i], m.command));
                         }
                         Ok((m, _)) => {
                             if m.step == k && !arrived_this_step[i] {
@@ -257,8 +255,7 @@ async fn run() -> Result<()> {
                             }
                         }
                         Err(e) => {
-                            rejected += 1;
-                            shell.warn(&format!("{}/thruster_command: undecodable message: {e:?} (rejected: {rejected})", DOF_NAMES[i]));
+                            shell.reject(&format!("{}/thruster_command: undecodable message: {e:?}", DOF_NAMES[i]));
                         }
                     }
                     continue;
@@ -300,9 +297,10 @@ async fn run() -> Result<()> {
     let wall = started.elapsed().as_secs_f64();
     latencies_us.sort_by(f64::total_cmp);
     let summary = format!(
-        "{{\"steps\": {k}, \"sim_seconds\": {:.6}, \"wall_seconds\": {wall:.6}, \"real_time_factor\": {:.4}, \"missed_steps\": {missed}, \"resent_steps\": {resends}, \"rejected_inputs\": {rejected}, \"latency_us_p50\": {:.1}, \"latency_us_p99\": {:.1}}}",
+        "{{\"steps\": {k}, \"sim_seconds\": {:.6}, \"wall_seconds\": {wall:.6}, \"real_time_factor\": {:.4}, \"missed_steps\": {missed}, \"resent_steps\": {resends}, \"rejected_inputs\": {}, \"latency_us_p50\": {:.1}, \"latency_us_p99\": {:.1}}}",
         k as f64 * dt,
         k as f64 * dt / wall,
+        shell.rejected(),
         percentile(&latencies_us, 0.5),
         percentile(&latencies_us, 0.99),
     );

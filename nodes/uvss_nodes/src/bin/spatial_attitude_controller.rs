@@ -29,7 +29,7 @@ fn yaw_of(q: &uvss_msgs::Quaternion) -> Option<f64> {
 }
 
 async fn run() -> Result<()> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
+    let (args, own) = uvss_nodes::node_util::program_args()?;
     let (mut shell, _, live) = Shell::start_with_params(
         "spatial_attitude_controller",
         args,
@@ -50,14 +50,7 @@ async fn run() -> Result<()> {
     let setpoint_pub = shell.publisher::<TwistStamped>("velocity_setpoint")?;
     shell.spawn_spinner()?;
     // `--wait-readers N`: the setpoint of step 0 must reach all N velocity controllers.
-    let (own, _) = uvss_nodes::ros_args::parse(&std::env::args().skip(1).collect::<Vec<_>>())?;
-    let wait_readers: usize = uvss_nodes::node_util::flag_value(&own, "--wait-readers")
-        .map(|v| {
-            v.parse()
-                .map_err(|_| anyhow::anyhow!("--wait-readers {v}: expected a count"))
-        })
-        .transpose()?
-        .unwrap_or(0);
+    let wait_readers = uvss_nodes::node_util::count_flag(&own, "--wait-readers")?;
     shell.wait_for_readers(&setpoint_pub, wait_readers).await;
 
     let mut cmds = pin!(cmd_sub.async_stream());
@@ -68,11 +61,6 @@ async fn run() -> Result<()> {
     let mut clock = pin!(clock_sub.async_stream());
     let mut next_step: Option<u64> = None;
     let mut sent: Vec<TwistStamped> = Vec::new();
-    let mut rejected: u64 = 0;
-    let mut reject = |shell: &Shell, what: String| {
-        rejected += 1;
-        shell.warn(&format!("{what} (rejected inputs: {rejected})"));
-    };
     loop {
         if let Some(new) = live.take_update() {
             match SpatialController::new(new) {
@@ -90,9 +78,9 @@ async fn run() -> Result<()> {
                     twist_array(&m),
                     if use_sim_time { now_s } else { wall_start.elapsed().as_secs_f64() },
                 ) {
-                    reject(&shell, format!("cmd_vel: {e}"));
+                    shell.reject(&format!("cmd_vel: {e}"));
                 },
-                Err(e) => reject(&shell, format!("cmd_vel: undecodable message: {e:?}")),
+                Err(e) => shell.reject(&format!("cmd_vel: undecodable message: {e:?}")),
             },
             Some(Ok((m, _))) = clock.next() => {
                 if use_sim_time {
@@ -108,10 +96,10 @@ async fn run() -> Result<()> {
                     };
                     match controller.set_goal(goal) {
                         Ok(()) => shell.info(&format!("new goal: position ({}, {}, {}), yaw {:.3}", p.x, p.y, p.z, goal.yaw)),
-                        Err(e) => reject(&shell, format!("goal_pose: {e}")),
+                        Err(e) => shell.reject(&format!("goal_pose: {e}")),
                     }
                 }
-                Err(e) => reject(&shell, format!("goal_pose: undecodable message: {e:?}")),
+                Err(e) => shell.reject(&format!("goal_pose: undecodable message: {e:?}")),
             },
             Some(r) = odometry.next() => match r {
                 Ok((m, _)) => {
@@ -121,11 +109,11 @@ async fn run() -> Result<()> {
                     }
                     let p = m.pose.pose.position;
                     if let Some((field, v)) = [("x", p.x), ("y", p.y), ("z", p.z)].iter().find(|(_, v)| !v.is_finite()) {
-                        reject(&shell, format!("odometry: `pose.pose.position.{field}` = {v} is not finite"));
+                        shell.reject(&format!("odometry: `pose.pose.position.{field}` = {v} is not finite"));
                         continue;
                     }
                     let Some(yaw) = yaw_of(&m.pose.pose.orientation) else {
-                        reject(&shell, "odometry: `pose.pose.orientation` is not a rotation".into());
+                        shell.reject("odometry: `pose.pose.orientation` is not a rotation");
                         continue;
                     };
                     if next_step == Some(k + 1) {
@@ -153,7 +141,7 @@ async fn run() -> Result<()> {
                     }
                     next_step = Some(k + 1);
                 }
-                Err(e) => reject(&shell, format!("odometry: undecodable message: {e:?}")),
+                Err(e) => shell.reject(&format!("odometry: undecodable message: {e:?}")),
             },
         }
     }

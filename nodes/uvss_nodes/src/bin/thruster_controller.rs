@@ -32,8 +32,7 @@ impl Inputs {
 }
 
 async fn run() -> Result<()> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let (own, _) = uvss_nodes::ros_args::parse(&args)?;
+    let (args, own) = uvss_nodes::node_util::program_args()?;
     let dof = dof_arg(&own)?;
     let dof_name = DOF_NAMES[dof];
     let defaults = paper(PaperVehicle::Light, DragLaw::Quadratic).thruster_control[dof].clone();
@@ -66,25 +65,20 @@ async fn run() -> Result<()> {
     let mut join = StepJoin::<Inputs>::default();
     let mut last_step: Option<u64> = None;
     let mut last_command: Option<ThrusterCommand> = None;
-    let mut rejected: u64 = 0;
-    let mut reject = |shell: &Shell, what: String| {
-        rejected += 1;
-        shell.warn(&format!("{what} (rejected inputs: {rejected})"));
-    };
     loop {
         tokio::select! {
             _ = &mut shutdown => break,
             Some(r) = control.next() => match r {
-                Ok((m, _)) if !m.u.is_finite() => reject(&shell, format!("control: `u` = {} is not finite", m.u)),
+                Ok((m, _)) if !m.u.is_finite() => shell.reject(&format!("control: `u` = {} is not finite", m.u)),
                 Ok((m, _)) if join.last_done() == Some(m.step) => {
                     if let Some(c) = &last_command { let _ = command_pub.async_publish(c.clone()).await; }
                 }
                 Ok((m, _)) => if let Some(e) = join.entry(m.step) { e.u = Some(m.u) },
-                Err(e) => reject(&shell, format!("control: undecodable message: {e:?}")),
+                Err(e) => shell.reject(&format!("control: undecodable message: {e:?}")),
             },
             Some(r) = feedback_stream.next() => match r {
                 Ok((m, _)) if !(m.thrust.is_finite() && m.rotor_speed.is_finite()) =>
-                    reject(&shell, format!("feedback: `thrust` = {}, `rotor_speed` = {}: not finite", m.thrust, m.rotor_speed)),
+                    shell.reject(&format!("feedback: `thrust` = {}, `rotor_speed` = {}: not finite", m.thrust, m.rotor_speed)),
                 Ok((m, _)) if join.last_done() == Some(m.step) => {
                     // The plant repeats a step whose command it is missing: repeat ours.
                     if let Some(c) = &last_command { let _ = command_pub.async_publish(c.clone()).await; }
@@ -92,7 +86,7 @@ async fn run() -> Result<()> {
                 Ok((m, _)) => if let Some(e) = join.entry(m.step) {
                     e.feedback = Some(ThrusterFeedback { rotor_speed: m.rotor_speed, thrust: m.thrust });
                 },
-                Err(e) => reject(&shell, format!("feedback: undecodable message: {e:?}")),
+                Err(e) => shell.reject(&format!("feedback: undecodable message: {e:?}")),
             },
         }
         if let Some(new) = live.take_update() {

@@ -31,8 +31,7 @@ impl Inputs {
 }
 
 async fn run() -> Result<()> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let (own, _) = uvss_nodes::ros_args::parse(&args)?;
+    let (args, own) = uvss_nodes::node_util::program_args()?;
     let dof = dof_arg(&own)?;
     let dof_name = DOF_NAMES[dof];
     let defaults = paper(PaperVehicle::Light, DragLaw::Quadratic).velocity[dof].clone();
@@ -56,13 +55,7 @@ async fn run() -> Result<()> {
     shell.info(&format!("controlling {dof_name} at {rate} Hz"));
     // `--wait-state-readers N`: hold step 0 until N readers listen to the tuning state, so that
     // an observer started with the suite sees every step.
-    let wait_state_readers: usize = uvss_nodes::node_util::flag_value(&own, "--wait-state-readers")
-        .map(|v| {
-            v.parse()
-                .map_err(|_| anyhow::anyhow!("--wait-state-readers {v}: expected a count"))
-        })
-        .transpose()?
-        .unwrap_or(0);
+    let wait_state_readers = uvss_nodes::node_util::count_flag(&own, "--wait-state-readers")?;
     shell.wait_for_readers(&state_pub, wait_state_readers).await;
     // The thruster controller must hear step 0.
     shell.wait_for_readers(&control_pub, 1).await;
@@ -73,11 +66,6 @@ async fn run() -> Result<()> {
     let mut join = StepJoin::<Inputs>::default();
     let mut last_step: Option<u64> = None;
     let mut last_output: Option<(ControlSignal, TuningState)> = None;
-    let mut rejected: u64 = 0;
-    let mut reject = |shell: &Shell, what: String| {
-        rejected += 1;
-        shell.warn(&format!("{what} (rejected inputs: {rejected})"));
-    };
 
     loop {
         tokio::select! {
@@ -86,18 +74,18 @@ async fn run() -> Result<()> {
                 Ok((m, _)) => {
                     let v = twist_array(&m.twist)[dof];
                     if !v.is_finite() {
-                        reject(&shell, format!("velocity_setpoint: `twist.{}` = {v} is not finite", TWIST_FIELDS[dof]));
+                        shell.reject(&format!("velocity_setpoint: `twist.{}` = {v} is not finite", TWIST_FIELDS[dof]));
                     } else if let Some(e) = join.entry(stamp::step_of(&m.header.stamp, rate)) {
                         e.setpoint = Some(v);
                     }
                 }
-                Err(e) => reject(&shell, format!("velocity_setpoint: undecodable message: {e:?}")),
+                Err(e) => shell.reject(&format!("velocity_setpoint: undecodable message: {e:?}")),
             },
             Some(r) = feedback.next() => match r {
                 Ok((m, _)) => {
                     let values = [("velocity", m.velocity), ("acceleration", m.acceleration), ("thrust", m.thrust)];
                     if let Some((field, v)) = values.iter().find(|(_, v)| !v.is_finite()) {
-                        reject(&shell, format!("feedback: `{field}` = {v} is not finite"));
+                        shell.reject(&format!("feedback: `{field}` = {v} is not finite"));
                     } else if join.last_done() == Some(m.step) {
                         // The plant repeats a step whose commands it is missing: repeat ours.
                         if let Some((control, state)) = &last_output {
@@ -108,7 +96,7 @@ async fn run() -> Result<()> {
                         e.feedback = Some(m);
                     }
                 }
-                Err(e) => reject(&shell, format!("feedback: undecodable message: {e:?}")),
+                Err(e) => shell.reject(&format!("feedback: undecodable message: {e:?}")),
             },
         }
         if let Some(new) = live.take_update() {
