@@ -6,6 +6,11 @@
 # a DDS domain (and the 2 cores).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# netns.sh needs ip and unshare; the tests use pkill/pgrep. Debian images have them; a bare one
+# gets them here.
+if ! command -v ip >/dev/null || ! command -v unshare >/dev/null || ! command -v pkill >/dev/null; then
+  apt-get update -qq && apt-get install -y -qq iproute2 util-linux procps
+fi
 python3 -m pip install --quiet --disable-pip-version-check cyclonedds==11.0.1
 cargo fmt --all -- --check
 cargo clippy --all-targets --workspace --locked -- -D warnings
