@@ -50,7 +50,8 @@ pub struct LaunchOptions {
 /// What a launch observed.
 #[derive(Debug, Clone, Default)]
 pub struct LaunchReport {
-    /// Tuning state of each DOF, one per control step, in step order.
+    /// Tuning state of each observed DOF (surge and every stepped one), one per control step, in
+    /// step order; empty for the others.
     pub tuning: [Vec<TuningState>; 6],
     /// The plant's timing summary (JSON), when it wrote one.
     pub plant_stats: Option<String>,
@@ -192,9 +193,24 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
         std::env::set_var("ROS_LOCALHOST_ONLY", "1");
     }
     let (mut observer, _) = Shell::start("uvss_launcher", vec![])?;
-    let subs: Vec<ros2_client::Subscription<TuningState>> = DOF_NAMES
+    // Observe surge and every DOF with a scheduled step: each observed tuning state is one more
+    // reliable delivery per control step for the suite to carry.
+    let mut observed = [false; 6];
+    observed[0] = true;
+    for s in &opts.steps {
+        if let Ok(step) = uvss_core::control::spatial::parse_step(s) {
+            observed[step.dof] = true;
+        }
+    }
+    let subs: Vec<(usize, ros2_client::Subscription<TuningState>)> = DOF_NAMES
         .iter()
-        .map(|d| observer.subscription(&format!("{d}/tuning_state")))
+        .enumerate()
+        .filter(|(i, _)| observed[*i])
+        .map(|(i, d)| {
+            observer
+                .subscription(&format!("{d}/tuning_state"))
+                .map(|s| (i, s))
+        })
         .collect::<Result<_>>()?;
     let rosout_sub = observer.subscription_with::<Log>(
         "/rosout",
@@ -230,16 +246,17 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
         None => {}
     }
     let mut nodes = Vec::new();
-    for d in DOF_NAMES {
+    for (i, d) in DOF_NAMES.iter().enumerate() {
+        let readers = if observed[i] { "1" } else { "0" };
         nodes.push(spawn(
             opts,
             "velocity_controller",
             &format!("velocity_controller_{d}"),
             &[
                 "--dof".into(),
-                d.into(),
+                (*d).into(),
                 "--wait-state-readers".into(),
-                "1".into(),
+                readers.into(),
             ],
             &common,
         )?);
@@ -247,7 +264,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
             opts,
             "thruster_controller",
             &format!("thruster_controller_{d}"),
-            &["--dof".into(), d.into()],
+            &["--dof".into(), (*d).into()],
             &thruster_params,
         )?);
     }
@@ -277,10 +294,10 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
     )?;
 
     let mut report = LaunchReport::default();
-    let mut streams =
-        pin!(select_all(subs.iter().enumerate().map(|(i, s)| {
-            s.async_stream().map(move |r| (i, r)).boxed_local()
-        })));
+    let mut streams = pin!(select_all(subs.iter().map(|(i, s)| {
+        let i = *i;
+        s.async_stream().map(move |r| (i, r)).boxed_local()
+    })));
     let mut rosout = pin!(rosout_sub.async_stream());
     let mut odometry = pin!(odometry_sub.async_stream());
     let mut goal_pending = opts.goal;
