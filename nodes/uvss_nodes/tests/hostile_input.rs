@@ -8,8 +8,6 @@
 
 mod common;
 
-use std::process::Command;
-
 use uvss_core::presets::{paper, DragLaw, PaperVehicle};
 use uvss_core::sim::metrics::{split_steps, step_metrics};
 use uvss_nodes::launch::Thrusters;
@@ -20,13 +18,7 @@ fn hostile_input_is_rejected_reported_and_harmless() {
         let set = paper(PaperVehicle::Light, DragLaw::Quadratic);
         common::run_suite(&set, "hostile", 6.0, &["surge=-1.0@0.0"], Thrusters::Ideal)
     });
-    let script =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/peer/hostile_peer.py");
-    let peer = Command::new("python3")
-        .arg(&script)
-        .args(["--seconds", "3"])
-        .output()
-        .unwrap();
+    let peer = common::python_peer("hostile_peer.py", &["--seconds", "3"]);
     assert!(
         peer.status.success(),
         "{}",

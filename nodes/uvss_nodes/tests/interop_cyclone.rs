@@ -7,8 +7,6 @@
 
 mod common;
 
-use std::process::Command;
-
 use uvss_core::presets::{paper, DragLaw, PaperVehicle};
 use uvss_nodes::launch::Thrusters;
 
@@ -18,13 +16,7 @@ fn cyclone_peer_commands_the_suite_and_decodes_it() {
         let set = paper(PaperVehicle::Light, DragLaw::Quadratic);
         common::run_suite(&set, "interop", 12.0, &[], Thrusters::Ideal)
     });
-    let script =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/peer/interop_peer.py");
-    let out = Command::new("python3")
-        .arg(&script)
-        .args(["--timeout", "90"])
-        .output()
-        .unwrap();
+    let out = common::python_peer("interop_peer.py", &["--timeout", "90"]);
     let report = suite.join().unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
     eprintln!("{stdout}");

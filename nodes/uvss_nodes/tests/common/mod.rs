@@ -70,3 +70,15 @@ pub fn run_suite(
 ) -> LaunchReport {
     run(&options(set, test, duration_s, steps, thrusters))
 }
+
+/// Run a Cyclone DDS peer script of `tests/peer/` with `args` and wait for it.
+pub fn python_peer(script: &str, args: &[&str]) -> std::process::Output {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/peer")
+        .join(script);
+    std::process::Command::new("python3")
+        .arg(path)
+        .args(args)
+        .output()
+        .unwrap()
+}
