@@ -110,21 +110,6 @@ pub struct TwistStamped {
 }
 ros_message!(TwistStamped, "geometry_msgs", "TwistStamped");
 
-/// geometry_msgs/Accel.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct Accel {
-    pub linear: Vector3,
-    pub angular: Vector3,
-}
-
-/// geometry_msgs/AccelStamped.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-pub struct AccelStamped {
-    pub header: Header,
-    pub accel: Accel,
-}
-ros_message!(AccelStamped, "geometry_msgs", "AccelStamped");
-
 /// geometry_msgs/Pose.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Pose {
@@ -277,6 +262,142 @@ pub struct DofFeedback {
 }
 ros_message!(DofFeedback, "uvss_msgs", "DofFeedback");
 
+/// `.msg` texts of the standard ROS 2 messages the suite uses, by `pkg/Type` (their definitions
+/// as ROS 2 Jazzy ships them), for self-describing recordings.
+pub const STANDARD_DEFINITIONS: [(&str, &str); 17] = [
+    (
+        "builtin_interfaces/Time",
+        include_str!("../std/builtin_interfaces__Time.msg"),
+    ),
+    (
+        "std_msgs/Header",
+        include_str!("../std/std_msgs__Header.msg"),
+    ),
+    (
+        "geometry_msgs/Vector3",
+        include_str!("../std/geometry_msgs__Vector3.msg"),
+    ),
+    (
+        "geometry_msgs/Point",
+        include_str!("../std/geometry_msgs__Point.msg"),
+    ),
+    (
+        "geometry_msgs/Quaternion",
+        include_str!("../std/geometry_msgs__Quaternion.msg"),
+    ),
+    (
+        "geometry_msgs/Twist",
+        include_str!("../std/geometry_msgs__Twist.msg"),
+    ),
+    (
+        "geometry_msgs/TwistStamped",
+        include_str!("../std/geometry_msgs__TwistStamped.msg"),
+    ),
+    (
+        "geometry_msgs/Pose",
+        include_str!("../std/geometry_msgs__Pose.msg"),
+    ),
+    (
+        "geometry_msgs/PoseStamped",
+        include_str!("../std/geometry_msgs__PoseStamped.msg"),
+    ),
+    (
+        "geometry_msgs/PoseWithCovariance",
+        include_str!("../std/geometry_msgs__PoseWithCovariance.msg"),
+    ),
+    (
+        "geometry_msgs/TwistWithCovariance",
+        include_str!("../std/geometry_msgs__TwistWithCovariance.msg"),
+    ),
+    (
+        "geometry_msgs/Transform",
+        include_str!("../std/geometry_msgs__Transform.msg"),
+    ),
+    (
+        "geometry_msgs/TransformStamped",
+        include_str!("../std/geometry_msgs__TransformStamped.msg"),
+    ),
+    (
+        "nav_msgs/Odometry",
+        include_str!("../std/nav_msgs__Odometry.msg"),
+    ),
+    (
+        "rosgraph_msgs/Clock",
+        include_str!("../std/rosgraph_msgs__Clock.msg"),
+    ),
+    (
+        "tf2_msgs/TFMessage",
+        include_str!("../std/tf2_msgs__TFMessage.msg"),
+    ),
+    (
+        "rcl_interfaces/Log",
+        include_str!("../std/rcl_interfaces__Log.msg"),
+    ),
+];
+
+const PRIMITIVES: [&str; 17] = [
+    "bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16", "int32",
+    "uint32", "int64", "uint64", "string", "wstring", "time", "duration",
+];
+
+/// The `.msg` text of `pkg/Type`, standard or uvss's own.
+pub fn definition(full_name: &str) -> Option<&'static str> {
+    STANDARD_DEFINITIONS
+        .iter()
+        .find(|(n, _)| *n == full_name)
+        .map(|(_, t)| *t)
+        .or_else(|| {
+            let name = full_name.strip_prefix("uvss_msgs/")?;
+            DEFINITIONS
+                .iter()
+                .find(|(n, _)| *n == name)
+                .map(|(_, t)| *t)
+        })
+}
+
+/// The message types a definition's fields name, as `pkg/Type` (a bare `Type` is in `package`).
+fn field_types(package: &str, text: &str) -> Vec<String> {
+    text.lines()
+        .map(|l| l.split('#').next().unwrap_or("").trim())
+        .filter(|l| !l.is_empty() && !l.contains('='))
+        .filter_map(|l| l.split_whitespace().next())
+        .map(|t| t.split('[').next().unwrap_or(t))
+        .filter(|t| !PRIMITIVES.contains(t) && !t.starts_with("string<"))
+        .map(|t| {
+            if t.contains('/') {
+                t.to_string()
+            } else {
+                format!("{package}/{t}")
+            }
+        })
+        .collect()
+}
+
+/// The `ros2msg` schema of `pkg/Type` as rosbag2 writes it into MCAP: its text, then for every
+/// dependency (transitively, once each, in order of first use) a line of 80 `=`,
+/// `MSG: pkg/Type` and that type's text. `None` if a type is unknown.
+pub fn ros2msg_schema(full_name: &str) -> Option<String> {
+    let mut out = definition(full_name)?.trim_end().to_string();
+    let mut seen = vec![full_name.to_string()];
+    let mut queue = field_types(full_name.split('/').next()?, definition(full_name)?);
+    while !queue.is_empty() {
+        let dep = queue.remove(0);
+        if seen.contains(&dep) {
+            continue;
+        }
+        let text = definition(&dep)?;
+        out.push('\n');
+        out.push_str(&"=".repeat(80));
+        out.push_str(&format!("\nMSG: {dep}\n"));
+        out.push_str(text.trim_end());
+        let package = dep.split('/').next()?.to_string();
+        queue.extend(field_types(&package, text));
+        seen.push(dep);
+    }
+    out.push('\n');
+    Some(out)
+}
+
 /// `.msg` texts of uvss's own messages, by type name.
 pub const DEFINITIONS: [(&str, &str); 5] = [
     ("TuningState", include_str!("../msg/TuningState.msg")),
@@ -350,6 +471,77 @@ mod tests {
                 cmake.contains(&format!("\"msg/{name}.msg\"")),
                 "{name} missing from CMakeLists.txt"
             );
+        }
+    }
+
+    #[test]
+    fn schemas_carry_every_dependency_once() {
+        let s = ros2msg_schema("nav_msgs/Odometry").unwrap();
+        for dep in [
+            "std_msgs/Header",
+            "builtin_interfaces/Time",
+            "geometry_msgs/PoseWithCovariance",
+            "geometry_msgs/Pose",
+            "geometry_msgs/Point",
+            "geometry_msgs/Quaternion",
+            "geometry_msgs/TwistWithCovariance",
+            "geometry_msgs/Twist",
+            "geometry_msgs/Vector3",
+        ] {
+            assert_eq!(
+                s.matches(&format!("\nMSG: {dep}\n")).count(),
+                1,
+                "{dep} in {s}"
+            );
+        }
+        let separator = format!("\n{}\nMSG: ", "=".repeat(80));
+        assert_eq!(s.matches(&separator).count(), 9);
+        assert!(!s.contains('\r'));
+        assert!(s.starts_with("std_msgs/Header header\n"));
+        let t = ros2msg_schema("uvss_msgs/TuningState").unwrap();
+        assert!(
+            t.contains("\nMSG: std_msgs/Header\n")
+                && t.contains("\nMSG: builtin_interfaces/Time\n")
+        );
+        assert_eq!(
+            ros2msg_schema("rcl_interfaces/Log")
+                .unwrap()
+                .matches("MSG: ")
+                .count(),
+            1
+        );
+        assert!(ros2msg_schema("geometry_msgs/Wrench").is_none());
+    }
+
+    #[test]
+    fn every_type_has_a_schema() {
+        let names = [
+            Twist::NAME,
+            TwistStamped::NAME,
+            PoseStamped::NAME,
+            Odometry::NAME,
+            Clock::NAME,
+            TfMessage::NAME,
+            Log::NAME,
+            TuningState::NAME,
+            ThrusterState::NAME,
+        ];
+        let pkgs = [
+            Twist::PACKAGE,
+            TwistStamped::PACKAGE,
+            PoseStamped::PACKAGE,
+            Odometry::PACKAGE,
+            Clock::PACKAGE,
+            TfMessage::PACKAGE,
+            Log::PACKAGE,
+            TuningState::PACKAGE,
+            ThrusterState::PACKAGE,
+        ];
+        for (p, n) in pkgs.iter().zip(names) {
+            assert!(ros2msg_schema(&format!("{p}/{n}")).is_some(), "{p}/{n}");
+        }
+        for (n, _) in DEFINITIONS {
+            assert!(ros2msg_schema(&format!("uvss_msgs/{n}")).is_some(), "{n}");
         }
     }
 
