@@ -4,6 +4,8 @@
 //!
 //! Every type has `TYPE` (`pkg/msg/Name`) and, for uvss's own, `DEFINITION` (the `.msg` text).
 
+pub mod msgdef;
+
 use serde::{Deserialize, Serialize};
 use serde_big_array::BigArray;
 
@@ -335,11 +337,6 @@ pub const STANDARD_DEFINITIONS: [(&str, &str); 17] = [
     ),
 ];
 
-const PRIMITIVES: [&str; 17] = [
-    "bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16", "int32",
-    "uint32", "int64", "uint64", "string", "wstring", "time", "duration",
-];
-
 /// The `.msg` text of `pkg/Type`, standard or uvss's own.
 pub fn definition(full_name: &str) -> Option<&'static str> {
     STANDARD_DEFINITIONS
@@ -355,31 +352,14 @@ pub fn definition(full_name: &str) -> Option<&'static str> {
         })
 }
 
-/// The message types a definition's fields name, as `pkg/Type` (a bare `Type` is in `package`).
-fn field_types(package: &str, text: &str) -> Vec<String> {
-    text.lines()
-        .map(|l| l.split('#').next().unwrap_or("").trim())
-        .filter(|l| !l.is_empty() && !l.contains('='))
-        .filter_map(|l| l.split_whitespace().next())
-        .map(|t| t.split('[').next().unwrap_or(t))
-        .filter(|t| !PRIMITIVES.contains(t) && !t.starts_with("string<"))
-        .map(|t| {
-            if t.contains('/') {
-                t.to_string()
-            } else {
-                format!("{package}/{t}")
-            }
-        })
-        .collect()
-}
-
 /// The `ros2msg` schema of `pkg/Type` as rosbag2 writes it into MCAP: its text, then for every
 /// dependency (transitively, once each, in order of first use) a line of 80 `=`,
 /// `MSG: pkg/Type` and that type's text. `None` if a type is unknown.
 pub fn ros2msg_schema(full_name: &str) -> Option<String> {
     let mut out = definition(full_name)?.trim_end().to_string();
     let mut seen = vec![full_name.to_string()];
-    let mut queue = field_types(full_name.split('/').next()?, definition(full_name)?);
+    let mut queue =
+        msgdef::dependencies(full_name.split('/').next()?, definition(full_name)?).ok()?;
     while !queue.is_empty() {
         let dep = queue.remove(0);
         if seen.contains(&dep) {
@@ -391,7 +371,7 @@ pub fn ros2msg_schema(full_name: &str) -> Option<String> {
         out.push_str(&format!("\nMSG: {dep}\n"));
         out.push_str(text.trim_end());
         let package = dep.split('/').next()?.to_string();
-        queue.extend(field_types(&package, text));
+        queue.extend(msgdef::dependencies(&package, text).ok()?);
         seen.push(dep);
     }
     out.push('\n');

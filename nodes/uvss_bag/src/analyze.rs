@@ -1,0 +1,187 @@
+//! `uvss bag analyze`: every velocity step of every DOF in a bag, from its `TuningState` topics,
+//! with the step response and the tuning of C and μ.
+
+use serde::Serialize;
+use uvss_core::sim::metrics::{split_steps, step_metrics, Sample};
+use uvss_msgs::{Header, Time, TuningState};
+
+use crate::cdr::Value;
+use crate::read::Bag;
+use crate::BagError;
+
+/// The tuning state series as metric samples (time from the header stamp). A sample is
+/// `stopped` once this step's adaptation has run and ended.
+pub fn samples(states: &[TuningState]) -> Vec<Sample> {
+    let mut tuned = false;
+    let mut setpoint = f64::NAN;
+    states
+        .iter()
+        .map(|m| {
+            if m.setpoint != setpoint {
+                tuned = false;
+                setpoint = m.setpoint;
+            }
+            tuned |= m.tuning;
+            Sample {
+                t: m.header.stamp.seconds(),
+                v_d: m.setpoint,
+                v: m.velocity,
+                e: m.error,
+                e_dot: m.error_rate,
+                s: m.s,
+                g: m.relay,
+                c: m.c,
+                mu: m.mu,
+                u: m.u,
+                tau: m.thrust,
+                cycles: m.cycles,
+                tuning: m.tuning,
+                stopped: tuned && !m.tuning,
+            }
+        })
+        .collect()
+}
+
+/// A decoded `uvss_msgs/msg/TuningState`, field by field; `None` if a field is missing.
+pub fn tuning_state(v: &Value) -> Option<TuningState> {
+    let f = |k: &str| v.get(k).and_then(Value::as_f64);
+    Some(TuningState {
+        header: Header {
+            stamp: Time {
+                sec: f("header.stamp.sec")? as i32,
+                nanosec: f("header.stamp.nanosec")? as u32,
+            },
+            frame_id: v.get("header.frame_id")?.as_str()?.to_string(),
+        },
+        dof: v.get("dof")?.as_str()?.to_string(),
+        setpoint: f("setpoint")?,
+        velocity: f("velocity")?,
+        error: f("error")?,
+        error_rate: f("error_rate")?,
+        s: f("s")?,
+        relay: f("relay")? as i8,
+        c: f("c")?,
+        mu: f("mu")?,
+        mu_max: f("mu_max")?,
+        t_hyperbolic: f("t_hyperbolic")?,
+        t_other: f("t_other")?,
+        cycles: f("cycles")? as u32,
+        tuning: f("tuning")? != 0.0,
+        u: f("u")?,
+        thrust: f("thrust")?,
+    })
+}
+
+/// One velocity step of one DOF.
+#[derive(Debug, Clone, Serialize)]
+pub struct StepReport {
+    pub topic: String,
+    pub dof: String,
+    /// Time of the step (header stamp), s.
+    pub t_step: f64,
+    pub setpoint: f64,
+    /// v_d − v at the step.
+    pub step: f64,
+    pub rise_time: f64,
+    pub settle_time: f64,
+    pub overshoot: f64,
+    pub static_error: f64,
+    /// C when adaptation stopped (the end of the step if it never did).
+    pub c_frozen: f64,
+    pub mu_final: f64,
+    pub mu_max: f64,
+    pub cycles: u32,
+    /// From the step until μ first came within 0.05 of μ_max, s; NaN if it never did.
+    pub t_mu_within_005: f64,
+    pub samples: usize,
+}
+
+/// The tuning series of each `TuningState` topic in `bag`: `(topic, states)`.
+pub fn tuning_series(bag: &Bag) -> Result<Vec<(String, Vec<TuningState>)>, BagError> {
+    let mut out = Vec::new();
+    for t in bag.topics()? {
+        if t.type_name != "uvss_msgs/msg/TuningState" {
+            continue;
+        }
+        let states = bag
+            .decoded(&t.name)?
+            .iter()
+            .map(|(_, v)| {
+                tuning_state(v).ok_or_else(|| {
+                    BagError::Invalid(bag.file.clone(), format!("{}: not a TuningState", t.name))
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        out.push((t.name, states));
+    }
+    Ok(out)
+}
+
+/// Every step of every DOF in `bag`.
+pub fn analyze(bag: &Bag) -> Result<Vec<StepReport>, BagError> {
+    let mut reports = Vec::new();
+    for (topic, states) in tuning_series(bag)? {
+        let all = samples(&states);
+        let steps = split_steps(&all);
+        // The steps are contiguous and the last runs to the end: index of each one's start.
+        let mut start = all.len() - steps.iter().map(|s| s.len()).sum::<usize>();
+        for step in steps {
+            let i0 = start;
+            start += step.len();
+            let duration = step.last().map_or(0.0, |l| l.t) - step[0].t;
+            let Some(m) = step_metrics(step, (duration / 3.0).min(2.0)) else {
+                continue;
+            };
+            let first = step.iter().position(|x| x.stopped);
+            let c_frozen = first.map_or(m.c_final, |i| step[i].c);
+            let mu_max = states.get(i0).map_or(f64::NAN, |s| s.mu_max);
+            let t_mu = step
+                .iter()
+                .find(|x| (x.mu - mu_max).abs() <= 0.05)
+                .map_or(f64::NAN, |x| x.t - step[0].t);
+            reports.push(StepReport {
+                dof: states.get(i0).map(|s| s.dof.clone()).unwrap_or_default(),
+                topic: topic.clone(),
+                t_step: step[0].t,
+                setpoint: step[0].v_d,
+                step: m.step,
+                rise_time: m.rise_time,
+                settle_time: m.settle_time,
+                overshoot: m.overshoot,
+                static_error: m.static_error,
+                c_frozen,
+                mu_final: m.mu_final,
+                mu_max,
+                cycles: m.cycles,
+                t_mu_within_005: t_mu,
+                samples: step.len(),
+            });
+        }
+    }
+    Ok(reports)
+}
+
+/// The reports as a Markdown table.
+pub fn table(reports: &[StepReport]) -> String {
+    let mut s = String::from(
+        "| dof | t step | setpoint | rise | 2 % settling | overshoot | static error | C frozen | μ final | μ_max | cycles | μ within 0.05 |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in reports {
+        s += &format!(
+            "| {} | {:.3} s | {:.3} | {:.3} s | {:.3} s | {:.2} % | {:.3} % | {:.3} | {:.3} | {:.2} | {} | {:.3} s |\n",
+            r.dof,
+            r.t_step,
+            r.setpoint,
+            r.rise_time,
+            r.settle_time,
+            100.0 * r.overshoot,
+            100.0 * r.static_error,
+            r.c_frozen,
+            r.mu_final,
+            r.mu_max,
+            r.cycles,
+            r.t_mu_within_005,
+        );
+    }
+    s
+}

@@ -1,0 +1,260 @@
+//! Opening a bag, a rosbag2 directory or a bare `.mcap` file, and streaming its messages.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use crate::cdr::{Decoder, Value};
+use crate::BagError;
+
+const MAGIC: &[u8] = b"\x89MCAP0\r\n";
+
+/// A recorded topic.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BagTopic {
+    pub name: String,
+    /// `pkg/msg/Type`.
+    pub type_name: String,
+    /// The channel's `offered_qos_profiles`, empty if none.
+    pub qos_yaml: String,
+    /// The `ros2msg` schema text.
+    pub schema: String,
+    pub count: u64,
+}
+
+/// One recorded message.
+#[derive(Debug, Clone)]
+pub struct BagMessage<'a> {
+    pub channel: Arc<mcap::Channel<'a>>,
+    pub log_ns: u64,
+    pub publish_ns: u64,
+    pub data: Vec<u8>,
+}
+
+impl BagMessage<'_> {
+    pub fn topic(&self) -> &str {
+        &self.channel.topic
+    }
+}
+
+/// An open bag: the MCAP file's bytes.
+pub struct Bag {
+    pub file: PathBuf,
+    data: Vec<u8>,
+}
+
+/// The MCAP file of bag `path`: the file itself, or in a directory the one metadata.yaml names
+/// (else its only `.mcap`).
+pub fn mcap_file(path: &Path) -> Result<PathBuf, BagError> {
+    if !path.exists() {
+        return Err(BagError::Missing(path.to_path_buf()));
+    }
+    if !path.is_dir() {
+        return Ok(path.to_path_buf());
+    }
+    let meta = path.join("metadata.yaml");
+    if meta.exists() {
+        let text = std::fs::read_to_string(&meta).map_err(|e| BagError::io(&meta, e))?;
+        let y: serde_yaml::Value = serde_yaml::from_str(&text)
+            .map_err(|e| BagError::Invalid(meta.clone(), e.to_string()))?;
+        let first = y["rosbag2_bagfile_information"]["relative_file_paths"][0]
+            .as_str()
+            .ok_or_else(|| BagError::Invalid(meta.clone(), "no relative_file_paths".into()))?;
+        let name = Path::new(first).file_name().unwrap_or_default();
+        return Ok(path.join(name));
+    }
+    let mut files: Vec<PathBuf> = std::fs::read_dir(path)
+        .map_err(|e| BagError::io(path, e))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "mcap"))
+        .collect();
+    files.sort();
+    match files.len() {
+        1 => Ok(files.remove(0)),
+        0 => Err(BagError::Invalid(
+            path.to_path_buf(),
+            "no metadata.yaml and no .mcap file".into(),
+        )),
+        _ => Err(BagError::Invalid(
+            path.to_path_buf(),
+            "no metadata.yaml and several .mcap files".into(),
+        )),
+    }
+}
+
+impl Bag {
+    /// Open bag `path` (directory or `.mcap`): a finished MCAP file.
+    pub fn open(path: &Path) -> Result<Self, BagError> {
+        let bag = Self::open_unchecked(path)?;
+        if !bag.data.ends_with(MAGIC) || bag.data.len() < 2 * MAGIC.len() + 21 {
+            return Err(BagError::Unfinished(bag.file));
+        }
+        Ok(bag)
+    }
+
+    /// Open even an unfinished file (for `recover`); only the leading magic is checked.
+    pub fn open_unchecked(path: &Path) -> Result<Self, BagError> {
+        let file = mcap_file(path)?;
+        if !file.exists() {
+            return Err(BagError::Missing(file));
+        }
+        let data = std::fs::read(&file).map_err(|e| BagError::io(&file, e))?;
+        if !data.starts_with(MAGIC) {
+            return Err(BagError::NotMcap(file));
+        }
+        Ok(Self { file, data })
+    }
+
+    /// Size of the MCAP file, bytes.
+    pub fn len(&self) -> usize {
+        self.data.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.data.is_empty()
+    }
+
+    /// The `profile` of the MCAP header.
+    pub fn profile(&self) -> Result<String, BagError> {
+        let mut records =
+            mcap::read::LinearReader::new(&self.data).map_err(|e| BagError::mcap(&self.file, e))?;
+        match records.next() {
+            Some(Ok(mcap::records::Record::Header(h))) => Ok(h.profile),
+            Some(Err(e)) => Err(BagError::mcap(&self.file, e)),
+            _ => Err(BagError::Invalid(
+                self.file.clone(),
+                "no header record".into(),
+            )),
+        }
+    }
+
+    /// Every message in file order; the first damaged record ends the stream with its error.
+    pub fn messages(
+        &self,
+    ) -> Result<impl Iterator<Item = Result<BagMessage<'_>, BagError>> + '_, BagError> {
+        self.stream(enumset_empty())
+    }
+
+    /// As [`Self::messages`], but not requiring the end of the file (for `recover`).
+    pub fn messages_lenient(
+        &self,
+    ) -> Result<impl Iterator<Item = Result<BagMessage<'_>, BagError>> + '_, BagError> {
+        self.stream(mcap::read::Options::IgnoreEndMagic.into())
+    }
+
+    fn stream(
+        &self,
+        options: enumset::EnumSet<mcap::read::Options>,
+    ) -> Result<impl Iterator<Item = Result<BagMessage<'_>, BagError>> + '_, BagError> {
+        let file = self.file.clone();
+        let stream = mcap::MessageStream::new_with_options(&self.data, options)
+            .map_err(|e| BagError::mcap(&self.file, e))?;
+        Ok(stream.map(move |m| {
+            m.map(|m| BagMessage {
+                channel: m.channel,
+                log_ns: m.log_time,
+                publish_ns: m.publish_time,
+                data: m.data.into_owned(),
+            })
+            .map_err(|e| BagError::mcap(&file, e))
+        }))
+    }
+
+    /// The summary section.
+    pub fn summary(&self) -> Result<mcap::Summary, BagError> {
+        mcap::Summary::read(&self.data)
+            .map_err(|e| BagError::mcap(&self.file, e))?
+            .ok_or_else(|| BagError::Unfinished(self.file.clone()))
+    }
+
+    /// Every topic with its type, QoS, schema and message count, by name.
+    pub fn topics(&self) -> Result<Vec<BagTopic>, BagError> {
+        let summary = self.summary()?;
+        let counts = summary
+            .stats
+            .as_ref()
+            .map(|s| s.channel_message_counts.clone())
+            .unwrap_or_default();
+        let mut topics: BTreeMap<String, BagTopic> = BTreeMap::new();
+        for (id, ch) in &summary.channels {
+            let count = counts.get(id).copied().unwrap_or(0);
+            let entry = topics
+                .entry(ch.topic.clone())
+                .or_insert_with(|| topic_of(ch));
+            entry.count += count;
+        }
+        Ok(topics.into_values().collect())
+    }
+
+    /// Check `wanted` topic names against the bag's, listing what it has when one is not there.
+    pub fn check_topics(&self, wanted: &[String]) -> Result<(), BagError> {
+        let names: Vec<String> = self.topics()?.into_iter().map(|t| t.name).collect();
+        for w in wanted {
+            if !names.contains(w) {
+                return Err(BagError::UnknownTopic {
+                    topic: w.clone(),
+                    available: names,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Every message of `topic` decoded from its schema: `(log time ns, value)`.
+    pub fn decoded(&self, topic: &str) -> Result<Vec<(u64, Value)>, BagError> {
+        self.check_topics(&[topic.to_string()])?;
+        let mut decoder: Option<Decoder> = None;
+        let mut out = Vec::new();
+        for m in self.messages()? {
+            let m = m?;
+            if m.topic() != topic {
+                continue;
+            }
+            if decoder.is_none() {
+                let t = topic_of(&m.channel);
+                decoder = Some(
+                    Decoder::new(&t.type_name, &t.schema)
+                        .map_err(|e| BagError::Invalid(self.file.clone(), e.to_string()))?,
+                );
+            }
+            let Some(d) = decoder.as_ref() else { continue };
+            let v = d.decode(&m.data).map_err(|e| {
+                BagError::Invalid(
+                    self.file.clone(),
+                    format!("{topic} at {} ns: {e}", m.log_ns),
+                )
+            })?;
+            out.push((m.log_ns, v));
+        }
+        Ok(out)
+    }
+}
+
+fn enumset_empty() -> enumset::EnumSet<mcap::read::Options> {
+    enumset::EnumSet::new()
+}
+
+/// The topic description of an MCAP channel (count 0).
+pub fn topic_of(ch: &mcap::Channel<'_>) -> BagTopic {
+    let (type_name, schema) = ch
+        .schema
+        .as_ref()
+        .map(|s| {
+            (
+                s.name.clone(),
+                String::from_utf8_lossy(&s.data).into_owned(),
+            )
+        })
+        .unwrap_or_default();
+    BagTopic {
+        name: ch.topic.clone(),
+        type_name,
+        qos_yaml: ch
+            .metadata
+            .get("offered_qos_profiles")
+            .cloned()
+            .unwrap_or_default(),
+        schema,
+        count: 0,
+    }
+}

@@ -1,0 +1,237 @@
+//! Writing a rosbag2 directory: `<dir>/<name>_0.mcap` (profile `ros2`, `ros2msg` schemas, `cdr`
+//! messages, zstd chunks, message indexes) and, when finished, `<dir>/metadata.yaml`.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+
+use crate::qos::Qos;
+use crate::BagError;
+
+/// A topic to record.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TopicInfo {
+    /// Absolute ROS name, `/uuv/odometry`.
+    pub name: String,
+    /// `pkg/msg/Type`.
+    pub type_name: String,
+    /// The offered QoS.
+    pub qos: Qos,
+    /// The `ros2msg` schema text (the type's definition and its dependencies).
+    pub schema: String,
+}
+
+/// A topic's handle in a [`BagWriter`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TopicId(usize);
+
+struct Channel {
+    info: TopicInfo,
+    id: u16,
+    count: u64,
+}
+
+/// A bag being written.
+pub struct BagWriter {
+    mcap: mcap::Writer<BufWriter<File>>,
+    dir: PathBuf,
+    file_name: String,
+    channels: Vec<Channel>,
+    schemas: BTreeMap<String, u16>,
+    first_ns: Option<u64>,
+    last_ns: u64,
+}
+
+/// The MCAP writer options every uvss bag uses.
+pub(crate) fn mcap_options() -> mcap::WriteOptions {
+    mcap::WriteOptions::new()
+        .profile("ros2")
+        .library(concat!("uvss ", env!("CARGO_PKG_VERSION")))
+        .compression(Some(mcap::Compression::Zstd))
+        .chunk_size(Some(1 << 20))
+}
+
+/// The rosbag2 metadata of a finished bag.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BagSummary {
+    pub dir: PathBuf,
+    pub file: PathBuf,
+    pub messages: u64,
+    pub start_ns: u64,
+    pub duration_ns: u64,
+    /// Per topic: info and message count.
+    pub topics: Vec<(TopicInfo, u64)>,
+}
+
+impl BagWriter {
+    /// Start a bag in directory `dir`, which must not exist or be empty (as `ros2 bag record`).
+    pub fn create(dir: &Path) -> Result<Self, BagError> {
+        if dir.exists()
+            && std::fs::read_dir(dir)
+                .map_err(|e| BagError::io(dir, e))?
+                .next()
+                .is_some()
+        {
+            return Err(BagError::Exists(dir.to_path_buf()));
+        }
+        std::fs::create_dir_all(dir).map_err(|e| BagError::io(dir, e))?;
+        let stem = dir
+            .file_name()
+            .and_then(|n| n.to_str())
+            .filter(|n| !n.is_empty())
+            .unwrap_or("bag");
+        let file_name = format!("{stem}_0.mcap");
+        let path = dir.join(&file_name);
+        let file = File::create(&path).map_err(|e| BagError::io(&path, e))?;
+        let mcap = mcap_options()
+            .create(BufWriter::new(file))
+            .map_err(|e| BagError::mcap(&path, e))?;
+        Ok(Self {
+            mcap,
+            dir: dir.to_path_buf(),
+            file_name,
+            channels: Vec::new(),
+            schemas: BTreeMap::new(),
+            first_ns: None,
+            last_ns: 0,
+        })
+    }
+
+    fn path(&self) -> PathBuf {
+        self.dir.join(&self.file_name)
+    }
+
+    /// Add a topic (its schema once per type); returns its handle.
+    pub fn add_topic(&mut self, info: &TopicInfo) -> Result<TopicId, BagError> {
+        let path = self.path();
+        let schema_id = match self.schemas.get(&info.type_name) {
+            Some(&id) => id,
+            None => {
+                let id = self
+                    .mcap
+                    .add_schema(&info.type_name, "ros2msg", info.schema.as_bytes())
+                    .map_err(|e| BagError::mcap(&path, e))?;
+                self.schemas.insert(info.type_name.clone(), id);
+                id
+            }
+        };
+        let metadata = BTreeMap::from([("offered_qos_profiles".to_string(), info.qos.to_yaml())]);
+        let id = self
+            .mcap
+            .add_channel(schema_id, &info.name, "cdr", &metadata)
+            .map_err(|e| BagError::mcap(&path, e))?;
+        self.channels.push(Channel {
+            info: info.clone(),
+            id,
+            count: 0,
+        });
+        Ok(TopicId(self.channels.len() - 1))
+    }
+
+    /// Append one message: `data` is the CDR as received, encapsulation header included. A
+    /// `log_ns` earlier than the last one is raised to it (MCAP wants them in order).
+    pub fn write(
+        &mut self,
+        topic: TopicId,
+        log_ns: u64,
+        publish_ns: u64,
+        data: &[u8],
+    ) -> Result<(), BagError> {
+        let path = self.path();
+        let log_ns = log_ns.max(self.last_ns);
+        let channel = &mut self.channels[topic.0];
+        let header = mcap::records::MessageHeader {
+            channel_id: channel.id,
+            sequence: channel.count as u32,
+            log_time: log_ns,
+            publish_time: publish_ns,
+        };
+        self.mcap
+            .write_to_known_channel(&header, data)
+            .map_err(|e| BagError::mcap(&path, e))?;
+        channel.count += 1;
+        self.first_ns.get_or_insert(log_ns);
+        self.last_ns = log_ns;
+        Ok(())
+    }
+
+    /// Close the open chunk and hand everything to the OS: a crash after this loses nothing
+    /// written so far (see `recover`).
+    pub fn flush(&mut self) -> Result<(), BagError> {
+        let path = self.path();
+        self.mcap.flush().map_err(|e| BagError::mcap(&path, e))
+    }
+
+    /// Messages written so far per topic.
+    pub fn counts(&self) -> Vec<(String, u64)> {
+        self.channels
+            .iter()
+            .map(|c| (c.info.name.clone(), c.count))
+            .collect()
+    }
+
+    /// Write the summary and `metadata.yaml`.
+    pub fn finish(mut self) -> Result<BagSummary, BagError> {
+        let path = self.path();
+        self.mcap.finish().map_err(|e| BagError::mcap(&path, e))?;
+        let summary = BagSummary {
+            dir: self.dir.clone(),
+            file: path,
+            messages: self.channels.iter().map(|c| c.count).sum(),
+            start_ns: self.first_ns.unwrap_or(0),
+            duration_ns: self.last_ns - self.first_ns.unwrap_or(self.last_ns),
+            topics: self
+                .channels
+                .iter()
+                .map(|c| (c.info.clone(), c.count))
+                .collect(),
+        };
+        write_metadata(&summary)?;
+        Ok(summary)
+    }
+}
+
+/// `metadata.yaml` of rosbag2 version 5 (what Humble writes; Jazzy and rosbags read it).
+pub(crate) fn write_metadata(s: &BagSummary) -> Result<(), BagError> {
+    let file_name = s
+        .file
+        .file_name()
+        .and_then(|n| n.to_str())
+        .unwrap_or_default();
+    let mut y =
+        String::from("rosbag2_bagfile_information:\n  version: 5\n  storage_identifier: mcap\n");
+    y += &format!(
+        "  duration:\n    nanoseconds: {}\n  starting_time:\n    nanoseconds_since_epoch: {}\n  message_count: {}\n  topics_with_message_count:\n",
+        s.duration_ns, s.start_ns, s.messages
+    );
+    for (t, count) in &s.topics {
+        y += &format!(
+            "    - topic_metadata:\n        name: {}\n        type: {}\n        serialization_format: cdr\n        offered_qos_profiles: {}\n      message_count: {count}\n",
+            t.name,
+            t.type_name,
+            yaml_quoted(&t.qos.to_yaml()),
+        );
+    }
+    y += &format!(
+        "  compression_format: \"\"\n  compression_mode: \"\"\n  relative_file_paths:\n    - {file_name}\n  files:\n    - path: {file_name}\n      starting_time:\n        nanoseconds_since_epoch: {}\n      duration:\n        nanoseconds: {}\n      message_count: {}\n",
+        s.start_ns, s.duration_ns, s.messages
+    );
+    let path = s.dir.join("metadata.yaml");
+    std::fs::write(&path, y).map_err(|e| BagError::io(&path, e))
+}
+
+/// A double-quoted YAML scalar of `s`.
+fn yaml_quoted(s: &str) -> String {
+    let mut out = String::from("\"");
+    for ch in s.chars() {
+        match ch {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            '\n' => out.push_str("\\n"),
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
+}
