@@ -103,7 +103,7 @@ pub fn tuning_series(bag: &Bag) -> Result<Vec<(String, Vec<TuningState>)>, BagEr
         if t.type_name != "uvss_msgs/msg/TuningState" {
             continue;
         }
-        let states = bag
+        let mut states = bag
             .decoded(&t.name)?
             .iter()
             .map(|(_, v)| {
@@ -112,6 +112,9 @@ pub fn tuning_series(bag: &Bag) -> Result<Vec<(String, Vec<TuningState>)>, BagEr
                 })
             })
             .collect::<Result<Vec<_>, _>>()?;
+        // A lockstep step sent again is published again: one state per control step.
+        states.sort_by_key(|m| m.header.stamp.nanos());
+        states.dedup_by_key(|m| m.header.stamp.nanos());
         out.push((t.name, states));
     }
     Ok(out)

@@ -1,6 +1,7 @@
 //! The `uvss` command line: the paper experiment, benchmarks and parameter files. The commands'
 //! work is in public functions so that tests call them without a process boundary.
 
+pub mod bag_cmd;
 pub mod plot;
 
 use std::fmt::Write as _;

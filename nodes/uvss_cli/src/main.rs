@@ -61,39 +61,116 @@ enum Command {
         json: bool,
     },
     /// Start the node suite (every node its own process) and run it.
-    Launch {
-        /// ROS 2 parameter file(s); default: the built-in paper light vehicle.
-        #[arg(long = "params")]
-        params: Vec<PathBuf>,
-        /// lockstep (deterministic) or realtime (paced by the wall clock).
-        #[arg(long, default_value = "lockstep")]
-        mode: String,
-        /// Sim seconds to run.
-        #[arg(long, default_value_t = 5.0)]
-        duration: f64,
-        /// Velocity step DOF=VALUE@SIM_SECONDS (repeatable), applied at that control step.
-        #[arg(long = "step")]
-        steps: Vec<String>,
-        /// ideal (first-order), adaptive or nonadaptive; default: as the parameter file says.
-        #[arg(long)]
-        thrusters: Option<String>,
-        /// Directory for the nodes' logs.
-        #[arg(long, default_value = "out/launch")]
-        logs: PathBuf,
-        /// Print the per-DOF table as JSON.
-        #[arg(long)]
-        json: bool,
-    },
+    Launch(LaunchArgs),
     /// The paper's light-vehicle step over DDS in lockstep, every node its own process,
-    /// loopback-only; prints the μ/C table.
+    /// loopback-only, recorded into a bag under `bags/`; prints the bag's path and its analysis.
     Demo {
         #[arg(long, default_value = "out/launch")]
         logs: PathBuf,
+        /// Directory the demo's bag goes into.
+        #[arg(long, default_value = "bags")]
+        bags: PathBuf,
+    },
+    /// Recorded bags (a rosbag2 directory or a bare .mcap file).
+    Bag {
+        #[command(subcommand)]
+        command: BagCommand,
     },
     /// Parameter files.
     Params {
         #[command(subcommand)]
         command: ParamsCommand,
+    },
+}
+
+#[derive(clap::Args)]
+struct LaunchArgs {
+    /// ROS 2 parameter file(s); default: the built-in paper light vehicle.
+    #[arg(long = "params")]
+    params: Vec<PathBuf>,
+    /// lockstep (deterministic) or realtime (paced by the wall clock).
+    #[arg(long, default_value = "lockstep")]
+    mode: String,
+    /// Sim seconds to run.
+    #[arg(long, default_value_t = 5.0)]
+    duration: f64,
+    /// Velocity step DOF=VALUE@SIM_SECONDS (repeatable), applied at that control step.
+    #[arg(long = "step")]
+    steps: Vec<String>,
+    /// Publish a twist on cmd_vel from outside, DOF=VALUE@SIM_SECONDS (repeatable; other DOFs 0),
+    /// as `ros2 topic pub` would.
+    #[arg(long = "cmd-vel")]
+    cmd_vel: Vec<String>,
+    /// ideal (first-order), adaptive or nonadaptive; default: as the parameter file says.
+    #[arg(long)]
+    thrusters: Option<String>,
+    /// Record the run into this bag directory.
+    #[arg(long)]
+    record: Option<PathBuf>,
+    /// An argument for the recorder (repeatable): a topic, `-e`, a pattern, `--flush-interval`.
+    #[arg(long = "record-arg", allow_hyphen_values = true)]
+    record_args: Vec<String>,
+    /// Directory for the nodes' logs.
+    #[arg(long, default_value = "out/launch")]
+    logs: PathBuf,
+    /// Print the per-DOF table as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Subcommand)]
+enum BagCommand {
+    /// Topics, types, counts and duration, like `ros2 bag info`.
+    Info {
+        bag: PathBuf,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Every velocity step per DOF: rise, settling, overshoot, static error, and the tuning.
+    Analyze {
+        bag: PathBuf,
+        #[arg(long)]
+        json: bool,
+    },
+    /// PNG and SVG figures per DOF (μ, C, e like the paper's Fig. 1–3; v against v_d).
+    Plot {
+        bag: PathBuf,
+        #[arg(long, default_value = "out/plot")]
+        out: PathBuf,
+    },
+    /// One topic as a flat CSV (fields flattened), to a file or stdout.
+    Export {
+        bag: PathBuf,
+        #[arg(long)]
+        topic: String,
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Republish the bag on DDS with its recorded timing and QoS.
+    Play {
+        bag: PathBuf,
+        /// Speed factor.
+        #[arg(long, default_value_t = 1.0)]
+        rate: f64,
+        /// Topics to play (default: all).
+        #[arg(long, num_args = 1..)]
+        topics: Vec<String>,
+        /// Publish /clock with the recorded times at this rate, Hz (100 if given without a value).
+        #[arg(long, num_args = 0..=1, default_missing_value = "100")]
+        clock: Option<f64>,
+        /// Wait (up to 30 s) until every played topic has this many readers.
+        #[arg(long, default_value_t = 0)]
+        wait_readers: usize,
+        /// `--ros-args` for the player node (namespace, remaps, domain).
+        #[arg(long = "ros-arg", allow_hyphen_values = true)]
+        ros_args: Vec<String>,
+    },
+    /// Turn an unfinished MCAP file (a killed recorder) into a clean bag of everything flushed.
+    Recover {
+        file: PathBuf,
+        /// Bag directory to write (default: `<file stem>_recovered` beside the file).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
 }
 
@@ -170,42 +247,65 @@ fn run(cli: Cli) -> Result<()> {
                 );
             }
         }
-        Command::Launch {
-            params,
-            mode,
-            duration,
-            steps,
-            thrusters,
-            logs,
-            json,
-        } => {
-            let run_mode = match mode.as_str() {
-                "lockstep" => RunMode::Lockstep,
-                "realtime" => RunMode::Realtime,
-                other => bail!("--mode {other}: expected lockstep or realtime"),
-            };
-            let thrusters = thrusters.as_deref().map(parse_thrusters).transpose()?;
-            launch_and_report(
-                params,
-                Some(run_mode),
-                duration,
-                steps,
-                thrusters,
-                logs,
-                json,
-            )?;
+        Command::Launch(args) => {
+            launch_and_report(args)?;
         }
-        Command::Demo { logs } => {
-            launch_and_report(
-                vec![],
-                Some(RunMode::Lockstep),
-                5.0,
-                vec!["surge=-1.0@0.0".into()],
-                Some(Thrusters::Ideal),
+        Command::Demo { logs, bags } => {
+            let dir = bags.join(format!("demo_{}", utc_stamp()));
+            std::fs::create_dir_all(&bags)
+                .with_context(|| format!("cannot create {}", bags.display()))?;
+            launch_and_report(LaunchArgs {
+                params: vec![],
+                mode: "lockstep".into(),
+                duration: 5.0,
+                steps: vec!["surge=-1.0@0.0".into()],
+                cmd_vel: vec![],
+                thrusters: Some("ideal".into()),
+                record: Some(dir.clone()),
+                record_args: vec![],
                 logs,
-                false,
-            )?;
+                json: false,
+            })?;
+            println!("\nbag: {}\n", dir.display());
+            uvss_cli::bag_cmd::analyze_cmd(&dir, false)?;
         }
+        Command::Bag { command } => match command {
+            BagCommand::Info { bag, json } => uvss_cli::bag_cmd::info(&bag, json)?,
+            BagCommand::Analyze { bag, json } => uvss_cli::bag_cmd::analyze_cmd(&bag, json)?,
+            BagCommand::Plot { bag, out } => {
+                for f in uvss_cli::bag_cmd::plot_cmd(&bag, &out)? {
+                    println!("{}", f.display());
+                }
+            }
+            BagCommand::Export { bag, topic, out } => {
+                uvss_cli::bag_cmd::export(&bag, &topic, out.as_deref())?
+            }
+            BagCommand::Play {
+                bag,
+                rate,
+                topics,
+                clock,
+                wait_readers,
+                ros_args,
+            } => {
+                let opts = uvss_nodes::play::PlayOptions {
+                    rate,
+                    topics,
+                    clock_hz: clock,
+                    wait_readers,
+                    ros_args,
+                };
+                let runtime = tokio::runtime::Builder::new_current_thread()
+                    .enable_all()
+                    .build()?;
+                let r = runtime.block_on(uvss_nodes::play::play(&bag, &opts))?;
+                println!("played {} messages in {:.3} s", r.messages, r.wall_s);
+                for (t, n) in r.per_topic {
+                    println!("  {t}: {n}");
+                }
+            }
+            BagCommand::Recover { file, out } => uvss_cli::bag_cmd::recover(&file, out.as_deref())?,
+        },
         Command::Params { command } => match command {
             ParamsCommand::Dump { preset: name } => {
                 print!("{}", render_vehicle_set(&preset(&name)?)?)
@@ -233,16 +333,45 @@ fn parse_thrusters(s: &str) -> Result<Thrusters> {
     })
 }
 
+/// `YYYYmmdd_HHMMSS` in UTC.
+fn utc_stamp() -> String {
+    let [y, m, d, hh, mm, ss] = uvss_bag::utc_now();
+    format!("{y:04}{m:02}{d:02}_{hh:02}{mm:02}{ss:02}")
+}
+
+/// `DOF=VALUE@SECONDS` as a cmd_vel twist (that DOF set, the others 0) and its time.
+fn parse_cmd_vel(s: &str) -> Result<(f64, [f64; 6])> {
+    let step = uvss_core::control::spatial::parse_step(s)
+        .map_err(|e| anyhow::anyhow!("--cmd-vel: {e}"))?;
+    let mut v = [0.0; 6];
+    v[step.dof] = step.value;
+    Ok((step.at_s, v))
+}
+
 /// Launch the suite, then print each stepped DOF's step response and tuning.
-fn launch_and_report(
-    mut params: Vec<PathBuf>,
-    run_mode: Option<RunMode>,
-    duration_s: f64,
-    steps: Vec<String>,
-    thrusters: Option<Thrusters>,
-    logs: PathBuf,
-    json: bool,
-) -> Result<()> {
+fn launch_and_report(args: LaunchArgs) -> Result<()> {
+    let LaunchArgs {
+        mut params,
+        mode,
+        duration: duration_s,
+        steps,
+        cmd_vel,
+        thrusters,
+        record,
+        record_args,
+        logs,
+        json,
+    } = args;
+    let run_mode = Some(match mode.as_str() {
+        "lockstep" => RunMode::Lockstep,
+        "realtime" => RunMode::Realtime,
+        other => bail!("--mode {other}: expected lockstep or realtime"),
+    });
+    let thrusters = thrusters.as_deref().map(parse_thrusters).transpose()?;
+    let cmd_vel = cmd_vel
+        .iter()
+        .map(|s| parse_cmd_vel(s))
+        .collect::<Result<Vec<_>>>()?;
     let mut temp = None;
     if params.is_empty() {
         let path =
@@ -261,6 +390,9 @@ fn launch_and_report(
         log_dir: Some(logs),
         extra_params: vec![],
         goal: None,
+        cmd_vel,
+        record,
+        record_args,
     };
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()

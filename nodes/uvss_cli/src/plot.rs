@@ -1,5 +1,5 @@
-//! Minimal line plots rendered to PNG: axes, ticks, a title and a legend, no system fonts needed
-//! (glyphs come from an 8×8 bitmap font).
+//! Minimal line plots: axes, ticks, a title and a legend, laid out once and drawn either into a
+//! PNG (glyphs from an 8×8 bitmap font, no system fonts needed) or as SVG.
 
 use std::path::Path;
 
@@ -20,8 +20,59 @@ pub struct Series<'a> {
     pub points: Vec<(f64, f64)>,
 }
 
+/// Where a plot is drawn: pixel coordinates, origin top left.
+trait Surface {
+    fn line(&mut self, a: (i64, i64), b: (i64, i64), c: [u8; 3]);
+    /// Text whose top-left corner is at (x, y), 8 px per character.
+    fn text(&mut self, x: i64, y: i64, s: &str, c: [u8; 3]);
+    fn polyline(&mut self, points: &[(i64, i64)], c: [u8; 3]) {
+        for w in points.windows(2) {
+            self.line(w[0], w[1], c);
+        }
+    }
+}
+
 struct Canvas {
     px: Vec<u8>,
+}
+
+/// SVG elements, in drawing order.
+struct Svg {
+    body: String,
+}
+
+fn rgb(c: [u8; 3]) -> String {
+    format!("rgb({},{},{})", c[0], c[1], c[2])
+}
+
+impl Surface for Svg {
+    fn line(&mut self, (x0, y0): (i64, i64), (x1, y1): (i64, i64), c: [u8; 3]) {
+        self.body += &format!(
+            "<line x1=\"{x0}\" y1=\"{y0}\" x2=\"{x1}\" y2=\"{y1}\" stroke=\"{}\"/>\n",
+            rgb(c)
+        );
+    }
+
+    fn text(&mut self, x: i64, y: i64, s: &str, c: [u8; 3]) {
+        let escaped = s
+            .replace('&', "&amp;")
+            .replace('<', "&lt;")
+            .replace('>', "&gt;");
+        self.body += &format!(
+            "<text x=\"{x}\" y=\"{}\" fill=\"{}\" font-family=\"monospace\" font-size=\"12\">{escaped}</text>\n",
+            y + 9,
+            rgb(c)
+        );
+    }
+
+    fn polyline(&mut self, points: &[(i64, i64)], c: [u8; 3]) {
+        let pts: Vec<String> = points.iter().map(|(x, y)| format!("{x},{y}")).collect();
+        self.body += &format!(
+            "<polyline fill=\"none\" stroke-width=\"1.5\" stroke=\"{}\" points=\"{}\"/>\n",
+            rgb(c),
+            pts.join(" ")
+        );
+    }
 }
 
 impl Canvas {
@@ -37,7 +88,9 @@ impl Canvas {
             self.px[i..i + 3].copy_from_slice(&c);
         }
     }
+}
 
+impl Surface for Canvas {
     fn line(&mut self, (x0, y0): (i64, i64), (x1, y1): (i64, i64), c: [u8; 3]) {
         let (dx, dy) = ((x1 - x0).abs(), -(y1 - y0).abs());
         let (sx, sy) = (if x0 < x1 { 1 } else { -1 }, if y0 < y1 { 1 } else { -1 });
@@ -102,7 +155,7 @@ fn fmt_tick(v: f64) -> String {
     }
 }
 
-/// Render `series` into an RGB buffer and write it as PNG to `path`.
+/// Plot `series` into `path`: SVG if it ends in `.svg`, else PNG.
 pub fn line_plot(
     path: &Path,
     title: &str,
@@ -110,6 +163,34 @@ pub fn line_plot(
     y_label: &str,
     series: &[Series],
 ) -> Result<()> {
+    if path.extension().is_some_and(|e| e == "svg") {
+        let mut svg = Svg {
+            body: String::new(),
+        };
+        draw(&mut svg, title, x_label, y_label, series);
+        let doc = format!(
+            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{W}\" height=\"{H}\" viewBox=\"0 0 {W} {H}\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n{}</svg>\n",
+            svg.body
+        );
+        return std::fs::write(path, doc)
+            .with_context(|| format!("cannot write {}", path.display()));
+    }
+    let mut c = Canvas::new();
+    draw(&mut c, title, x_label, y_label, series);
+    let file =
+        std::fs::File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
+    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), W as u32, H as u32);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    let mut w = enc
+        .write_header()
+        .with_context(|| format!("writing {}", path.display()))?;
+    w.write_image_data(&c.px)
+        .with_context(|| format!("writing {}", path.display()))?;
+    Ok(())
+}
+
+fn draw(c: &mut impl Surface, title: &str, x_label: &str, y_label: &str, series: &[Series]) {
     let finite = |v: f64| v.is_finite();
     let pts = series
         .iter()
@@ -139,7 +220,6 @@ pub fn line_plot(
             TOP as i64 + ((y1 - y) / (y1 - y0) * ph) as i64,
         )
     };
-    let mut c = Canvas::new();
     let black = [0, 0, 0];
     let grey = [220, 220, 220];
     for t in nice_ticks(x0, x1) {
@@ -183,27 +263,15 @@ pub fn line_plot(
     );
     c.text(8, 14 + 12, y_label, black);
     for (n, s) in series.iter().enumerate() {
-        let mut last = None;
-        for &(x, y) in s.points.iter().filter(|(x, y)| finite(*x) && finite(*y)) {
-            let p = map(x, y);
-            if let Some(q) = last {
-                c.line(q, p, s.color);
-            }
-            last = Some(p);
-        }
+        let points: Vec<(i64, i64)> = s
+            .points
+            .iter()
+            .filter(|(x, y)| finite(*x) && finite(*y))
+            .map(|&(x, y)| map(x, y))
+            .collect();
+        c.polyline(&points, s.color);
         let ly = TOP as i64 + 10 + 14 * n as i64;
         c.line((br - 170, ly + 4), (br - 140, ly + 4), s.color);
         c.text(br - 130, ly, s.label, black);
     }
-    let file =
-        std::fs::File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
-    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), W as u32, H as u32);
-    enc.set_color(png::ColorType::Rgb);
-    enc.set_depth(png::BitDepth::Eight);
-    let mut w = enc
-        .write_header()
-        .with_context(|| format!("writing {}", path.display()))?;
-    w.write_image_data(&c.px)
-        .with_context(|| format!("writing {}", path.display()))?;
-    Ok(())
 }

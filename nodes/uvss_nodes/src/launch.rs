@@ -45,6 +45,14 @@ pub struct LaunchOptions {
     pub extra_params: Vec<String>,
     /// A goal pose (x, y, z in `odom`, ENU; yaw) for the launcher to send once the suite runs.
     pub goal: Option<[f64; 4]>,
+    /// Twists (linear xyz, angular xyz) the launcher publishes on `cmd_vel` once the odometry
+    /// passes each sim time, s: from outside, as `ros2 topic pub` would, not step-exact.
+    pub cmd_vel: Vec<(f64, [f64; 6])>,
+    /// Record the run into this bag directory (a recorder node, started first and stopped
+    /// last; every publisher waits for it).
+    pub record: Option<PathBuf>,
+    /// Extra arguments of the recorder (topics, `-e REGEX`, `--flush-interval S`).
+    pub record_args: Vec<String>,
 }
 
 /// What a launch observed.
@@ -218,6 +226,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
     )?;
     let odometry_sub = observer.subscription::<Odometry>("odometry")?;
     let goal_pub = observer.publisher::<PoseStamped>("goal_pose")?;
+    let cmd_pub = observer.publisher::<uvss_msgs::Twist>("cmd_vel")?;
     observer.spawn_spinner()?;
 
     let mut common: Vec<String> = Vec::new();
@@ -246,25 +255,41 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
         None => {}
     }
     let mut nodes = Vec::new();
+    // The recorder first: every other node holds its first message until the recorder listens.
+    let mut recorder = match &opts.record {
+        Some(dir) => {
+            let mut own = vec!["-o".to_string(), dir.display().to_string()];
+            own.extend(opts.record_args.iter().cloned());
+            Some(spawn(opts, "recorder", "recorder", &own, &common)?)
+        }
+        None => None,
+    };
+    let recording = recorder.is_some();
+    let wait_recorders = |mut own: Vec<String>| {
+        if recording {
+            own.extend(["--wait-recorders".to_string(), "1".to_string()]);
+        }
+        own
+    };
     for (i, d) in DOF_NAMES.iter().enumerate() {
         let readers = if observed[i] { "1" } else { "0" };
         nodes.push(spawn(
             opts,
             "velocity_controller",
             &format!("velocity_controller_{d}"),
-            &[
+            &wait_recorders(vec![
                 "--dof".into(),
                 (*d).into(),
                 "--wait-state-readers".into(),
                 readers.into(),
-            ],
+            ]),
             &common,
         )?);
         nodes.push(spawn(
             opts,
             "thruster_controller",
             &format!("thruster_controller_{d}"),
-            &["--dof".into(), (*d).into()],
+            &wait_recorders(vec!["--dof".into(), (*d).into()]),
             &thruster_params,
         )?);
     }
@@ -277,19 +302,19 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
         opts,
         "spatial_attitude_controller",
         "spatial_attitude_controller",
-        &["--wait-readers".into(), "6".into()],
+        &wait_recorders(vec!["--wait-readers".into(), "6".into()]),
         &sac_params,
     )?);
     let mut plant = spawn(
         opts,
         "plant_simulator",
         "plant_simulator",
-        &[
+        &wait_recorders(vec![
             "--duration".into(),
             format!("{}", opts.duration_s),
             "--stats".into(),
             stats.display().to_string(),
-        ],
+        ]),
         &plant_params,
     )?;
 
@@ -301,6 +326,8 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
     let mut rosout = pin!(rosout_sub.async_stream());
     let mut odometry = pin!(odometry_sub.async_stream());
     let mut goal_pending = opts.goal;
+    let mut cmd_pending: std::collections::VecDeque<(f64, [f64; 6])> =
+        opts.cmd_vel.iter().copied().collect();
     let mut shutdown = pin!(shell::shutdown_signal());
     let mut failure: Option<String> = None;
     let mut plant_done = false;
@@ -346,6 +373,13 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                         };
                         let _ = goal_pub.async_publish(PoseStamped { header: Header { stamp: m.header.stamp, frame_id: "odom".into() }, pose }).await;
                     }
+                    while let Some((at, v)) = cmd_pending.front().copied() {
+                        if m.header.stamp.seconds() < at || cmd_pub.get_subscription_count(&observer.node) == 0 {
+                            break;
+                        }
+                        cmd_pending.pop_front();
+                        let _ = cmd_pub.async_publish(crate::node_util::array_twist(&v)).await;
+                    }
                     if stamp_ms(&m).is_multiple_of(10) {
                         report.odometry.push(m);
                     }
@@ -355,11 +389,12 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                 let rss: u64 = nodes
                     .iter()
                     .chain(std::iter::once(&plant))
+                    .chain(recorder.iter())
                     .filter_map(|n| n.child.id())
                     .map(rss_bytes)
                     .sum();
                 report.peak_rss_bytes = report.peak_rss_bytes.max(rss);
-                for n in nodes.iter_mut() {
+                for n in nodes.iter_mut().chain(recorder.iter_mut()) {
                     if let Ok(Some(status)) = n.child.try_wait() {
                         failure.get_or_insert(format!("{} died: {status}", n.name));
                     }
@@ -391,6 +426,22 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                     "{} did not stop within 5 s of SIGTERM; killed",
                     n.name
                 ));
+            }
+        }
+    }
+    // The recorder last, once every publisher is gone: it drains what they sent and finishes
+    // the bag.
+    if let Some(mut r) = recorder {
+        terminate(&r);
+        match tokio::time::timeout(Duration::from_secs(20), r.child.wait()).await {
+            Ok(Ok(status)) if status.success() => {}
+            Ok(Ok(status)) => {
+                failure.get_or_insert(format!("recorder exited with {status}"));
+            }
+            _ => {
+                let _ = r.child.start_kill();
+                failure
+                    .get_or_insert("recorder did not finish within 20 s of SIGTERM; killed".into());
             }
         }
     }

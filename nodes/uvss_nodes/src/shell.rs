@@ -136,6 +136,8 @@ fn from_parameter(v: &ParameterValue) -> serde_yaml::Value {
 /// A running node with its resolved configuration.
 pub struct Shell {
     pub node: Node,
+    /// The node's ROS 2 context (its DDS participant), for raw readers and writers.
+    pub context: Context,
     /// The node's base name (after `-r __node:=`).
     pub name: String,
     pub resolver: Resolver,
@@ -143,6 +145,9 @@ pub struct Shell {
     pub params: ParamFile,
     pub suite: SuiteParams,
     pub ros_args: RosArgs,
+    /// Recorders every publisher waits for before its first message (`--wait-recorders N`), so
+    /// that a bag holds a run from its first step.
+    pub recorders: usize,
     rejected: std::cell::Cell<u64>,
 }
 
@@ -221,7 +226,11 @@ impl Shell {
         args: Vec<String>,
         options: impl FnOnce(&ParamFile, &str) -> Result<NodeOptions>,
     ) -> Result<(Shell, Vec<String>)> {
-        let (own, ros) = ros_args::parse(&args)?;
+        let (mut own, ros) = ros_args::parse(&args)?;
+        let recorders = crate::node_util::count_flag(&own, "--wait-recorders")?;
+        if let Some(i) = own.iter().position(|a| a == "--wait-recorders") {
+            own.drain(i..(i + 2).min(own.len()));
+        }
         let name = ros
             .node_name
             .clone()
@@ -244,17 +253,20 @@ impl Shell {
         let node_name = NodeName::new(resolver.namespace(), &name)
             .map_err(|e| anyhow!("node name `{namespace}/{name}`: {e:?}"))?;
         let node_options = options(&params, &name)?.enable_rosout(true);
-        let node = context()?
+        let context = context()?;
+        let node = context
             .new_node(node_name, node_options)
             .map_err(|e| anyhow!("cannot create node {name}: {e:?}"))?;
         Ok((
             Shell {
                 node,
+                context,
                 name,
                 resolver,
                 params,
                 suite,
                 ros_args: ros,
+                recorders,
                 rejected: std::cell::Cell::new(0),
             },
             own,
@@ -318,14 +330,15 @@ impl Shell {
         Ok(())
     }
 
-    /// Wait until `publisher` has at least `readers` matched readers: the first sample of a
-    /// volatile topic reaches only readers matched when it is written. Polls the match count.
+    /// Wait until `publisher` has at least `readers` matched readers, plus the recorders: the
+    /// first sample of a volatile topic reaches only readers matched when it is written. Polls
+    /// the match count.
     pub async fn wait_for_readers<M: serde::Serialize>(
         &self,
         publisher: &Publisher<M>,
         readers: usize,
     ) {
-        while publisher.get_subscription_count(&self.node) < readers {
+        while publisher.get_subscription_count(&self.node) < readers + self.recorders {
             tokio::time::sleep(std::time::Duration::from_millis(5)).await;
         }
     }

@@ -182,14 +182,20 @@ async fn run() -> Result<()> {
     // Every controller's readers must be matched before step 0: each feedback topic's
     // (velocity and thruster controller), odometry's (spatial-attitude controller), and a writer
     // on each command topic.
+    // A recorder (`--wait-recorders`) listens to every topic.
+    let rec = shell.recorders;
+    let controllers = usize::from(wait_readers > 0);
     let ready = |shell: &Shell| {
-        wait_readers == 0
-            || (outputs
+        let count = |n: usize| n >= rec;
+        count(outputs.clock.get_subscription_count(&shell.node))
+            && count(outputs.tf.get_subscription_count(&shell.node))
+            && outputs
                 .feedback
                 .iter()
-                .all(|t| t.get_subscription_count(&shell.node) >= wait_readers)
-                && outputs.odometry.get_subscription_count(&shell.node) >= 1
-                && command_subs
+                .all(|t| t.get_subscription_count(&shell.node) >= wait_readers + rec)
+            && outputs.odometry.get_subscription_count(&shell.node) >= controllers + rec
+            && (wait_readers == 0
+                || command_subs
                     .iter()
                     .all(|s| s.get_publisher_count(&shell.node) > 0))
     };

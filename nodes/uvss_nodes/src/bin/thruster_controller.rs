@@ -58,6 +58,7 @@ async fn run() -> Result<()> {
     shell.info(&format!("driving the {dof_name} thruster"));
     // The plant must hear step 0.
     shell.wait_for_readers(&command_pub, 1).await;
+    shell.wait_for_readers(&state_pub, 0).await;
 
     let mut control = pin!(control_sub.async_stream());
     let mut feedback_stream = pin!(feedback_sub.async_stream());

@@ -48,6 +48,9 @@ pub fn options(
         log_dir: Some(dir.join("logs")),
         extra_params: vec![],
         goal: None,
+        cmd_vel: vec![],
+        record: None,
+        record_args: vec![],
     }
 }
 

@@ -1,0 +1,303 @@
+//! `recorder`: records topics to a rosbag2 directory with MCAP storage, like `ros2 bag record`.
+//!
+//! Own arguments: `-o DIR` (default `rosbag2_<UTC date-time>`), topic names (absolute or relative
+//! to the namespace), `-e REGEX` (topics whose absolute name matches), `-a` (the default when no
+//! topic or pattern is given: every suite topic under the namespace plus `/clock` and `/tf`),
+//! `--flush-interval SECONDS` (default 1: at most that much is lost to a SIGKILL, and
+//! `uvss bag recover` saves the rest). Topics discovered on the network whose names match a
+//! pattern and whose types uvss knows are added as they appear.
+//!
+//! Messages are stored as the CDR bytes received; `log_time` is the receive time in the node's
+//! clock (`/clock` under `use_sim_time`), `publish_time` the writer's source timestamp.
+//! SIGINT/SIGTERM drain what has arrived and finish the bag (summary and metadata.yaml).
+
+use std::path::PathBuf;
+use std::pin::pin;
+use std::time::{Duration, SystemTime};
+
+use anyhow::{anyhow, bail, Result};
+use futures::stream::{select_all, StreamExt};
+use futures::FutureExt;
+use uvss_bag::{BagWriter, Qos, TopicId, TopicInfo};
+use uvss_msgs::Clock;
+use uvss_nodes::raw;
+use uvss_nodes::shell::{best_effort_qos, run_node, shutdown_signal, Shell};
+use uvss_nodes::topics::{rosout, schema, suite_topics};
+
+/// Which topics to record.
+struct Selection {
+    names: Vec<String>,
+    pattern: Option<regex_lite::Regex>,
+    all: bool,
+}
+
+impl Selection {
+    fn wants(&self, name: &str) -> bool {
+        self.all
+            || self.names.iter().any(|n| n == name)
+            || self.pattern.as_ref().is_some_and(|p| p.is_match(name))
+    }
+}
+
+struct Options {
+    output: PathBuf,
+    flush_interval: Duration,
+    topics: Vec<String>,
+    pattern: Option<String>,
+    all: bool,
+}
+
+fn parse_options(own: &[String]) -> Result<Options> {
+    let mut o = Options {
+        output: PathBuf::from(default_name(SystemTime::now())),
+        flush_interval: Duration::from_secs(1),
+        topics: Vec::new(),
+        pattern: None,
+        all: false,
+    };
+    let mut it = own.iter();
+    while let Some(a) = it.next() {
+        let mut value = |flag: &str| {
+            it.next()
+                .cloned()
+                .ok_or_else(|| anyhow!("{flag} needs a value"))
+        };
+        match a.as_str() {
+            "-o" | "--output" => o.output = PathBuf::from(value(a)?),
+            "-e" | "--regex" => o.pattern = Some(value(a)?),
+            "-a" | "--all" => o.all = true,
+            "--flush-interval" => {
+                let v = value(a)?;
+                let s: f64 = v
+                    .parse()
+                    .ok()
+                    .filter(|s: &f64| s.is_finite() && *s > 0.0 && *s <= 3600.0)
+                    .ok_or_else(|| {
+                        anyhow!("--flush-interval {v}: expected seconds in (0, 3600]")
+                    })?;
+                o.flush_interval = Duration::from_secs_f64(s);
+            }
+            s if s.starts_with('-') => bail!("unknown option {s}"),
+            name => o.topics.push(name.to_string()),
+        }
+    }
+    if o.topics.is_empty() && o.pattern.is_none() {
+        o.all = true;
+    }
+    Ok(o)
+}
+
+/// `rosbag2_YYYY_MM_DD-HH_MM_SS` (UTC), as `ros2 bag record` names its bags.
+fn default_name(now: SystemTime) -> String {
+    let secs = now
+        .duration_since(SystemTime::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    let [y, m, d, hh, mm, ss] = uvss_bag::utc_fields(secs);
+    format!("rosbag2_{y:04}_{m:02}_{d:02}-{hh:02}_{mm:02}_{ss:02}")
+}
+
+fn wall_ns() -> u64 {
+    SystemTime::now()
+        .duration_since(SystemTime::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos() as u64)
+}
+
+/// A discovered DDS topic as a ROS name and type: `rt/uuv/odometry`,
+/// `nav_msgs::msg::dds_::Odometry_` → `/uuv/odometry`, `nav_msgs/msg/Odometry`.
+fn ros_topic(dds_name: &str, dds_type: &str) -> Option<(String, String)> {
+    let name = format!("/{}", dds_name.strip_prefix("rt/")?);
+    let (pkg, rest) = dds_type.split_once("::msg::dds_::")?;
+    Some((name, format!("{pkg}/msg/{}", rest.strip_suffix('_')?)))
+}
+
+type Sample = (
+    usize,
+    rustdds::dds::ReadResult<rustdds::no_key::DataSample<raw::RawCdr>>,
+);
+type SampleStream = std::pin::Pin<Box<dyn futures::Stream<Item = Sample>>>;
+
+/// The bag being written and the readers feeding it.
+struct Recording {
+    writer: BagWriter,
+    /// Recorded topics, by reader index.
+    topics: Vec<(String, TopicId)>,
+    streams: futures::stream::SelectAll<SampleStream>,
+    use_sim_time: bool,
+    /// The newest `/clock`, ns.
+    clock_ns: u64,
+    unreadable: u64,
+}
+
+impl Recording {
+    /// Start recording `name`; false if it already is or uvss has no definition of its type.
+    fn add(&mut self, shell: &Shell, name: &str, type_name: &str, qos: Qos) -> Result<bool> {
+        if self.topics.iter().any(|(n, _)| n == name) {
+            return Ok(false);
+        }
+        let Some(text) = schema(type_name) else {
+            shell.warn(&format!(
+                "not recording {name}: no definition of {type_name}"
+            ));
+            return Ok(false);
+        };
+        let reader = raw::reader(shell, name, type_name, &qos)?;
+        let id = self.writer.add_topic(&TopicInfo {
+            name: name.to_string(),
+            type_name: type_name.to_string(),
+            qos,
+            schema: text,
+        })?;
+        let index = self.topics.len();
+        self.topics.push((name.to_string(), id));
+        self.streams.push(Box::pin(
+            reader.async_sample_stream().map(move |s| (index, s)),
+        ));
+        Ok(true)
+    }
+
+    fn store(&mut self, (index, result): Sample) -> Result<()> {
+        let Ok(s) = result else {
+            self.unreadable += 1;
+            return Ok(());
+        };
+        let log_ns = if self.use_sim_time {
+            self.clock_ns
+        } else {
+            wall_ns()
+        };
+        let publish_ns = s
+            .sample_info()
+            .source_timestamp()
+            .map_or(log_ns, raw::timestamp_ns);
+        self.writer
+            .write(self.topics[index].1, log_ns, publish_ns, &s.value().0)?;
+        Ok(())
+    }
+}
+
+async fn run() -> Result<()> {
+    let (args, own) = uvss_nodes::node_util::program_args()?;
+    let (mut shell, _) = Shell::start("recorder", args)?;
+    let options = parse_options(&own)?;
+    let selection = Selection {
+        names: options
+            .topics
+            .iter()
+            .map(|t| shell.resolver.resolve(t))
+            .collect(),
+        pattern: options
+            .pattern
+            .as_deref()
+            .map(regex_lite::Regex::new)
+            .transpose()
+            .map_err(|e| anyhow!("-e: not a regular expression: {e}"))?,
+        all: options.all,
+    };
+    let use_sim_time = shell.suite.use_sim_time;
+    let clock_sub = shell.subscription_with::<Clock>("/clock", best_effort_qos())?;
+
+    // The suite's own topics (and /rosout when asked for by name or pattern).
+    let mut known: Vec<(String, String, Qos)> = suite_topics()
+        .into_iter()
+        .map(|t| {
+            (
+                shell.resolver.resolve(&t.name),
+                t.type_name.to_string(),
+                t.qos,
+            )
+        })
+        .collect();
+    let r = rosout();
+    known.push((r.name, r.type_name.to_string(), r.qos));
+    let mut rec = Recording {
+        writer: BagWriter::create(&options.output)?,
+        topics: Vec::new(),
+        streams: select_all(Vec::new()),
+        use_sim_time,
+        clock_ns: 0,
+        unreadable: 0,
+    };
+    for (name, type_name, qos) in &known {
+        let by_default = selection.all && name != "/rosout";
+        let asked = selection.names.contains(name)
+            || selection.pattern.as_ref().is_some_and(|p| p.is_match(name));
+        if by_default || asked {
+            rec.add(&shell, name, type_name, *qos)?;
+        }
+    }
+    shell.spawn_spinner()?;
+    shell.info(&format!(
+        "recording {} topics to {}",
+        rec.topics.len(),
+        options.output.display()
+    ));
+
+    let mut clocks = pin!(clock_sub.async_stream());
+    let mut shutdown = pin!(shutdown_signal());
+    let mut flush = tokio::time::interval(options.flush_interval);
+    flush.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+    loop {
+        tokio::select! {
+            biased;
+            _ = &mut shutdown => break,
+            Some(Ok(c)) = clocks.next() => rec.clock_ns = c.0.clock.nanos(),
+            Some(sample) = rec.streams.next() => rec.store(sample)?,
+            _ = flush.tick() => {
+                rec.writer.flush()?;
+                // Topics of the wider graph that match and that uvss can describe.
+                if selection.pattern.is_some() || !selection.names.is_empty() {
+                    for t in shell.context.discovered_topics() {
+                        let Some((name, type_name)) = ros_topic(&t.name, &t.type_name) else { continue };
+                        if selection.wants(&name) && rec.add(&shell, &name, &type_name, Qos::DEFAULT)? {
+                            shell.info(&format!("recording discovered topic {name} ({type_name})"));
+                        }
+                    }
+                }
+            }
+        }
+    }
+    // Drain: take what has arrived until the readers stay quiet for 100 ms (at most 2 s).
+    let drain_end = tokio::time::Instant::now() + Duration::from_secs(2);
+    while tokio::time::Instant::now() < drain_end {
+        while let Some(Some(Ok(c))) = clocks.next().now_or_never() {
+            rec.clock_ns = c.0.clock.nanos();
+        }
+        match tokio::time::timeout(Duration::from_millis(100), rec.streams.next()).await {
+            Ok(Some(sample)) => rec.store(sample)?,
+            _ => break,
+        }
+    }
+    let counts = rec.writer.counts();
+    if rec.unreadable > 0 {
+        shell.warn(&format!("{} samples could not be read", rec.unreadable));
+    }
+    let summary = rec.writer.finish()?;
+    let lines: Vec<String> = counts.iter().map(|(n, c)| format!("{n}: {c}")).collect();
+    shell.info(&format!(
+        "finished {} with {} messages ({})",
+        summary.dir.display(),
+        summary.messages,
+        lines.join(", ")
+    ));
+    Ok(())
+}
+
+fn main() -> std::process::ExitCode {
+    run_node(run())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_like_rosbag2() {
+        let t = SystemTime::UNIX_EPOCH + Duration::from_secs(1_781_254_861);
+        assert_eq!(default_name(t), "rosbag2_2026_06_12-09_01_01");
+        assert_eq!(
+            ros_topic("rt/uuv/odometry", "nav_msgs::msg::dds_::Odometry_"),
+            Some(("/uuv/odometry".into(), "nav_msgs/msg/Odometry".into()))
+        );
+        assert_eq!(ros_topic("rq/x", "a::srv::dds_::B_"), None);
+    }
+}
