@@ -386,3 +386,33 @@ fn every_preset_vehicle_follows_a_combined_step_with_adaptive_thrusters() {
         }
     }
 }
+
+#[test]
+fn the_tuning_of_a_step_does_not_depend_on_when_it_comes() {
+    // From rest, a step at control step 93 or 202 (times whose differences round differently)
+    // must tune the same: the C and μ series from the step on agree to 1e-9. A window boundary
+    // compared on raw time differences once flipped and split them by 4e-4 in C.
+    let set = paper(PaperVehicle::Light, DragLaw::Quadratic);
+    let series = |start: usize| {
+        let mut sim =
+            VehicleSim::new(&set, &set.ideal_thrusters, &set.thruster_control, 1000.0, 4).unwrap();
+        let rest = Vector6::zeros();
+        let step = Vector6::new(-1.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        let mut out = Vec::new();
+        for k in 0..start + 2500 {
+            let o = sim.step(if k < start { &rest } else { &step });
+            if k >= start {
+                out.push((o[0].vss.c, o[0].vss.mu));
+            }
+        }
+        out
+    };
+    let (a, b) = (series(93), series(202));
+    for (k, ((ca, ma), (cb, mb))) in a.iter().zip(&b).enumerate() {
+        assert!((ca - cb).abs() < 1e-9, "C at step {k}: {ca} vs {cb}");
+        assert!(
+            (ma - mb).abs() < 1e-9 || (ma.is_nan() && mb.is_nan()),
+            "μ at step {k}: {ma} vs {mb}"
+        );
+    }
+}

@@ -69,6 +69,11 @@ pub struct LaunchReport {
     pub odometry: Vec<Odometry>,
     /// Largest sum of the children's resident memory seen (sampled every 200 ms), bytes.
     pub peak_rss_bytes: u64,
+    /// Messages each topic's publishers sent, summed over the nodes (from the `published:`
+    /// line each node writes to its log when it stops; empty without a log directory).
+    pub published: std::collections::BTreeMap<String, u64>,
+    /// Tuning states received per observed DOF, repeats of resent steps included.
+    pub tuning_received: [u64; 6],
 }
 
 /// Resident memory of process `pid` from /proc, bytes (0 when unreadable).
@@ -264,7 +269,21 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
         }
         None => None,
     };
-    let recording = recorder.is_some();
+    // Publishers wait for the recorder only when it records everything: a node cannot tell
+    // which of its topics a selection leaves out (and would wait for ever on those).
+    let selects = {
+        let mut args = opts.record_args.iter();
+        let mut selects = false;
+        while let Some(a) = args.next() {
+            if a == "--flush-interval" {
+                args.next();
+            } else {
+                selects = true;
+            }
+        }
+        selects
+    };
+    let recording = recorder.is_some() && !selects;
     let wait_recorders = |mut own: Vec<String>| {
         if recording {
             own.extend(["--wait-recorders".to_string(), "1".to_string()]);
@@ -354,6 +373,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
             Some((i, r)) = streams.next() => {
                 if let Ok((m, _)) = r {
                     report.tuning[i].push(m);
+                    report.tuning_received[i] += 1;
                 }
             }
             Some(r) = rosout.next() => {
@@ -371,14 +391,14 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                             position: uvss_msgs::Point { x: g[0], y: g[1], z: g[2] },
                             orientation: uvss_msgs::Quaternion { x: 0.0, y: 0.0, z: s, w: c },
                         };
-                        let _ = goal_pub.async_publish(PoseStamped { header: Header { stamp: m.header.stamp, frame_id: "odom".into() }, pose }).await;
+                        let _ = goal_pub.publish(PoseStamped { header: Header { stamp: m.header.stamp, frame_id: "odom".into() }, pose }).await;
                     }
                     while let Some((at, v)) = cmd_pending.front().copied() {
                         if m.header.stamp.seconds() < at || cmd_pub.get_subscription_count(&observer.node) == 0 {
                             break;
                         }
                         cmd_pending.pop_front();
-                        let _ = cmd_pub.async_publish(crate::node_util::array_twist(&v)).await;
+                        let _ = cmd_pub.publish(crate::node_util::array_twist(&v)).await;
                     }
                     if stamp_ms(&m).is_multiple_of(10) {
                         report.odometry.push(m);
@@ -445,6 +465,9 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
             }
         }
     }
+    if let Some(dir) = &opts.log_dir {
+        report.published = published_counts(dir);
+    }
     report.plant_stats = std::fs::read_to_string(&stats).ok();
     let _ = std::fs::remove_file(&stats);
     for t in report.tuning.iter_mut() {
@@ -461,6 +484,25 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
         );
     }
     Ok(report)
+}
+
+/// The `published: topic=N …` lines of the node logs in `dir`, summed per topic.
+fn published_counts(dir: &Path) -> std::collections::BTreeMap<String, u64> {
+    let mut out = std::collections::BTreeMap::new();
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return out;
+    };
+    for e in entries.flatten() {
+        let Ok(text) = std::fs::read_to_string(e.path()) else {
+            continue;
+        };
+        for line in text.lines().filter_map(|l| l.strip_prefix("published: ")) {
+            for (topic, n) in line.split_whitespace().filter_map(|w| w.rsplit_once('=')) {
+                *out.entry(topic.to_string()).or_insert(0) += n.parse::<u64>().unwrap_or(0);
+            }
+        }
+    }
+    out
 }
 
 fn stamp_ms(m: &Odometry) -> u64 {

@@ -7,7 +7,6 @@ use std::pin::pin;
 use std::time::Duration;
 
 use anyhow::{anyhow, bail, Result};
-use rustdds::{DataWriterStatus, StatusEvented};
 use uvss_bag::{Bag, Qos};
 use uvss_msgs::{Clock, Time};
 
@@ -75,16 +74,10 @@ pub async fn play(bag_path: &Path, opts: &PlayOptions) -> Result<PlayReport> {
         let deadline = tokio::time::Instant::now() + Duration::from_secs(30);
         let mut readers: HashMap<String, i32> = HashMap::new();
         loop {
-            for (name, w) in &writers {
-                while let Some(status) = w.try_recv_status() {
-                    if let DataWriterStatus::PublicationMatched { current, .. } = status {
-                        readers.insert(name.clone(), current.count());
-                    }
-                }
-            }
-            let matched = writers
-                .keys()
-                .all(|n| readers.get(n).copied().unwrap_or(0) >= opts.wait_readers as i32);
+            let matched = writers.iter().all(|(name, w)| {
+                raw::matched_readers(w, readers.entry(name.clone()).or_insert(0))
+                    >= opts.wait_readers
+            });
             if matched {
                 break;
             }
@@ -123,7 +116,7 @@ pub async fn play(bag_path: &Path, opts: &PlayOptions) -> Result<PlayReport> {
                     _ = tokio::time::sleep_until(at(next_clock_ns)) => {}
                 }
                 let _ = clock
-                    .async_publish(Clock {
+                    .publish(Clock {
                         clock: Time::from_nanos(next_clock_ns),
                     })
                     .await;

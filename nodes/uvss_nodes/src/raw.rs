@@ -176,3 +176,15 @@ pub fn timestamp_ns(t: rustdds::Timestamp) -> u64 {
     let ticks = t.to_ticks();
     (ticks >> 32) * 1_000_000_000 + (((ticks & 0xffff_ffff) * 1_000_000_000) >> 32)
 }
+
+/// Readers matched to `writer` so far, from its status events; `known` carries the count
+/// between calls (events report changes).
+pub fn matched_readers(writer: &DataWriter<RawCdr, RawAdapter>, known: &mut i32) -> usize {
+    use rustdds::{DataWriterStatus, StatusEvented};
+    while let Some(status) = writer.try_recv_status() {
+        if let DataWriterStatus::PublicationMatched { current, .. } = status {
+            *known = current.count();
+        }
+    }
+    (*known).max(0) as usize
+}

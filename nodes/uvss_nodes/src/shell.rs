@@ -1,7 +1,9 @@
 //! What every uvss node does the same way: the ROS command line, parameter files, the DDS
 //! participant (domain, loopback-only), names and remaps, QoS, logging to `/rosout`, signals.
 
+use std::cell::Cell;
 use std::net::Ipv4Addr;
+use std::rc::Rc;
 use std::sync::{Arc, Mutex};
 
 use anyhow::{anyhow, Context as _, Result};
@@ -149,6 +151,48 @@ pub struct Shell {
     /// that a bag holds a run from its first step.
     pub recorders: usize,
     rejected: std::cell::Cell<u64>,
+    /// Messages sent per topic, written to stderr when the node stops (`published: name=N …`)
+    /// so that a launcher can check a recording against what was sent.
+    published: std::cell::RefCell<Vec<(String, Rc<Cell<u64>>)>>,
+}
+
+/// A publisher that counts what it sends.
+pub struct Counted<M: serde::Serialize> {
+    inner: Publisher<M>,
+    count: Rc<Cell<u64>>,
+}
+
+impl<M: serde::Serialize> std::ops::Deref for Counted<M> {
+    type Target = Publisher<M>;
+
+    fn deref(&self) -> &Publisher<M> {
+        &self.inner
+    }
+}
+
+impl<M: serde::Serialize> Counted<M> {
+    /// Publish `m`; false if DDS refused it.
+    pub async fn publish(&self, m: M) -> bool {
+        let sent = self.inner.async_publish(m).await.is_ok();
+        if sent {
+            self.count.set(self.count.get() + 1);
+        }
+        sent
+    }
+}
+
+impl Drop for Shell {
+    fn drop(&mut self) {
+        let counts: Vec<String> = self
+            .published
+            .borrow()
+            .iter()
+            .map(|(name, n)| format!("{name}={}", n.get()))
+            .collect();
+        if !counts.is_empty() {
+            eprintln!("published: {}", counts.join(" "));
+        }
+    }
 }
 
 impl Shell {
@@ -267,6 +311,7 @@ impl Shell {
                 suite,
                 ros_args: ros,
                 recorders,
+                published: Default::default(),
                 rejected: std::cell::Cell::new(0),
             },
             own,
@@ -283,7 +328,7 @@ impl Shell {
     }
 
     /// A reliable publisher on `name` (resolved and remapped).
-    pub fn publisher<M: RosMessage>(&mut self, name: &str) -> Result<Publisher<M>> {
+    pub fn publisher<M: RosMessage>(&mut self, name: &str) -> Result<Counted<M>> {
         self.publisher_with(name, reliable_qos())
     }
 
@@ -292,11 +337,17 @@ impl Shell {
         &mut self,
         name: &str,
         qos: QosProfile,
-    ) -> Result<Publisher<M>> {
+    ) -> Result<Counted<M>> {
         let topic = self.topic::<M>(name, &qos)?;
-        self.node
+        let inner = self
+            .node
             .create_publisher(&topic, Some(qos))
-            .map_err(|e| anyhow!("publisher on {name}: {e:?}"))
+            .map_err(|e| anyhow!("publisher on {name}: {e:?}"))?;
+        let count = Rc::new(Cell::new(0));
+        self.published
+            .borrow_mut()
+            .push((self.resolver.resolve(name), Rc::clone(&count)));
+        Ok(Counted { inner, count })
     }
 
     /// A reliable subscription on `name`.

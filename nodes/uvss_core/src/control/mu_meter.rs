@@ -1,5 +1,8 @@
 //! Measurement of μ, the share of a switching cycle spent on the hyperbolic structure.
 
+/// Rounding of sample times: far below any control period, far above f64 noise on seconds.
+const TIME_EPSILON_S: f64 = 1e-9;
+
 /// Which of the two linear structures the loop is on between two switches of g.
 ///
 /// Because |e|·g(s) = e·sign(e·s), the closed loop d²e/dt² + b·de/dt + a·|e|·g = 0 is linear
@@ -168,7 +171,9 @@ impl MuMeter {
             }
             total += length;
             n += 1;
-            if n % 2 == 0 && n >= min_intervals && total >= window_s {
+            // Interval lengths are differences of absolute sample times, exact only to rounding:
+            // a window of exactly N control periods must not depend on when the step began.
+            if n % 2 == 0 && n >= min_intervals && total >= window_s - TIME_EPSILON_S {
                 break;
             }
         }

@@ -26,17 +26,17 @@ use uvss_msgs::{
 };
 use uvss_nodes::frames::{self, BODY_SIGN};
 use uvss_nodes::node_util::{array_twist, flag_value};
-use uvss_nodes::shell::{internal_qos, run_node, shutdown_signal, Shell};
+use uvss_nodes::shell::{internal_qos, run_node, shutdown_signal, Counted, Shell};
 use uvss_nodes::stamp;
 
 /// Lockstep: how long to wait for a step's commands before sending the step again.
 const RESEND: Duration = Duration::from_millis(10);
 
 struct Outputs {
-    odometry: ros2_client::Publisher<Odometry>,
-    feedback: Vec<ros2_client::Publisher<DofFeedback>>,
-    clock: ros2_client::Publisher<Clock>,
-    tf: ros2_client::Publisher<TfMessage>,
+    odometry: Counted<Odometry>,
+    feedback: Vec<Counted<DofFeedback>>,
+    clock: Counted<Clock>,
+    tf: Counted<TfMessage>,
 }
 
 /// Publish everything the controllers need for step `k`, in FLU/ENU.
@@ -69,7 +69,7 @@ async fn publish_step(
     for i in 0..6 {
         let r = plant.thruster_reading(i);
         let _ = out.feedback[i]
-            .async_publish(DofFeedback {
+            .publish(DofFeedback {
                 header: stamp::header(k, rate, "base_link"),
                 step: k,
                 velocity: nu[i],
@@ -81,13 +81,13 @@ async fn publish_step(
     }
     let _ = out
         .clock
-        .async_publish(Clock {
+        .publish(Clock {
             clock: header.stamp,
         })
         .await;
     let _ = out
         .odometry
-        .async_publish(Odometry {
+        .publish(Odometry {
             header: header.clone(),
             child_frame_id: "base_link".into(),
             pose: PoseWithCovariance {
@@ -105,7 +105,7 @@ async fn publish_step(
         .await;
     let _ = out
         .tf
-        .async_publish(TfMessage {
+        .publish(TfMessage {
             transforms: vec![TransformStamped {
                 header,
                 child_frame_id: "base_link".into(),

@@ -8,7 +8,8 @@
 //! pattern and whose types uvss knows are added as they appear.
 //!
 //! Messages are stored as the CDR bytes received; `log_time` is the receive time in the node's
-//! clock (`/clock` under `use_sim_time`), `publish_time` the writer's source timestamp.
+//! clock (`/clock` when `use_sim_time` is set for it, as the launcher does; else the wall
+//! clock), `publish_time` the writer's source timestamp.
 //! SIGINT/SIGTERM drain what has arrived and finish the bag (summary and metadata.yaml).
 
 use std::path::PathBuf;
@@ -193,7 +194,14 @@ async fn run() -> Result<()> {
             .map_err(|e| anyhow!("-e: not a regular expression: {e}"))?,
         all: options.all,
     };
-    let use_sim_time = shell.suite.use_sim_time;
+    // As `ros2 bag record`: the wall clock unless `use_sim_time` is set for this node (the
+    // suite's nodes default to sim time; a recorder in a foreign stack must not wait for a
+    // /clock that never comes).
+    let use_sim_time = shell
+        .params
+        .flat(&shell.name)
+        .iter()
+        .any(|(k, v, _)| k == "use_sim_time" && v.as_bool() == Some(true));
     let clock_sub = shell.subscription_with::<Clock>("/clock", best_effort_qos())?;
 
     // The suite's own topics (and /rosout when asked for by name or pattern).

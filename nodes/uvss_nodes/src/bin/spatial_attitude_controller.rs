@@ -119,7 +119,7 @@ async fn run() -> Result<()> {
                     if next_step == Some(k + 1) {
                         // The plant repeats step k: repeat the setpoints already sent.
                         for m in &sent {
-                            let _ = setpoint_pub.async_publish(m.clone()).await;
+                            let _ = setpoint_pub.publish(m.clone()).await;
                         }
                         continue;
                     }
@@ -136,7 +136,7 @@ async fn run() -> Result<()> {
                             shell.info(&format!("goal reached at ({:.3}, {:.3}, {:.3}), yaw {:.3}", p.x, p.y, p.z, yaw));
                         }
                         let m = TwistStamped { header: stamp::header(step, rate, "base_link"), twist: array_twist(&setpoint) };
-                        let _ = setpoint_pub.async_publish(m.clone()).await;
+                        let _ = setpoint_pub.publish(m.clone()).await;
                         sent.push(m);
                     }
                     next_step = Some(k + 1);

@@ -72,7 +72,7 @@ async fn run() -> Result<()> {
             Some(r) = control.next() => match r {
                 Ok((m, _)) if !m.u.is_finite() => shell.reject(&format!("control: `u` = {} is not finite", m.u)),
                 Ok((m, _)) if join.last_done() == Some(m.step) => {
-                    if let Some(c) = &last_command { let _ = command_pub.async_publish(c.clone()).await; }
+                    if let Some(c) = &last_command { let _ = command_pub.publish(c.clone()).await; }
                 }
                 Ok((m, _)) => if let Some(e) = join.entry(m.step) { e.u = Some(m.u) },
                 Err(e) => shell.reject(&format!("control: undecodable message: {e:?}")),
@@ -82,7 +82,7 @@ async fn run() -> Result<()> {
                     shell.reject(&format!("feedback: `thrust` = {}, `rotor_speed` = {}: not finite", m.thrust, m.rotor_speed)),
                 Ok((m, _)) if join.last_done() == Some(m.step) => {
                     // The plant repeats a step whose command it is missing: repeat ours.
-                    if let Some(c) = &last_command { let _ = command_pub.async_publish(c.clone()).await; }
+                    if let Some(c) = &last_command { let _ = command_pub.publish(c.clone()).await; }
                 }
                 Ok((m, _)) => if let Some(e) = join.entry(m.step) {
                     e.feedback = Some(ThrusterFeedback { rotor_speed: m.rotor_speed, thrust: m.thrust });
@@ -113,10 +113,10 @@ async fn run() -> Result<()> {
                 step: k,
                 command: out.command,
             };
-            let _ = command_pub.async_publish(command.clone()).await;
+            let _ = command_pub.publish(command.clone()).await;
             last_command = Some(command);
             let _ = state_pub
-                .async_publish(ThrusterState {
+                .publish(ThrusterState {
                     header,
                     dof: dof_name.to_string(),
                     command: u,

@@ -89,8 +89,8 @@ async fn run() -> Result<()> {
                     } else if join.last_done() == Some(m.step) {
                         // The plant repeats a step whose commands it is missing: repeat ours.
                         if let Some((control, state)) = &last_output {
-                            let _ = control_pub.async_publish(control.clone()).await;
-                            let _ = state_pub.async_publish(state.clone()).await;
+                            let _ = control_pub.publish(control.clone()).await;
+                            let _ = state_pub.publish(state.clone()).await;
                         }
                     } else if let Some(e) = join.entry(m.step) {
                         e.feedback = Some(m);
@@ -148,8 +148,8 @@ async fn run() -> Result<()> {
                 u: out.u,
                 thrust: out.thrust,
             };
-            let _ = control_pub.async_publish(control.clone()).await;
-            let _ = state_pub.async_publish(state.clone()).await;
+            let _ = control_pub.publish(control.clone()).await;
+            let _ = state_pub.publish(state.clone()).await;
             last_output = Some((control, state));
         }
     }

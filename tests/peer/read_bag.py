@@ -1,0 +1,55 @@
+"""Read a uvss bag the way users do: Python `mcap` with `mcap-ros2-support` (bare .mcap file)
+and `rosbags` (bag directory and bare .mcap file), decoding every message from the schemas in
+the file. Prints JSON: per reader, the count of every topic and the decoded TuningState
+messages of one topic (stamp ns, c, mu, velocity, setpoint, cycles, tuning, relay, dof).
+
+Usage: read_bag.py BAG_DIR MCAP_FILE TUNING_TOPIC
+"""
+import json
+import math
+import sys
+from collections import Counter
+from pathlib import Path
+
+from mcap_ros2.reader import read_ros2_messages
+from rosbags.highlevel import AnyReader
+
+
+def tuning_row(m):
+    stamp = m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec
+    mu = None if math.isnan(m.mu) else m.mu
+    return [stamp, m.c, mu, m.velocity, m.setpoint, m.cycles, bool(m.tuning), m.relay, m.dof]
+
+
+def with_mcap(path, topic):
+    counts, rows = Counter(), []
+    for m in read_ros2_messages(str(path)):
+        counts[m.channel.topic] += 1
+        if m.channel.topic == topic:
+            rows.append(tuning_row(m.ros_msg))
+    return {"counts": counts, "tuning": rows}
+
+
+def with_rosbags(path, topic):
+    counts, rows = Counter(), []
+    with AnyReader([Path(path)]) as reader:
+        for conn, _, raw in reader.messages():
+            counts[conn.topic] += 1
+            if conn.topic == topic:
+                rows.append(tuning_row(reader.deserialize(raw, conn.msgtype)))
+    return {"counts": counts, "tuning": rows}
+
+
+def main() -> int:
+    bag_dir, mcap_file, topic = sys.argv[1:4]
+    out = {
+        "mcap_file": with_mcap(mcap_file, topic),
+        "rosbags_dir": with_rosbags(bag_dir, topic),
+        "rosbags_file": with_rosbags(mcap_file, topic),
+    }
+    print(json.dumps(out))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
