@@ -271,22 +271,14 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
     };
     // Publishers wait for the recorder only when it records everything: a node cannot tell
     // which of its topics a selection leaves out (and would wait for ever on those).
-    let selects = {
-        let mut args = opts.record_args.iter();
-        let mut selects = false;
-        while let Some(a) = args.next() {
-            if a == "--flush-interval" {
-                args.next();
-            } else {
-                selects = true;
-            }
-        }
-        selects
-    };
-    let recording = recorder.is_some() && !selects;
+    let recording = recorder.is_some();
+    let recorded = recorded_pattern(&opts.record_args);
     let wait_recorders = |mut own: Vec<String>| {
         if recording {
             own.extend(["--wait-recorders".to_string(), "1".to_string()]);
+            if let Some(re) = &recorded {
+                own.extend(["--wait-recorders-for".to_string(), re.clone()]);
+            }
         }
         own
     };
@@ -484,6 +476,32 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
         );
     }
     Ok(report)
+}
+
+/// The topics a recorder with arguments `args` records, as one regular expression over
+/// resolved names; `None` when it records every suite topic. Relative names are taken in the
+/// default namespace.
+fn recorded_pattern(args: &[String]) -> Option<String> {
+    let mut parts = Vec::new();
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--flush-interval" => {
+                it.next();
+            }
+            "-e" | "--regex" => parts.extend(it.next().map(|re| format!("(?:{re})"))),
+            "-a" | "--all" => return None,
+            name => {
+                let full = if name.starts_with('/') {
+                    name.to_string()
+                } else {
+                    format!("{}/{name}", shell::DEFAULT_NAMESPACE)
+                };
+                parts.push(format!("^{}$", regex_lite::escape(&full)));
+            }
+        }
+    }
+    (!parts.is_empty()).then(|| parts.join("|"))
 }
 
 /// The `published: topic=N …` lines of the node logs in `dir`, summed per topic.

@@ -147,9 +147,11 @@ pub struct Shell {
     pub params: ParamFile,
     pub suite: SuiteParams,
     pub ros_args: RosArgs,
-    /// Recorders every publisher waits for before its first message (`--wait-recorders N`), so
-    /// that a bag holds a run from its first step.
+    /// Recorders a publisher waits for before its first message (`--wait-recorders N`), so
+    /// that a bag holds a run from its first step; only publishers whose topic matches
+    /// `--wait-recorders-for REGEX` when that is given (a recorder recording a selection).
     pub recorders: usize,
+    recorded: Option<regex_lite::Regex>,
     rejected: std::cell::Cell<u64>,
     /// Messages sent per topic, written to stderr when the node stops (`published: name=N …`)
     /// so that a launcher can check a recording against what was sent.
@@ -158,6 +160,8 @@ pub struct Shell {
 
 /// A publisher that counts what it sends.
 pub struct Counted<M: serde::Serialize> {
+    /// The resolved topic name.
+    pub name: String,
     inner: Publisher<M>,
     count: Rc<Cell<u64>>,
 }
@@ -272,8 +276,16 @@ impl Shell {
     ) -> Result<(Shell, Vec<String>)> {
         let (mut own, ros) = ros_args::parse(&args)?;
         let recorders = crate::node_util::count_flag(&own, "--wait-recorders")?;
-        if let Some(i) = own.iter().position(|a| a == "--wait-recorders") {
-            own.drain(i..(i + 2).min(own.len()));
+        let recorded = crate::node_util::flag_value(&own, "--wait-recorders-for")
+            .map(|re| {
+                regex_lite::Regex::new(re)
+                    .map_err(|e| anyhow!("--wait-recorders-for {re}: not a regular expression: {e}"))
+            })
+            .transpose()?;
+        for flag in ["--wait-recorders", "--wait-recorders-for"] {
+            if let Some(i) = own.iter().position(|a| a == flag) {
+                own.drain(i..(i + 2).min(own.len()));
+            }
         }
         let name = ros
             .node_name
@@ -311,6 +323,7 @@ impl Shell {
                 suite,
                 ros_args: ros,
                 recorders,
+                recorded,
                 published: Default::default(),
                 rejected: std::cell::Cell::new(0),
             },
@@ -344,10 +357,11 @@ impl Shell {
             .create_publisher(&topic, Some(qos))
             .map_err(|e| anyhow!("publisher on {name}: {e:?}"))?;
         let count = Rc::new(Cell::new(0));
+        let name = self.resolver.resolve(name);
         self.published
             .borrow_mut()
-            .push((self.resolver.resolve(name), Rc::clone(&count)));
-        Ok(Counted { inner, count })
+            .push((name.clone(), Rc::clone(&count)));
+        Ok(Counted { name, inner, count })
     }
 
     /// A reliable subscription on `name`.
@@ -381,15 +395,24 @@ impl Shell {
         Ok(())
     }
 
-    /// Wait until `publisher` has at least `readers` matched readers, plus the recorders: the
-    /// first sample of a volatile topic reaches only readers matched when it is written. Polls
-    /// the match count.
-    pub async fn wait_for_readers<M: serde::Serialize>(
-        &self,
-        publisher: &Publisher<M>,
-        readers: usize,
-    ) {
-        while publisher.get_subscription_count(&self.node) < readers + self.recorders {
+    /// The recorders that record `publisher`'s topic.
+    pub fn recorders_of<M: serde::Serialize>(&self, publisher: &Counted<M>) -> usize {
+        match &self.recorded {
+            Some(re) if !re.is_match(&publisher.name) => 0,
+            _ => self.recorders,
+        }
+    }
+
+    /// True once `publisher` has `readers` matched readers plus the recorders of its topic.
+    pub fn has_readers<M: serde::Serialize>(&self, publisher: &Counted<M>, readers: usize) -> bool {
+        publisher.get_subscription_count(&self.node) >= readers + self.recorders_of(publisher)
+    }
+
+    /// Wait until `publisher` has at least `readers` matched readers, plus the recorders of its
+    /// topic: the first sample of a volatile topic reaches only readers matched when it is
+    /// written. Polls the match count.
+    pub async fn wait_for_readers<M: serde::Serialize>(&self, publisher: &Counted<M>, readers: usize) {
+        while !self.has_readers(publisher, readers) {
             tokio::time::sleep(std::time::Duration::from_millis(5)).await;
         }
     }

@@ -182,18 +182,13 @@ async fn run() -> Result<()> {
     // Every controller's readers must be matched before step 0: each feedback topic's
     // (velocity and thruster controller), odometry's (spatial-attitude controller), and a writer
     // on each command topic.
-    // A recorder (`--wait-recorders`) listens to every topic.
-    let rec = shell.recorders;
+    // And a recorder (`--wait-recorders`) on each topic it records.
     let controllers = usize::from(wait_readers > 0);
     let ready = |shell: &Shell| {
-        let count = |n: usize| n >= rec;
-        count(outputs.clock.get_subscription_count(&shell.node))
-            && count(outputs.tf.get_subscription_count(&shell.node))
-            && outputs
-                .feedback
-                .iter()
-                .all(|t| t.get_subscription_count(&shell.node) >= wait_readers + rec)
-            && outputs.odometry.get_subscription_count(&shell.node) >= controllers + rec
+        shell.has_readers(&outputs.clock, 0)
+            && shell.has_readers(&outputs.tf, 0)
+            && outputs.feedback.iter().all(|t| shell.has_readers(t, wait_readers))
+            && shell.has_readers(&outputs.odometry, controllers)
             && (wait_readers == 0
                 || command_subs
                     .iter()

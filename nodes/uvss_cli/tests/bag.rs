@@ -1,0 +1,177 @@
+#![allow(clippy::unwrap_used)]
+//! `uvss bag` at its process boundary, on the committed reference bag (`bags/paper_light`) as
+//! golden data, on bad input, and on the bag `uvss demo` records over DDS.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn uvss(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_uvss")).args(args).output().unwrap()
+}
+
+fn ok(args: &[&str]) -> Output {
+    let out = uvss(args);
+    assert!(out.status.success(), "uvss {args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    out
+}
+
+/// A refusal: exit code 2 (not a panic's 101) and a message naming `what`.
+fn refused(args: &[&str], what: &str) -> String {
+    let out = uvss(args);
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_eq!(out.status.code(), Some(2), "uvss {args:?}: {err}");
+    assert!(err.contains(what), "uvss {args:?} should name {what}: {err}");
+    err
+}
+
+fn reference() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../bags/paper_light")
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("uvss-bagcli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn analyze_of_the_reference_bag_is_its_golden_output() {
+    let bag = reference();
+    let golden: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(bag.with_file_name("paper_light.analyze.json")).unwrap(),
+    )
+    .unwrap();
+    let file = bag.join("paper_light_0.mcap");
+    for path in [&bag, &file] {
+        let out = ok(&["bag", "analyze", path.to_str().unwrap(), "--json"]);
+        let got: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(got, golden, "{}", path.display());
+    }
+    let table = ok(&["bag", "analyze", bag.to_str().unwrap()]);
+    assert_eq!(
+        String::from_utf8(table.stdout).unwrap(),
+        std::fs::read_to_string(bag.with_file_name("paper_light.analyze.md")).unwrap()
+    );
+    // And the golden numbers are the paper's: inside the core issue's bounds.
+    let r = &golden[0];
+    assert!((r["mu_final"].as_f64().unwrap() - 0.9).abs() <= 0.05);
+    assert!((7.5..9.5).contains(&r["c_frozen"].as_f64().unwrap()));
+    assert!(r["overshoot"].as_f64().unwrap() < 0.005);
+    assert!(r["settle_time"].as_f64().unwrap() < 1.0);
+}
+
+#[test]
+fn info_export_and_plot_of_the_reference_bag() {
+    let bag = reference();
+    let out = ok(&["bag", "info", bag.to_str().unwrap(), "--json"]);
+    let info: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(info["profile"], "ros2");
+    let topics = info["topics"].as_array().unwrap();
+    assert_eq!(topics.len(), 9);
+    let count = |name: &str| {
+        topics.iter().find(|t| t["name"] == name).unwrap()["count"].as_u64().unwrap()
+    };
+    assert!(count("/uuv/surge/tuning_state") >= 4001);
+    let text = String::from_utf8(ok(&["bag", "info", bag.to_str().unwrap()]).stdout).unwrap();
+    assert!(text.contains("Topic: /uuv/odometry | Type: nav_msgs/msg/Odometry | Count: "));
+
+    let dir = temp_dir("export");
+    let csv = dir.join("odometry.csv");
+    ok(&["bag", "export", bag.to_str().unwrap(), "--topic", "/uuv/odometry", "--out", csv.to_str().unwrap()]);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let header = text.lines().next().unwrap();
+    assert!(header.starts_with("log_time_ns,header.stamp.sec,header.stamp.nanosec,header.frame_id,child_frame_id,pose.pose.position.x"));
+    assert!(header.contains("pose.covariance.35") && header.ends_with("twist.covariance.35"));
+    assert_eq!(text.lines().count() as u64, count("/uuv/odometry") + 1);
+    let columns = header.split(',').count();
+    assert!(text.lines().all(|l| l.split(',').count() == columns));
+
+    let plots = dir.join("plots");
+    let out = ok(&["bag", "plot", bag.to_str().unwrap(), "--out", plots.to_str().unwrap()]);
+    let listed = String::from_utf8(out.stdout).unwrap();
+    for stem in ["mu", "c", "e", "velocity"] {
+        for ext in ["png", "svg"] {
+            let f = plots.join(format!("{stem}_surge.{ext}"));
+            assert!(listed.contains(f.to_str().unwrap()), "{listed}");
+            let bytes = std::fs::read(&f).unwrap();
+            match ext {
+                "png" => assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n"),
+                _ => assert!(String::from_utf8(bytes).unwrap().contains("<polyline")),
+            }
+        }
+    }
+}
+
+#[test]
+fn bad_bags_are_refused_with_their_names() {
+    let dir = temp_dir("bad");
+    let missing = dir.join("missing");
+    for cmd in ["info", "analyze"] {
+        refused(&["bag", cmd, missing.to_str().unwrap()], "missing");
+    }
+    let text = dir.join("notes.mcap");
+    std::fs::write(&text, "these are not the bytes you are looking for").unwrap();
+    refused(&["bag", "info", text.to_str().unwrap()], "not an MCAP file");
+    let bytes = std::fs::read(reference().join("paper_light_0.mcap")).unwrap();
+    let cut = dir.join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() / 3]).unwrap();
+    for cmd in ["info", "analyze"] {
+        refused(&["bag", cmd, cut.to_str().unwrap()], "uvss bag recover");
+    }
+    refused(&["bag", "recover", text.to_str().unwrap()], "not an MCAP file");
+    // Unknown topics name the ones the bag has; play refuses before it opens DDS.
+    let bag = reference();
+    let err = refused(&["bag", "export", bag.to_str().unwrap(), "--topic", "/nope"], "/nope");
+    assert!(err.contains("/uuv/odometry") && err.contains("/clock"), "{err}");
+    let err = refused(&["bag", "play", bag.to_str().unwrap(), "--topics", "/uuv/odometry", "/nope"], "/nope");
+    assert!(err.contains("/uuv/surge/tuning_state"), "{err}");
+    refused(&["bag", "play", bag.to_str().unwrap(), "--rate", "0"], "--rate");
+}
+
+#[test]
+fn recover_of_a_cut_reference_bag_keeps_the_whole_chunks() {
+    let dir = temp_dir("recover");
+    let bytes = std::fs::read(reference().join("paper_light_0.mcap")).unwrap();
+    let cut = dir.join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() * 2 / 3]).unwrap();
+    let out = dir.join("saved");
+    let said = ok(&["bag", "recover", cut.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(String::from_utf8(said.stdout).unwrap().contains("recovered"));
+    let info: serde_json::Value =
+        serde_json::from_slice(&ok(&["bag", "info", out.to_str().unwrap(), "--json"]).stdout).unwrap();
+    let n = info["messages"].as_u64().unwrap();
+    assert!(n > 10_000 && n < 32_322, "{n} messages recovered");
+}
+
+#[test]
+fn demo_records_a_bag_whose_analysis_is_the_live_run() {
+    // DDS: the test command runs inside a loopback-only network namespace.
+    let dir = temp_dir("demo");
+    let out = ok(&["demo", "--bags", dir.join("bags").to_str().unwrap(), "--logs", dir.join("logs").to_str().unwrap()]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    let path = text
+        .lines()
+        .find_map(|l| l.strip_prefix("bag: "))
+        .unwrap_or_else(|| panic!("no bag path in: {text}"));
+    // The live run's surge row, from the launcher's own observation.
+    let live: Vec<&str> = text
+        .lines()
+        .find(|l| l.starts_with("| surge | ") && l.split('|').count() == 10)
+        .unwrap()
+        .split('|')
+        .map(str::trim)
+        .collect();
+    let out = ok(&["bag", "analyze", path, "--json"]);
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let r = &r[0];
+    assert_eq!(r["dof"], "surge");
+    assert_eq!(format!("{:.2}", r["c_frozen"].as_f64().unwrap()), live[2]);
+    assert_eq!(format!("{:.3}", r["mu_final"].as_f64().unwrap()), live[3]);
+    assert_eq!(format!("{:.2} %", 100.0 * r["overshoot"].as_f64().unwrap()), live[4]);
+    assert!((r["mu_final"].as_f64().unwrap() - 0.9).abs() <= 0.05);
+    assert!((7.5..9.5).contains(&r["c_frozen"].as_f64().unwrap()));
+    assert!(r["overshoot"].as_f64().unwrap() < 0.01);
+    // The demo printed the analysis table too.
+    assert!(text.contains("| dof | t step | setpoint | rise |"));
+}
