@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The project's checks, as CI runs them: formatting, lints, every test. Cargo fetches the crates;
-# pip installs the Cyclone DDS Python binding (the non-Rust DDS peer of the interop tests) and
-# mcap-ros2-support (the MCAP ecosystem's ROS 2 decoder, for the schema tests). The
+# pip installs the Cyclone DDS Python binding (the non-Rust DDS peer of the interop tests),
+# mcap-ros2-support (the MCAP ecosystem's ROS 2 decoder) and rosbags (a rosbag2 reader), which
+# must read the suite's bags. The
 # tests run inside a loopback-only network namespace (launch-scripts/netns.sh) so that no DDS
 # traffic they start can leave this machine, and one at a time, so that two suites never share
 # a DDS domain (and the 2 cores).
@@ -12,7 +13,7 @@ cd "$(dirname "$0")/.."
 if ! command -v ip >/dev/null || ! command -v unshare >/dev/null || ! command -v pkill >/dev/null; then
   apt-get update -qq && apt-get install -y -qq iproute2 util-linux procps
 fi
-python3 -m pip install --quiet --disable-pip-version-check cyclonedds==11.0.1 mcap-ros2-support==0.6.0
+python3 -m pip install --quiet --disable-pip-version-check cyclonedds==11.0.1 mcap-ros2-support==0.6.0 rosbags==0.11.9
 cargo fmt --all -- --check
 cargo clippy --all-targets --workspace --locked -- -D warnings
 launch-scripts/netns.sh cargo test --workspace --locked -- --test-threads=1

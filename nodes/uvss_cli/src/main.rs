@@ -380,6 +380,7 @@ fn launch_and_report(args: LaunchArgs) -> Result<()> {
         params.push(path.clone());
         temp = Some(path);
     }
+    let record_dir = record.clone();
     let opts = LaunchOptions {
         bin_dir: sibling_bin_dir()?,
         params,
@@ -402,6 +403,30 @@ fn launch_and_report(args: LaunchArgs) -> Result<()> {
         let _ = std::fs::remove_file(t);
     }
     let report = report?;
+    // A recording against what the nodes say they published, topic by topic.
+    let recording = match &record_dir {
+        Some(dir) => {
+            let bag = uvss_bag::Bag::open(dir)?;
+            let topics: Vec<serde_json::Value> = bag
+                .topics()?
+                .iter()
+                .map(|t| {
+                    let sent = report.published.get(&t.name).copied().unwrap_or(0);
+                    serde_json::json!({ "topic": t.name, "recorded": t.count, "published": sent })
+                })
+                .collect();
+            let short: Vec<&serde_json::Value> =
+                topics.iter().filter(|t| t["recorded"] != t["published"]).collect();
+            serde_json::json!({
+                "bag": dir.display().to_string(),
+                "recorded": topics.iter().filter_map(|t| t["recorded"].as_u64()).sum::<u64>(),
+                "published": topics.iter().filter_map(|t| t["published"].as_u64()).sum::<u64>(),
+                "topics_short": short,
+                "recorder_cpu_share": report.recorder_cpu_share,
+            })
+        }
+        None => serde_json::Value::Null,
+    };
     let mut rows = Vec::new();
     for (i, dof) in DOF_NAMES.iter().enumerate() {
         let samples = report.samples(i);
@@ -422,7 +447,7 @@ fn launch_and_report(args: LaunchArgs) -> Result<()> {
             .as_deref()
             .and_then(|s| serde_json::from_str(s).ok())
             .unwrap_or(serde_json::Value::Null);
-        let all = serde_json::json!({ "steps": rows, "plant": stats, "peak_rss_bytes": report.peak_rss_bytes });
+        let all = serde_json::json!({ "steps": rows, "plant": stats, "peak_rss_bytes": report.peak_rss_bytes, "recording": recording });
         println!("{}", serde_json::to_string_pretty(&all)?);
     } else {
         println!("| dof | C final | μ final | overshoot | static error | 2 % settling | cycles | steps |");
@@ -438,6 +463,16 @@ fn launch_and_report(args: LaunchArgs) -> Result<()> {
                 r["settle_time"].as_f64().unwrap_or(f64::NAN),
                 r["cycles"],
                 r["steps_recorded"]
+            );
+        }
+        if !recording.is_null() {
+            println!(
+                "recording: {} of {} published messages in {}; topics short: {}; recorder CPU {:.1} % of one core",
+                recording["recorded"],
+                recording["published"],
+                recording["bag"].as_str().unwrap_or(""),
+                recording["topics_short"].as_array().map_or(0, Vec::len),
+                100.0 * recording["recorder_cpu_share"].as_f64().unwrap_or(f64::NAN)
             );
         }
         if let Some(stats) = &report.plant_stats {

@@ -74,6 +74,18 @@ pub struct LaunchReport {
     pub published: std::collections::BTreeMap<String, u64>,
     /// Tuning states received per observed DOF, repeats of resent steps included.
     pub tuning_received: [u64; 6],
+    /// CPU time of the recorder over its wall time, in cores (0.25 = a quarter of one core).
+    pub recorder_cpu_share: Option<f64>,
+}
+
+/// CPU time (user + system) of process `pid` from /proc, seconds.
+fn cpu_seconds(pid: u32) -> Option<f64> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // Fields after the parenthesised command name; utime and stime are the 14th and 15th.
+    let rest = stat.rsplit_once(')')?.1;
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: u64 = f.get(11)?.parse::<u64>().ok()? + f.get(12)?.parse::<u64>().ok()?;
+    Some(ticks as f64 / rustix::param::clock_ticks_per_second() as f64)
 }
 
 /// Resident memory of process `pid` from /proc, bytes (0 when unreadable).
@@ -271,6 +283,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
     };
     // Publishers wait for the recorder only when it records everything: a node cannot tell
     // which of its topics a selection leaves out (and would wait for ever on those).
+    let recorder_started = std::time::Instant::now();
     let recording = recorder.is_some();
     let recorded = recorded_pattern(&opts.record_args);
     let wait_recorders = |mut own: Vec<String>| {
@@ -444,6 +457,11 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
     // The recorder last, once every publisher is gone: it drains what they sent and finishes
     // the bag.
     if let Some(mut r) = recorder {
+        report.recorder_cpu_share = r
+            .child
+            .id()
+            .and_then(cpu_seconds)
+            .map(|cpu| cpu / recorder_started.elapsed().as_secs_f64());
         terminate(&r);
         match tokio::time::timeout(Duration::from_secs(20), r.child.wait()).await {
             Ok(Ok(status)) if status.success() => {}

@@ -96,7 +96,11 @@ impl no_key::SerializerAdapter<RawCdr> for RawAdapter {
     }
 }
 
-/// The ROS profile of a recorded QoS; readers keep every sample until taken.
+/// Samples a raw reader keeps until taken: a burst of several seconds at 1 kHz, and a bound on
+/// memory when the taker cannot keep up.
+const READER_DEPTH: usize = 5000;
+
+/// The ROS profile of a recorded QoS; readers keep the last [`READER_DEPTH`] samples.
 pub fn profile(q: &Qos, reader: bool) -> QosProfile {
     let p = QosProfile::subscription_default()
         .durability(if q.transient_local {
@@ -105,10 +109,13 @@ pub fn profile(q: &Qos, reader: bool) -> QosProfile {
             Durability::Volatile
         })
         .history(match (reader, q.depth) {
+            (true, _) => History::KeepLast {
+                depth: READER_DEPTH,
+            },
             (false, Some(depth)) => History::KeepLast {
                 depth: depth as usize,
             },
-            _ => History::KeepAll,
+            (false, None) => History::KeepAll,
         });
     if q.reliable {
         p.reliability_reliable(WhenFull::DEFAULT)

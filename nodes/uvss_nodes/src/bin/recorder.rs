@@ -249,7 +249,12 @@ async fn run() -> Result<()> {
             biased;
             _ = &mut shutdown => break,
             Some(Ok(c)) = clocks.next() => rec.clock_ns = c.0.clock.nanos(),
-            Some(sample) = rec.streams.next() => rec.store(sample)?,
+            Some(sample) = rec.streams.next() => {
+                rec.store(sample)?;
+                // The readers are no tokio resources: without this a backlog would keep the
+                // runtime from ever polling its timers and signals (no flush, no SIGTERM).
+                tokio::task::consume_budget().await;
+            }
             _ = flush.tick() => {
                 rec.writer.flush()?;
                 // Topics of the wider graph that match and that uvss can describe.
@@ -264,6 +269,7 @@ async fn run() -> Result<()> {
             }
         }
     }
+    shell.info("stopping: taking what has arrived, then finishing the bag");
     // Drain: take what has arrived until the readers stay quiet for 100 ms (at most 2 s).
     let drain_end = tokio::time::Instant::now() + Duration::from_secs(2);
     while tokio::time::Instant::now() < drain_end {
@@ -287,6 +293,10 @@ async fn run() -> Result<()> {
         summary.messages,
         lines.join(", ")
     ));
+    // The bag is complete. Tearing the participant down waits for its event loop, which after
+    // an overload may still be working through queued datagrams for many seconds: skip it.
+    std::mem::forget(rec.streams);
+    std::mem::forget(shell);
     Ok(())
 }
 
