@@ -32,7 +32,7 @@ fn state(k: u32) -> TuningState {
         error: 0.5,
         error_rate: -0.25,
         s: f64::from(k).sin(),
-        relay: if k % 2 == 0 { 1 } else { -1 },
+        relay: if k.is_multiple_of(2) { 1 } else { -1 },
         c: 1.0 + 0.01 * f64::from(k),
         mu: if k == 0 { f64::NAN } else { 0.8 },
         mu_max: 0.9,

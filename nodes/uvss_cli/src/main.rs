@@ -415,8 +415,10 @@ fn launch_and_report(args: LaunchArgs) -> Result<()> {
                     serde_json::json!({ "topic": t.name, "recorded": t.count, "published": sent })
                 })
                 .collect();
-            let short: Vec<&serde_json::Value> =
-                topics.iter().filter(|t| t["recorded"] != t["published"]).collect();
+            let short: Vec<&serde_json::Value> = topics
+                .iter()
+                .filter(|t| t["recorded"] != t["published"])
+                .collect();
             serde_json::json!({
                 "bag": dir.display().to_string(),
                 "recorded": topics.iter().filter_map(|t| t["recorded"].as_u64()).sum::<u64>(),

@@ -6,12 +6,19 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn uvss(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_uvss")).args(args).output().unwrap()
+    Command::new(env!("CARGO_BIN_EXE_uvss"))
+        .args(args)
+        .output()
+        .unwrap()
 }
 
 fn ok(args: &[&str]) -> Output {
     let out = uvss(args);
-    assert!(out.status.success(), "uvss {args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "uvss {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     out
 }
 
@@ -20,7 +27,10 @@ fn refused(args: &[&str], what: &str) -> String {
     let out = uvss(args);
     let err = String::from_utf8_lossy(&out.stderr).to_string();
     assert_eq!(out.status.code(), Some(2), "uvss {args:?}: {err}");
-    assert!(err.contains(what), "uvss {args:?} should name {what}: {err}");
+    assert!(
+        err.contains(what),
+        "uvss {args:?} should name {what}: {err}"
+    );
     err
 }
 
@@ -70,7 +80,9 @@ fn info_export_and_plot_of_the_reference_bag() {
     let topics = info["topics"].as_array().unwrap();
     assert_eq!(topics.len(), 9);
     let count = |name: &str| {
-        topics.iter().find(|t| t["name"] == name).unwrap()["count"].as_u64().unwrap()
+        topics.iter().find(|t| t["name"] == name).unwrap()["count"]
+            .as_u64()
+            .unwrap()
     };
     assert!(count("/uuv/surge/tuning_state") >= 4001);
     let text = String::from_utf8(ok(&["bag", "info", bag.to_str().unwrap()]).stdout).unwrap();
@@ -78,7 +90,15 @@ fn info_export_and_plot_of_the_reference_bag() {
 
     let dir = temp_dir("export");
     let csv = dir.join("odometry.csv");
-    ok(&["bag", "export", bag.to_str().unwrap(), "--topic", "/uuv/odometry", "--out", csv.to_str().unwrap()]);
+    ok(&[
+        "bag",
+        "export",
+        bag.to_str().unwrap(),
+        "--topic",
+        "/uuv/odometry",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
     let text = std::fs::read_to_string(&csv).unwrap();
     let header = text.lines().next().unwrap();
     assert!(header.starts_with("log_time_ns,header.stamp.sec,header.stamp.nanosec,header.frame_id,child_frame_id,pose.pose.position.x"));
@@ -88,7 +108,13 @@ fn info_export_and_plot_of_the_reference_bag() {
     assert!(text.lines().all(|l| l.split(',').count() == columns));
 
     let plots = dir.join("plots");
-    let out = ok(&["bag", "plot", bag.to_str().unwrap(), "--out", plots.to_str().unwrap()]);
+    let out = ok(&[
+        "bag",
+        "plot",
+        bag.to_str().unwrap(),
+        "--out",
+        plots.to_str().unwrap(),
+    ]);
     let listed = String::from_utf8(out.stdout).unwrap();
     for stem in ["mu", "c", "e", "velocity"] {
         for ext in ["png", "svg"] {
@@ -119,14 +145,36 @@ fn bad_bags_are_refused_with_their_names() {
     for cmd in ["info", "analyze"] {
         refused(&["bag", cmd, cut.to_str().unwrap()], "uvss bag recover");
     }
-    refused(&["bag", "recover", text.to_str().unwrap()], "not an MCAP file");
+    refused(
+        &["bag", "recover", text.to_str().unwrap()],
+        "not an MCAP file",
+    );
     // Unknown topics name the ones the bag has; play refuses before it opens DDS.
     let bag = reference();
-    let err = refused(&["bag", "export", bag.to_str().unwrap(), "--topic", "/nope"], "/nope");
-    assert!(err.contains("/uuv/odometry") && err.contains("/clock"), "{err}");
-    let err = refused(&["bag", "play", bag.to_str().unwrap(), "--topics", "/uuv/odometry", "/nope"], "/nope");
+    let err = refused(
+        &["bag", "export", bag.to_str().unwrap(), "--topic", "/nope"],
+        "/nope",
+    );
+    assert!(
+        err.contains("/uuv/odometry") && err.contains("/clock"),
+        "{err}"
+    );
+    let err = refused(
+        &[
+            "bag",
+            "play",
+            bag.to_str().unwrap(),
+            "--topics",
+            "/uuv/odometry",
+            "/nope",
+        ],
+        "/nope",
+    );
     assert!(err.contains("/uuv/surge/tuning_state"), "{err}");
-    refused(&["bag", "play", bag.to_str().unwrap(), "--rate", "0"], "--rate");
+    refused(
+        &["bag", "play", bag.to_str().unwrap(), "--rate", "0"],
+        "--rate",
+    );
 }
 
 #[test]
@@ -136,10 +184,19 @@ fn recover_of_a_cut_reference_bag_keeps_the_whole_chunks() {
     let cut = dir.join("cut.mcap");
     std::fs::write(&cut, &bytes[..bytes.len() * 2 / 3]).unwrap();
     let out = dir.join("saved");
-    let said = ok(&["bag", "recover", cut.to_str().unwrap(), "--out", out.to_str().unwrap()]);
-    assert!(String::from_utf8(said.stdout).unwrap().contains("recovered"));
+    let said = ok(&[
+        "bag",
+        "recover",
+        cut.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(String::from_utf8(said.stdout)
+        .unwrap()
+        .contains("recovered"));
     let info: serde_json::Value =
-        serde_json::from_slice(&ok(&["bag", "info", out.to_str().unwrap(), "--json"]).stdout).unwrap();
+        serde_json::from_slice(&ok(&["bag", "info", out.to_str().unwrap(), "--json"]).stdout)
+            .unwrap();
     let n = info["messages"].as_u64().unwrap();
     assert!(n > 10_000 && n < 32_322, "{n} messages recovered");
 }
@@ -148,7 +205,13 @@ fn recover_of_a_cut_reference_bag_keeps_the_whole_chunks() {
 fn demo_records_a_bag_whose_analysis_is_the_live_run() {
     // DDS: the test command runs inside a loopback-only network namespace.
     let dir = temp_dir("demo");
-    let out = ok(&["demo", "--bags", dir.join("bags").to_str().unwrap(), "--logs", dir.join("logs").to_str().unwrap()]);
+    let out = ok(&[
+        "demo",
+        "--bags",
+        dir.join("bags").to_str().unwrap(),
+        "--logs",
+        dir.join("logs").to_str().unwrap(),
+    ]);
     let text = String::from_utf8(out.stdout).unwrap();
     let path = text
         .lines()
@@ -168,7 +231,10 @@ fn demo_records_a_bag_whose_analysis_is_the_live_run() {
     assert_eq!(r["dof"], "surge");
     assert_eq!(format!("{:.2}", r["c_frozen"].as_f64().unwrap()), live[2]);
     assert_eq!(format!("{:.3}", r["mu_final"].as_f64().unwrap()), live[3]);
-    assert_eq!(format!("{:.2} %", 100.0 * r["overshoot"].as_f64().unwrap()), live[4]);
+    assert_eq!(
+        format!("{:.2} %", 100.0 * r["overshoot"].as_f64().unwrap()),
+        live[4]
+    );
     assert!((r["mu_final"].as_f64().unwrap() - 0.9).abs() <= 0.05);
     assert!((7.5..9.5).contains(&r["c_frozen"].as_f64().unwrap()));
     assert!(r["overshoot"].as_f64().unwrap() < 0.01);

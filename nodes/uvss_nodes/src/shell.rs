@@ -278,8 +278,9 @@ impl Shell {
         let recorders = crate::node_util::count_flag(&own, "--wait-recorders")?;
         let recorded = crate::node_util::flag_value(&own, "--wait-recorders-for")
             .map(|re| {
-                regex_lite::Regex::new(re)
-                    .map_err(|e| anyhow!("--wait-recorders-for {re}: not a regular expression: {e}"))
+                regex_lite::Regex::new(re).map_err(|e| {
+                    anyhow!("--wait-recorders-for {re}: not a regular expression: {e}")
+                })
             })
             .transpose()?;
         for flag in ["--wait-recorders", "--wait-recorders-for"] {
@@ -411,7 +412,11 @@ impl Shell {
     /// Wait until `publisher` has at least `readers` matched readers, plus the recorders of its
     /// topic: the first sample of a volatile topic reaches only readers matched when it is
     /// written. Polls the match count.
-    pub async fn wait_for_readers<M: serde::Serialize>(&self, publisher: &Counted<M>, readers: usize) {
+    pub async fn wait_for_readers<M: serde::Serialize>(
+        &self,
+        publisher: &Counted<M>,
+        readers: usize,
+    ) {
         while !self.has_readers(publisher, readers) {
             tokio::time::sleep(std::time::Duration::from_millis(5)).await;
         }

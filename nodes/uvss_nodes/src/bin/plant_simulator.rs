@@ -187,7 +187,10 @@ async fn run() -> Result<()> {
     let ready = |shell: &Shell| {
         shell.has_readers(&outputs.clock, 0)
             && shell.has_readers(&outputs.tf, 0)
-            && outputs.feedback.iter().all(|t| shell.has_readers(t, wait_readers))
+            && outputs
+                .feedback
+                .iter()
+                .all(|t| shell.has_readers(t, wait_readers))
             && shell.has_readers(&outputs.odometry, controllers)
             && (wait_readers == 0
                 || command_subs
