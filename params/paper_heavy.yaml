@@ -7,6 +7,7 @@
     run_mode: lockstep
     step_timeout_s: 0.5
     plant_substeps: 4
+    input_timeout_s: 0.1
 plant_simulator:
   ros__parameters:
     vehicle:

@@ -264,9 +264,55 @@ pub struct DofFeedback {
 }
 ros_message!(DofFeedback, "uvss_msgs", "DofFeedback");
 
+/// diagnostic_msgs/KeyValue.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct KeyValue {
+    pub key: String,
+    pub value: String,
+}
+ros_message!(KeyValue, "diagnostic_msgs", "KeyValue");
+
+/// diagnostic_msgs/DiagnosticStatus; `level` is one of the `LEVEL_*` constants.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct DiagnosticStatus {
+    pub level: u8,
+    pub name: String,
+    pub message: String,
+    pub hardware_id: String,
+    pub values: Vec<KeyValue>,
+}
+ros_message!(DiagnosticStatus, "diagnostic_msgs", "DiagnosticStatus");
+
+impl DiagnosticStatus {
+    pub const OK: u8 = 0;
+    pub const WARN: u8 = 1;
+    pub const ERROR: u8 = 2;
+    pub const STALE: u8 = 3;
+}
+
+/// diagnostic_msgs/DiagnosticArray.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct DiagnosticArray {
+    pub header: Header,
+    pub status: Vec<DiagnosticStatus>,
+}
+ros_message!(DiagnosticArray, "diagnostic_msgs", "DiagnosticArray");
+
 /// `.msg` texts of the standard ROS 2 messages the suite uses, by `pkg/Type` (their definitions
 /// as ROS 2 Jazzy ships them), for self-describing recordings.
-pub const STANDARD_DEFINITIONS: [(&str, &str); 17] = [
+pub const STANDARD_DEFINITIONS: [(&str, &str); 20] = [
+    (
+        "diagnostic_msgs/DiagnosticArray",
+        include_str!("../std/diagnostic_msgs__DiagnosticArray.msg"),
+    ),
+    (
+        "diagnostic_msgs/DiagnosticStatus",
+        include_str!("../std/diagnostic_msgs__DiagnosticStatus.msg"),
+    ),
+    (
+        "diagnostic_msgs/KeyValue",
+        include_str!("../std/diagnostic_msgs__KeyValue.msg"),
+    ),
     (
         "builtin_interfaces/Time",
         include_str!("../std/builtin_interfaces__Time.msg"),
@@ -503,6 +549,7 @@ mod tests {
             Clock::NAME,
             TfMessage::NAME,
             Log::NAME,
+            DiagnosticArray::NAME,
             TuningState::NAME,
             ThrusterState::NAME,
         ];
@@ -514,6 +561,7 @@ mod tests {
             Clock::PACKAGE,
             TfMessage::PACKAGE,
             Log::PACKAGE,
+            DiagnosticArray::PACKAGE,
             TuningState::PACKAGE,
             ThrusterState::PACKAGE,
         ];

@@ -17,12 +17,13 @@ use crate::presets::VehicleSet;
 
 /// Parameters every node of the suite has (usually set once in `/**`), read by
 /// [`ParamFile::suite`] and not part of the per-node typed parameters.
-const ROS_NODE_PARAMETERS: [&str; 5] = [
+const ROS_NODE_PARAMETERS: [&str; 6] = [
     "use_sim_time",
     "control_rate_hz",
     "run_mode",
     "step_timeout_s",
     "plant_substeps",
+    "input_timeout_s",
 ];
 
 /// How the plant advances.
@@ -49,6 +50,11 @@ pub struct SuiteParams {
     pub step_timeout_s: f64,
     /// RK4 steps of the plant per control step.
     pub plant_substeps: u32,
+    /// Realtime watchdogs: an input older than this is stale, s (wall time). The plant zeroes
+    /// a thruster whose command is stale; a velocity controller whose feedback is stale stops
+    /// tuning and commands u = 0; the spatial-attitude controller aborts a goal on stale
+    /// odometry. All of it is warned about on `/rosout` and counted on `/diagnostics`.
+    pub input_timeout_s: f64,
 }
 
 impl Default for SuiteParams {
@@ -59,6 +65,7 @@ impl Default for SuiteParams {
             run_mode: RunMode::Lockstep,
             step_timeout_s: 0.5,
             plant_substeps: 4,
+            input_timeout_s: 0.1,
         }
     }
 }
@@ -68,6 +75,7 @@ impl SuiteParams {
         let c = crate::params::Checker::new(prefix);
         c.open("control_rate_hz", self.control_rate_hz, 1.0, 100_000.0)?;
         c.open("step_timeout_s", self.step_timeout_s, 0.0, 3600.0)?;
+        c.open("input_timeout_s", self.input_timeout_s, 0.0, 3600.0)?;
         if !(1..=1000).contains(&self.plant_substeps) {
             return Err(ParamError::OutOfRange {
                 name: c.name("plant_substeps"),

@@ -187,6 +187,13 @@ impl<M: serde::Serialize> Counted<M> {
 
 impl Drop for Shell {
     fn drop(&mut self) {
+        self.report_published();
+    }
+}
+
+impl Shell {
+    /// Write the `published: topic=N …` line (also done when the shell is dropped).
+    pub fn report_published(&self) {
         let counts: Vec<String> = self
             .published
             .borrow()
@@ -382,6 +389,19 @@ impl Shell {
             .map_err(|e| anyhow!("subscription on {name}: {e:?}"))
     }
 
+    /// The node's `/diagnostics` reporter.
+    pub fn diagnostics(&mut self) -> Result<Diagnostics> {
+        let name = format!(
+            "{}/{}",
+            self.resolver.namespace().trim_end_matches('/'),
+            self.name
+        );
+        Ok(Diagnostics {
+            publisher: self.publisher("/diagnostics")?,
+            name,
+        })
+    }
+
     /// Run the node's spinner (graph, `/rosout`, parameter services) on the current runtime.
     pub fn spawn_spinner(&mut self) -> Result<()> {
         let spinner = self
@@ -450,6 +470,73 @@ impl Shell {
     pub fn error(&self, msg: &str) {
         eprintln!("[ERROR] [{}]: {msg}", self.name);
         ros2_client::rosout!(self.node, ros2_client::ros2::LogLevel::Error, "{msg}");
+    }
+}
+
+/// This node's status on `/diagnostics` (`diagnostic_msgs/msg/DiagnosticArray`), one
+/// `DiagnosticStatus` named after the node, as a ROS 2 diagnostic updater publishes it.
+pub struct Diagnostics {
+    publisher: Counted<uvss_msgs::DiagnosticArray>,
+    name: String,
+}
+
+/// How often nodes report on `/diagnostics`.
+pub const DIAGNOSTICS_PERIOD: std::time::Duration = std::time::Duration::from_secs(1);
+
+impl Diagnostics {
+    /// Wait until every recorder of `/diagnostics` listens (see [`Shell::wait_for_readers`]).
+    pub async fn wait_for_recorders(&self, shell: &Shell) {
+        shell.wait_for_readers(&self.publisher, 0).await;
+    }
+
+    /// A timer of [`DIAGNOSTICS_PERIOD`] whose first tick is one period away.
+    pub fn interval() -> tokio::time::Interval {
+        let mut i = tokio::time::interval_at(
+            tokio::time::Instant::now() + DIAGNOSTICS_PERIOD,
+            DIAGNOSTICS_PERIOD,
+        );
+        i.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+        i
+    }
+
+    /// Publish `level` (`DiagnosticStatus::OK` …) with `message` and `values`, stamped `stamp`;
+    /// the node's count of rejected inputs is always among the values.
+    pub async fn publish(
+        &self,
+        shell: &Shell,
+        stamp: uvss_msgs::Time,
+        level: u8,
+        message: &str,
+        values: &[(&str, String)],
+    ) {
+        let mut kv: Vec<uvss_msgs::KeyValue> = values
+            .iter()
+            .map(|(k, v)| uvss_msgs::KeyValue {
+                key: (*k).to_string(),
+                value: v.clone(),
+            })
+            .collect();
+        kv.push(uvss_msgs::KeyValue {
+            key: "rejected_inputs".into(),
+            value: shell.rejected().to_string(),
+        });
+        let status = uvss_msgs::DiagnosticStatus {
+            level,
+            name: self.name.clone(),
+            message: message.to_string(),
+            hardware_id: String::new(),
+            values: kv,
+        };
+        let _ = self
+            .publisher
+            .publish(uvss_msgs::DiagnosticArray {
+                header: uvss_msgs::Header {
+                    stamp,
+                    frame_id: String::new(),
+                },
+                status: vec![status],
+            })
+            .await;
     }
 }
 

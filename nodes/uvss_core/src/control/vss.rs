@@ -316,6 +316,19 @@ impl VssController {
         }
     }
 
+    /// Steps in which sliding was lost, since the start.
+    pub fn sliding_losses(&self) -> u32 {
+        self.sliding_losses
+    }
+
+    /// Stop adapting C for the rest of this step (a watchdog saw stale inputs): C is kept, and
+    /// the next setpoint step tunes again.
+    pub fn stop_tuning(&mut self) {
+        if matches!(self.step.phase, TuningPhase::Waiting | TuningPhase::Adapting) {
+            self.step.phase = TuningPhase::Frozen;
+        }
+    }
+
     /// One control step of length `dt_s` seconds, at the end of which `input` was sampled.
     pub fn step(&mut self, input: &VssInput, dt_s: f64) -> VssOutput {
         let p = &self.params;

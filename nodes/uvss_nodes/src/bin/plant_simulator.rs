@@ -26,6 +26,7 @@ use uvss_msgs::{
 };
 use uvss_nodes::frames::{self, BODY_SIGN};
 use uvss_nodes::node_util::{array_twist, flag_value};
+use uvss_msgs::DiagnosticStatus;
 use uvss_nodes::shell::{internal_qos, run_node, shutdown_signal, Counted, Shell};
 use uvss_nodes::stamp;
 
@@ -231,6 +232,15 @@ async fn run() -> Result<()> {
             RunMode::Realtime => period,
         };
     let mut arrived_this_step = [false; 6];
+    // Realtime watchdog: when each DOF's last command came, and which thrusters it zeroed.
+    let input_timeout = Duration::from_secs_f64(suite.input_timeout_s);
+    let mut command_at: [Option<Instant>; 6] = [None; 6];
+    let mut zeroed = [false; 6];
+    let mut watchdog_trips: u64 = 0;
+    let diagnostics = shell.diagnostics()?;
+    diagnostics.wait_for_recorders(&shell).await;
+    let mut diagnostics_tick = uvss_nodes::shell::Diagnostics::interval();
+    let mut missed_reported: u64 = 0;
     let mut resends: u64 = 0;
     let mut resend_at = tokio::time::Instant::now() + RESEND;
 
@@ -256,6 +266,11 @@ async fn run() -> Result<()> {
                             if received[i].is_none_or(|r| m.step >= r) && m.step <= k {
                                 received[i] = Some(m.step);
                                 applied[i] = BODY_SIGN[i] * m.command;
+                                command_at[i] = Some(Instant::now());
+                                if zeroed[i] {
+                                    zeroed[i] = false;
+                                    shell.info(&format!("{} thruster: commands again; watchdog cleared", DOF_NAMES[i]));
+                                }
                             }
                         }
                         Err(e) => {
@@ -272,7 +287,36 @@ async fn run() -> Result<()> {
                     resend_at = tokio::time::Instant::now() + RESEND;
                     continue;
                 }
+                _ = diagnostics_tick.tick() => {
+                    let zeroed_names: Vec<&str> = (0..6).filter(|i| zeroed[*i]).map(|i| DOF_NAMES[i]).collect();
+                    let (level, message) = if !zeroed_names.is_empty() {
+                        (DiagnosticStatus::ERROR, format!("thrusters zeroed by the watchdog: {}", zeroed_names.join(", ")))
+                    } else if missed > missed_reported {
+                        (DiagnosticStatus::WARN, format!("{} steps missed in the last period", missed - missed_reported))
+                    } else {
+                        (DiagnosticStatus::OK, "running".to_string())
+                    };
+                    missed_reported = missed;
+                    diagnostics.publish(&shell, stamp::header(k, rate, "").stamp, level, &message, &[
+                        ("step", k.to_string()),
+                        ("missed_steps", missed.to_string()),
+                        ("resent_steps", resends.to_string()),
+                        ("watchdog_trips", watchdog_trips.to_string()),
+                        ("zeroed_thrusters", zeroed_names.join(" ")),
+                    ]).await;
+                    continue;
+                }
                 _ = tokio::time::sleep_until(deadline) => {
+                    if suite.run_mode == RunMode::Realtime && suite.input_timeout_s > 0.0 {
+                        for i in 0..6 {
+                            if !zeroed[i] && command_at[i].is_some_and(|t| t.elapsed() > input_timeout) {
+                                zeroed[i] = true;
+                                applied[i] = 0.0;
+                                watchdog_trips += 1;
+                                shell.warn(&format!("{} thruster: no command for {:?}; zeroed (watchdog trips: {watchdog_trips})", DOF_NAMES[i], input_timeout));
+                            }
+                        }
+                    }
                     let late: Vec<&str> = (0..6).filter(|i| !arrived_this_step[*i]).map(|i| DOF_NAMES[i]).collect();
                     if !late.is_empty() {
                         missed += 1;
@@ -301,7 +345,7 @@ async fn run() -> Result<()> {
     let wall = started.elapsed().as_secs_f64();
     latencies_us.sort_by(f64::total_cmp);
     let summary = format!(
-        "{{\"steps\": {k}, \"sim_seconds\": {:.6}, \"wall_seconds\": {wall:.6}, \"real_time_factor\": {:.4}, \"missed_steps\": {missed}, \"resent_steps\": {resends}, \"rejected_inputs\": {}, \"latency_us_p50\": {:.1}, \"latency_us_p99\": {:.1}}}",
+        "{{\"steps\": {k}, \"sim_seconds\": {:.6}, \"wall_seconds\": {wall:.6}, \"real_time_factor\": {:.4}, \"missed_steps\": {missed}, \"resent_steps\": {resends}, \"watchdog_trips\": {watchdog_trips}, \"rejected_inputs\": {}, \"latency_us_p50\": {:.1}, \"latency_us_p99\": {:.1}}}",
         k as f64 * dt,
         k as f64 * dt / wall,
         shell.rejected(),

@@ -240,6 +240,8 @@ async fn run() -> Result<()> {
         options.output.display()
     ));
 
+    let diagnostics = shell.diagnostics()?;
+    let mut diagnostics_tick = uvss_nodes::shell::Diagnostics::interval();
     let mut clocks = pin!(clock_sub.async_stream());
     let mut shutdown = pin!(shutdown_signal());
     let mut flush = tokio::time::interval(options.flush_interval);
@@ -254,6 +256,20 @@ async fn run() -> Result<()> {
                 // The readers are no tokio resources: without this a backlog would keep the
                 // runtime from ever polling its timers and signals (no flush, no SIGTERM).
                 tokio::task::consume_budget().await;
+            }
+            _ = diagnostics_tick.tick() => {
+                let recorded: u64 = rec.writer.counts().iter().map(|(_, n)| n).sum();
+                let stamp = uvss_msgs::Time::from_nanos(if rec.use_sim_time { rec.clock_ns } else { wall_ns() });
+                let (level, message) = if rec.unreadable > 0 {
+                    (uvss_msgs::DiagnosticStatus::WARN, "some samples could not be read")
+                } else {
+                    (uvss_msgs::DiagnosticStatus::OK, "recording")
+                };
+                diagnostics.publish(&shell, stamp, level, message, &[
+                    ("topics", rec.topics.len().to_string()),
+                    ("messages", recorded.to_string()),
+                    ("unreadable_samples", rec.unreadable.to_string()),
+                ]).await;
             }
             _ = flush.tick() => {
                 rec.writer.flush()?;
@@ -295,6 +311,7 @@ async fn run() -> Result<()> {
     ));
     // The bag is complete. Tearing the participant down waits for its event loop, which after
     // an overload may still be working through queued datagrams for many seconds: skip it.
+    shell.report_published();
     std::mem::forget(rec.streams);
     std::mem::forget(shell);
     Ok(())

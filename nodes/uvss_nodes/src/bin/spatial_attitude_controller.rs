@@ -13,7 +13,7 @@ use uvss_core::control::spatial::{
     Goal, PlanarPose, SpatialController, SpatialEvent, SpatialParams,
 };
 use uvss_core::nalgebra::{Quaternion, UnitQuaternion};
-use uvss_msgs::{Clock, Odometry, PoseStamped, Twist, TwistStamped};
+use uvss_msgs::{Clock, DiagnosticStatus, Odometry, PoseStamped, Twist, TwistStamped};
 use uvss_nodes::node_util::{array_twist, twist_array};
 use uvss_nodes::shell::{best_effort_qos, run_node, shutdown_signal, Shell};
 use uvss_nodes::stamp;
@@ -61,6 +61,16 @@ async fn run() -> Result<()> {
     let mut clock = pin!(clock_sub.async_stream());
     let mut next_step: Option<u64> = None;
     let mut sent: Vec<TwistStamped> = Vec::new();
+    // Realtime watchdog on the odometry: a goal is aborted when it goes stale.
+    let realtime = shell.suite.run_mode == uvss_core::param_file::RunMode::Realtime;
+    let input_timeout = std::time::Duration::from_secs_f64(shell.suite.input_timeout_s);
+    let mut odometry_at: Option<std::time::Instant> = None;
+    let mut aborted: u64 = 0;
+    let mut watchdog = tokio::time::interval(input_timeout.max(std::time::Duration::from_millis(4)) / 4);
+    let diagnostics = shell.diagnostics()?;
+    diagnostics.wait_for_recorders(&shell).await;
+    let mut diagnostics_tick = uvss_nodes::shell::Diagnostics::interval();
+    let mut stale_reported = false;
     loop {
         if let Some(new) = live.take_update() {
             match SpatialController::new(new) {
@@ -101,8 +111,30 @@ async fn run() -> Result<()> {
                 }
                 Err(e) => shell.reject(&format!("goal_pose: undecodable message: {e:?}")),
             },
+            _ = watchdog.tick(), if realtime && input_timeout > std::time::Duration::ZERO => {
+                let stale = odometry_at.is_some_and(|t| t.elapsed() > input_timeout);
+                if stale && controller.goal().is_some() {
+                    controller.abort_goal();
+                    aborted += 1;
+                    shell.warn(&format!("odometry stale for {input_timeout:?}: goal aborted (aborted goals: {aborted})"));
+                }
+                stale_reported = stale;
+            }
+            _ = diagnostics_tick.tick() => {
+                let stamp = stamp::header(next_step.unwrap_or(0), rate, "").stamp;
+                let (level, message) = if stale_reported {
+                    (DiagnosticStatus::ERROR, "odometry stale")
+                } else {
+                    (DiagnosticStatus::OK, if controller.goal().is_some() { "driving to a goal" } else { "holding cmd_vel" })
+                };
+                diagnostics.publish(&shell, stamp, level, message, &[
+                    ("goal_active", controller.goal().is_some().to_string()),
+                    ("goals_aborted", aborted.to_string()),
+                ]).await;
+            }
             Some(r) = odometry.next() => match r {
                 Ok((m, _)) => {
+                    odometry_at = Some(std::time::Instant::now());
                     let k = stamp::step_of(&m.header.stamp, rate);
                     if !use_sim_time {
                         now_s = wall_start.elapsed().as_secs_f64();

@@ -13,7 +13,7 @@ use futures::StreamExt;
 use uvss_core::control::thruster::{ThrusterControlParams, ThrusterController, ThrusterFeedback};
 use uvss_core::plant::DOF_NAMES;
 use uvss_core::presets::{paper, DragLaw, PaperVehicle};
-use uvss_msgs::{ControlSignal, DofFeedback, ThrusterCommand, ThrusterState};
+use uvss_msgs::{ControlSignal, DiagnosticStatus, DofFeedback, ThrusterCommand, ThrusterState};
 use uvss_nodes::join::StepJoin;
 use uvss_nodes::node_util::dof_arg;
 use uvss_nodes::shell::{internal_qos, run_node, shutdown_signal, Shell};
@@ -66,6 +66,10 @@ async fn run() -> Result<()> {
     let mut join = StepJoin::<Inputs>::default();
     let mut last_step: Option<u64> = None;
     let mut last_command: Option<ThrusterCommand> = None;
+    let diagnostics = shell.diagnostics()?;
+    diagnostics.wait_for_recorders(&shell).await;
+    let mut diagnostics_tick = uvss_nodes::shell::Diagnostics::interval();
+    let mut commands: u64 = 0;
     loop {
         tokio::select! {
             _ = &mut shutdown => break,
@@ -89,6 +93,13 @@ async fn run() -> Result<()> {
                 },
                 Err(e) => shell.reject(&format!("feedback: undecodable message: {e:?}")),
             },
+            _ = diagnostics_tick.tick() => {
+                let stamp = stamp::header(last_step.unwrap_or(0), rate, "").stamp;
+                diagnostics.publish(&shell, stamp, DiagnosticStatus::OK, "running", &[
+                    ("commands", commands.to_string()),
+                    ("last_command", last_command.as_ref().map_or("none".into(), |c| format!("{}", c.command))),
+                ]).await;
+            }
         }
         if let Some(new) = live.take_update() {
             // A new reference model or nominal plant starts the estimates afresh.
@@ -114,6 +125,7 @@ async fn run() -> Result<()> {
                 command: out.command,
             };
             let _ = command_pub.publish(command.clone()).await;
+            commands += 1;
             last_command = Some(command);
             let _ = state_pub
                 .publish(ThrusterState {

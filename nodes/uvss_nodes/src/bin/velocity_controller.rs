@@ -12,7 +12,7 @@ use futures::StreamExt;
 use uvss_core::control::{VssController, VssInput, VssParams};
 use uvss_core::plant::DOF_NAMES;
 use uvss_core::presets::{paper, DragLaw, PaperVehicle};
-use uvss_msgs::{ControlSignal, DofFeedback, TuningState, TwistStamped};
+use uvss_msgs::{ControlSignal, DiagnosticStatus, DofFeedback, TuningState, TwistStamped};
 use uvss_nodes::join::StepJoin;
 use uvss_nodes::node_util::{dof_arg, twist_array, TWIST_FIELDS};
 use uvss_nodes::shell::{internal_qos, run_node, shutdown_signal, Shell};
@@ -66,6 +66,17 @@ async fn run() -> Result<()> {
     let mut join = StepJoin::<Inputs>::default();
     let mut last_step: Option<u64> = None;
     let mut last_output: Option<(ControlSignal, TuningState)> = None;
+    // Realtime watchdog on the feedback: when it last came, and whether it is stale now.
+    let realtime = shell.suite.run_mode == uvss_core::param_file::RunMode::Realtime;
+    let input_timeout = std::time::Duration::from_secs_f64(shell.suite.input_timeout_s);
+    let mut feedback_at: Option<std::time::Instant> = None;
+    let mut stale = false;
+    let mut stale_count: u64 = 0;
+    let mut watchdog = tokio::time::interval(input_timeout.max(std::time::Duration::from_millis(4)) / 4);
+    let diagnostics = shell.diagnostics()?;
+    diagnostics.wait_for_recorders(&shell).await;
+    let mut diagnostics_tick = uvss_nodes::shell::Diagnostics::interval();
+    let mut losses_reported = 0u32;
 
     loop {
         tokio::select! {
@@ -84,6 +95,14 @@ async fn run() -> Result<()> {
             Some(r) = feedback.next() => match r {
                 Ok((m, _)) => {
                     let values = [("velocity", m.velocity), ("acceleration", m.acceleration), ("thrust", m.thrust)];
+                    let finite = values.iter().all(|(_, v)| v.is_finite());
+                    if finite {
+                        feedback_at = Some(std::time::Instant::now());
+                        if stale {
+                            stale = false;
+                            shell.info("feedback again; tuning stays stopped until the next setpoint step");
+                        }
+                    }
                     if let Some((field, v)) = values.iter().find(|(_, v)| !v.is_finite()) {
                         shell.reject(&format!("feedback: `{field}` = {v} is not finite"));
                     } else if join.last_done() == Some(m.step) {
@@ -98,6 +117,40 @@ async fn run() -> Result<()> {
                 }
                 Err(e) => shell.reject(&format!("feedback: undecodable message: {e:?}")),
             },
+            _ = watchdog.tick(), if realtime && input_timeout > std::time::Duration::ZERO => {
+                if !stale && feedback_at.is_some_and(|t| t.elapsed() > input_timeout) {
+                    stale = true;
+                    stale_count += 1;
+                    controller.stop_tuning();
+                    // The safe output: no thrust demanded, for the step after the last one.
+                    let step = last_step.map_or(0, |k| k + 1);
+                    let _ = control_pub.publish(ControlSignal { header: stamp::header(step, rate, "base_link"), step, u: 0.0 }).await;
+                    shell.warn(&format!("feedback stale for {input_timeout:?}: tuning stopped, u = 0 (watchdog trips: {stale_count})"));
+                }
+            }
+            _ = diagnostics_tick.tick() => {
+                let (c, mu, cycles, losses) = last_output.as_ref().map_or(
+                    (controller.c(), f64::NAN, 0, 0),
+                    |(_, st)| (st.c, st.mu, st.cycles, controller.sliding_losses()),
+                );
+                let (level, message) = if stale {
+                    (DiagnosticStatus::ERROR, "feedback stale: tuning stopped, u = 0".to_string())
+                } else if losses > losses_reported {
+                    (DiagnosticStatus::WARN, "sliding lost in this step; C backed off".to_string())
+                } else {
+                    (DiagnosticStatus::OK, "running".to_string())
+                };
+                losses_reported = losses;
+                let stamp = stamp::header(last_step.unwrap_or(0), rate, "").stamp;
+                diagnostics.publish(&shell, stamp, level, &message, &[
+                    ("c", format!("{c}")),
+                    ("mu", format!("{mu}")),
+                    ("cycles", cycles.to_string()),
+                    ("tuning", last_output.as_ref().is_some_and(|(_, st)| st.tuning).to_string()),
+                    ("sliding_losses", losses.to_string()),
+                    ("watchdog_trips", stale_count.to_string()),
+                ]).await;
+            }
         }
         if let Some(new) = live.take_update() {
             mu_max = new.mu_max;
