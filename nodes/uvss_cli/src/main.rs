@@ -110,6 +110,9 @@ struct LaunchArgs {
     /// An argument for the recorder (repeatable): a topic, `-e`, a pattern, `--flush-interval`.
     #[arg(long = "record-arg", allow_hyphen_values = true)]
     record_args: Vec<String>,
+    /// Restart a node that dies; velocity controllers resume with the C they had.
+    #[arg(long)]
+    respawn: bool,
     /// Directory for the nodes' logs.
     #[arg(long, default_value = "out/launch")]
     logs: PathBuf,
@@ -263,6 +266,7 @@ fn run(cli: Cli) -> Result<()> {
                 thrusters: Some("ideal".into()),
                 record: Some(dir.clone()),
                 record_args: vec![],
+                respawn: false,
                 logs,
                 json: false,
             })?;
@@ -359,6 +363,7 @@ fn launch_and_report(args: LaunchArgs) -> Result<()> {
         thrusters,
         record,
         record_args,
+        respawn,
         logs,
         json,
     } = args;
@@ -394,6 +399,8 @@ fn launch_and_report(args: LaunchArgs) -> Result<()> {
         cmd_vel,
         record,
         record_args,
+        respawn,
+        faults: vec![],
     };
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()

@@ -53,6 +53,30 @@ pub struct LaunchOptions {
     pub record: Option<PathBuf>,
     /// Extra arguments of the recorder (topics, `-e REGEX`, `--flush-interval S`).
     pub record_args: Vec<String>,
+    /// Restart a node that dies (velocity controllers resume with the C they had; see
+    /// `velocity_controller --state-dir`).
+    pub respawn: bool,
+    /// Signals to send to nodes during the run, for fault tests.
+    pub faults: Vec<Fault>,
+}
+
+/// A signal for a node at a wall time after the plant started.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fault {
+    pub at_s: f64,
+    /// Node name, e.g. `velocity_controller_surge`.
+    pub node: String,
+    pub signal: FaultSignal,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FaultSignal {
+    /// SIGSTOP: the node stalls, its links go stale.
+    Stop,
+    /// SIGCONT after a stop.
+    Continue,
+    /// SIGKILL.
+    Kill,
 }
 
 /// What a launch observed.
@@ -76,6 +100,10 @@ pub struct LaunchReport {
     pub tuning_received: [u64; 6],
     /// CPU time of the recorder over its wall time, in cores (0.25 = a quarter of one core).
     pub recorder_cpu_share: Option<f64>,
+    /// Deaths, respawns and injected faults, in order.
+    pub events: Vec<String>,
+    /// Every status received on `/diagnostics`.
+    pub diagnostics: Vec<uvss_msgs::DiagnosticStatus>,
 }
 
 /// CPU time (user + system) of process `pid` from /proc, seconds.
@@ -133,6 +161,10 @@ impl LaunchReport {
 struct Node {
     name: String,
     child: Child,
+    /// How it was started, to start it again.
+    binary: String,
+    own: Vec<String>,
+    params: Vec<String>,
 }
 
 /// The environment of the children: the caller's, with loopback-only discovery unless the ROS
@@ -183,6 +215,9 @@ fn spawn(
     Ok(Node {
         name: name.to_string(),
         child,
+        binary: binary.to_string(),
+        own: own.to_vec(),
+        params: params.to_vec(),
     })
 }
 
@@ -242,6 +277,10 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
         shell::reliable_qos().history(ros2_client::qos::History::KeepLast { depth: 1000 }),
     )?;
     let odometry_sub = observer.subscription::<Odometry>("odometry")?;
+    let diagnostics_sub = observer.subscription_with::<uvss_msgs::DiagnosticArray>(
+        "/diagnostics",
+        shell::reliable_qos().history(ros2_client::qos::History::KeepLast { depth: 100 }),
+    )?;
     let goal_pub = observer.publisher::<PoseStamped>("goal_pose")?;
     let cmd_pub = observer.publisher::<uvss_msgs::Twist>("cmd_vel")?;
     observer.spawn_spinner()?;
@@ -295,18 +334,39 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
         }
         own
     };
+    // With respawn, velocity controllers keep their C in a state directory fresh for this run.
+    let state_dir = opts.respawn.then(|| {
+        opts.log_dir
+            .clone()
+            .unwrap_or_else(std::env::temp_dir)
+            .join(format!("state-{}", std::process::id()))
+    });
+    if let Some(dir) = &state_dir {
+        let _ = std::fs::remove_dir_all(dir);
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create the state directory {}", dir.display()))?;
+    }
     for (i, d) in DOF_NAMES.iter().enumerate() {
         let readers = if observed[i] { "1" } else { "0" };
         nodes.push(spawn(
             opts,
             "velocity_controller",
             &format!("velocity_controller_{d}"),
-            &wait_recorders(vec![
-                "--dof".into(),
-                (*d).into(),
-                "--wait-state-readers".into(),
-                readers.into(),
-            ]),
+            &wait_recorders(
+                [
+                    vec![
+                        "--dof".into(),
+                        (*d).into(),
+                        "--wait-state-readers".into(),
+                        readers.into(),
+                    ],
+                    state_dir
+                        .iter()
+                        .flat_map(|s| ["--state-dir".to_string(), s.display().to_string()])
+                        .collect(),
+                ]
+                .concat(),
+            ),
             &common,
         )?);
         nodes.push(spawn(
@@ -349,6 +409,10 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
     })));
     let mut rosout = pin!(rosout_sub.async_stream());
     let mut odometry = pin!(odometry_sub.async_stream());
+    let mut diagnostics = pin!(diagnostics_sub.async_stream());
+    let suite_started = tokio::time::Instant::now();
+    let mut faults: std::collections::VecDeque<Fault> = opts.faults.iter().cloned().collect();
+    let realtime = opts.run_mode == Some(RunMode::Realtime);
     let mut goal_pending = opts.goal;
     let mut cmd_pending: std::collections::VecDeque<(f64, [f64; 6])> =
         opts.cmd_vel.iter().copied().collect();
@@ -379,6 +443,24 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                 if let Ok((m, _)) = r {
                     report.tuning[i].push(m);
                     report.tuning_received[i] += 1;
+                }
+            }
+            Some(Ok((m, _))) = diagnostics.next() => report.diagnostics.extend(m.status),
+            _ = tokio::time::sleep_until(suite_started + Duration::from_secs_f64(faults.front().map_or(0.0, |f| f.at_s))), if !faults.is_empty() => {
+                if let Some(f) = faults.pop_front() {
+                    let target = nodes.iter().chain(std::iter::once(&plant)).chain(recorder.iter()).find(|n| n.name == f.node);
+                    match target.and_then(|n| n.child.id()).and_then(|p| rustix::process::Pid::from_raw(p as i32)) {
+                        Some(pid) => {
+                            let sig = match f.signal {
+                                FaultSignal::Stop => rustix::process::Signal::STOP,
+                                FaultSignal::Continue => rustix::process::Signal::CONT,
+                                FaultSignal::Kill => rustix::process::Signal::KILL,
+                            };
+                            let _ = rustix::process::kill_process(pid, sig);
+                            report.events.push(format!("{:.3} s: {:?} {}", f.at_s, f.signal, f.node));
+                        }
+                        None => failure = Some(format!("fault for {}: no such running node", f.node)),
+                    }
                 }
             }
             Some(r) = rosout.next() => {
@@ -421,7 +503,29 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                 report.peak_rss_bytes = report.peak_rss_bytes.max(rss);
                 for n in nodes.iter_mut().chain(recorder.iter_mut()) {
                     if let Ok(Some(status)) = n.child.try_wait() {
-                        failure.get_or_insert(format!("{} died: {status}", n.name));
+                        let at = suite_started.elapsed().as_secs_f64();
+                        report.events.push(format!("{at:.3} s: {} died: {status}", n.name));
+                        if opts.respawn {
+                            let mut own = n.own.clone();
+                            if n.binary == "recorder" {
+                                // A new bag beside the one the dead recorder left.
+                                if let Some(i) = own.iter().position(|a| a == "-o") {
+                                    if let Some(dir) = own.get_mut(i + 1) {
+                                        *dir = format!("{dir}_respawned_{at:.0}s");
+                                    }
+                                }
+                            }
+                            match spawn(opts, &n.binary.clone(), &n.name.clone(), &own, &n.params.clone()) {
+                                Ok(again) => {
+                                    *n = again;
+                                    report.events.push(format!("{at:.3} s: {} respawned", n.name));
+                                }
+                                Err(e) => failure = Some(format!("cannot respawn {}: {e:#}", n.name)),
+                            }
+                        } else if !realtime {
+                            // Lockstep cannot go on without it.
+                            failure.get_or_insert(format!("{} died: {status}", n.name));
+                        }
                     }
                 }
                 if failure.is_some() { break; }

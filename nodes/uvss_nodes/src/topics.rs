@@ -63,7 +63,11 @@ pub fn suite_topics() -> Vec<SuiteTopic> {
     }
     t.push(topic("/clock", "rosgraph_msgs/msg/Clock", Qos::DEFAULT));
     t.push(topic("/tf", "tf2_msgs/msg/TFMessage", Qos::DEFAULT));
-    t.push(topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", Qos::DEFAULT));
+    t.push(topic(
+        "/diagnostics",
+        "diagnostic_msgs/msg/DiagnosticArray",
+        Qos::DEFAULT,
+    ));
     t
 }
 

@@ -130,7 +130,11 @@ fn a_recorded_run_reads_in_python_with_every_message_and_the_published_bytes() {
     let report = run(&opts);
     let bag = Bag::open(&dir).unwrap();
     let topics = bag.topics().unwrap();
-    assert_eq!(topics.len(), 37, "every suite topic plus /clock, /tf and /diagnostics");
+    assert_eq!(
+        topics.len(),
+        37,
+        "every suite topic plus /clock, /tf and /diagnostics"
+    );
     // Every message every node published is in the bag.
     for t in &topics {
         let sent = report.published.get(&t.name).copied().unwrap_or(0);

@@ -324,7 +324,10 @@ impl VssController {
     /// Stop adapting C for the rest of this step (a watchdog saw stale inputs): C is kept, and
     /// the next setpoint step tunes again.
     pub fn stop_tuning(&mut self) {
-        if matches!(self.step.phase, TuningPhase::Waiting | TuningPhase::Adapting) {
+        if matches!(
+            self.step.phase,
+            TuningPhase::Waiting | TuningPhase::Adapting
+        ) {
             self.step.phase = TuningPhase::Frozen;
         }
     }

@@ -20,13 +20,13 @@ use futures::stream::{select_all, StreamExt};
 use uvss_core::param_file::RunMode;
 use uvss_core::plant::{SixDofPlant, Thruster, DOF_NAMES};
 use uvss_core::presets::{paper, DragLaw, PaperVehicle};
+use uvss_msgs::DiagnosticStatus;
 use uvss_msgs::{
     Clock, DofFeedback, Odometry, Point, Pose, PoseWithCovariance, Quaternion, TfMessage,
     ThrusterCommand, Transform, TransformStamped, TwistWithCovariance, Vector3,
 };
 use uvss_nodes::frames::{self, BODY_SIGN};
 use uvss_nodes::node_util::{array_twist, flag_value};
-use uvss_msgs::DiagnosticStatus;
 use uvss_nodes::shell::{internal_qos, run_node, shutdown_signal, Counted, Shell};
 use uvss_nodes::stamp;
 

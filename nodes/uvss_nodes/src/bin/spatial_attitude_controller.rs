@@ -66,7 +66,8 @@ async fn run() -> Result<()> {
     let input_timeout = std::time::Duration::from_secs_f64(shell.suite.input_timeout_s);
     let mut odometry_at: Option<std::time::Instant> = None;
     let mut aborted: u64 = 0;
-    let mut watchdog = tokio::time::interval(input_timeout.max(std::time::Duration::from_millis(4)) / 4);
+    let mut watchdog =
+        tokio::time::interval(input_timeout.max(std::time::Duration::from_millis(4)) / 4);
     let diagnostics = shell.diagnostics()?;
     diagnostics.wait_for_recorders(&shell).await;
     let mut diagnostics_tick = uvss_nodes::shell::Diagnostics::interval();

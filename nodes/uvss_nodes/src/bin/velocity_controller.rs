@@ -44,6 +44,37 @@ async fn run() -> Result<()> {
     let mut mu_max = live.initial.mu_max;
     let mut controller = VssController::new(live.initial.clone())?;
     let rate = shell.suite.control_rate_hz;
+    // `--state-dir DIR`: C survives a restart in DIR/<node>.c (written when tuning stops and
+    // once a second if it moved; read at start).
+    let state_file = uvss_nodes::node_util::flag_value(&own, "--state-dir")
+        .map(|d| std::path::Path::new(d).join(format!("{}.c", shell.name)));
+    if let Some(f) = &state_file {
+        if let Ok(text) = std::fs::read_to_string(f) {
+            match text.trim().parse::<f64>() {
+                Ok(c) if c.is_finite() && c > 0.0 => {
+                    controller.set_c(c);
+                    shell.info(&format!(
+                        "resuming with C = {} from {}",
+                        controller.c(),
+                        f.display()
+                    ));
+                }
+                _ => shell.warn(&format!(
+                    "{}: `{}` is not a slope C; starting from c_initial",
+                    f.display(),
+                    text.trim()
+                )),
+            }
+        }
+    }
+    let mut saved_c = controller.c();
+    let save_c = |c: f64| {
+        if let Some(f) = &state_file {
+            let tmp = f.with_extension("c.tmp");
+            // Written whole, then renamed: a kill never leaves half a number.
+            let _ = std::fs::write(&tmp, format!("{c:?}\n")).and_then(|_| std::fs::rename(&tmp, f));
+        }
+    };
 
     let setpoint_sub = shell.subscription::<TwistStamped>("velocity_setpoint")?;
     let feedback_sub =
@@ -72,7 +103,8 @@ async fn run() -> Result<()> {
     let mut feedback_at: Option<std::time::Instant> = None;
     let mut stale = false;
     let mut stale_count: u64 = 0;
-    let mut watchdog = tokio::time::interval(input_timeout.max(std::time::Duration::from_millis(4)) / 4);
+    let mut watchdog =
+        tokio::time::interval(input_timeout.max(std::time::Duration::from_millis(4)) / 4);
     let diagnostics = shell.diagnostics()?;
     diagnostics.wait_for_recorders(&shell).await;
     let mut diagnostics_tick = uvss_nodes::shell::Diagnostics::interval();
@@ -129,6 +161,10 @@ async fn run() -> Result<()> {
                 }
             }
             _ = diagnostics_tick.tick() => {
+                if controller.c() != saved_c {
+                    saved_c = controller.c();
+                    save_c(saved_c);
+                }
                 let (c, mu, cycles, losses) = last_output.as_ref().map_or(
                     (controller.c(), f64::NAN, 0, 0),
                     |(_, st)| (st.c, st.mu, st.cycles, controller.sliding_losses()),
@@ -203,8 +239,16 @@ async fn run() -> Result<()> {
             };
             let _ = control_pub.publish(control.clone()).await;
             let _ = state_pub.publish(state.clone()).await;
+            let was_tuning = last_output.as_ref().is_some_and(|(_, st)| st.tuning);
+            if was_tuning && !state.tuning && state.c != saved_c {
+                saved_c = state.c;
+                save_c(saved_c);
+            }
             last_output = Some((control, state));
         }
+    }
+    if controller.c() != saved_c {
+        save_c(controller.c());
     }
     shell.info("shutting down");
     Ok(())

@@ -51,6 +51,8 @@ pub fn options(
         cmd_vel: vec![],
         record: None,
         record_args: vec![],
+        respawn: false,
+        faults: vec![],
     }
 }
 

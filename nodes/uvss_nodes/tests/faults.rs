@@ -1,0 +1,202 @@
+#![allow(clippy::unwrap_used)]
+//! Faults in realtime runs over DDS: stalled nodes trip the watchdogs (and they recover), killed
+//! nodes are reported and, with respawn, restarted — a velocity controller with the C it had —
+//! while the rest keep running; `/diagnostics` reports it all.
+
+mod common;
+
+use common::{options, run};
+use uvss_core::param_file::RunMode;
+use uvss_core::presets::{paper, DragLaw, PaperVehicle};
+use uvss_msgs::DiagnosticStatus;
+use uvss_nodes::launch::{Fault, FaultSignal, LaunchReport, Thrusters};
+
+fn fault(at_s: f64, node: &str, signal: FaultSignal) -> Fault {
+    Fault {
+        at_s,
+        node: node.into(),
+        signal,
+    }
+}
+
+fn logged(report: &LaunchReport, node: &str, text: &str) -> bool {
+    report
+        .rosout
+        .iter()
+        .any(|(n, _, m)| n.ends_with(node) && m.contains(text))
+}
+
+fn diagnosed(report: &LaunchReport, node: &str, level: u8, text: &str) -> bool {
+    report
+        .diagnostics
+        .iter()
+        .any(|s| s.name == format!("/uuv/{node}") && s.level == level && s.message.contains(text))
+}
+
+fn no_nan(report: &LaunchReport) {
+    for m in &report.odometry {
+        let t = &m.twist.twist;
+        let p = &m.pose.pose.position;
+        for v in [
+            t.linear.x,
+            t.linear.y,
+            t.linear.z,
+            t.angular.z,
+            p.x,
+            p.y,
+            p.z,
+        ] {
+            assert!(v.is_finite(), "non-finite odometry at {:?}", m.header.stamp);
+        }
+    }
+    for s in report.tuning.iter().flatten() {
+        assert!(s.c.is_finite() && s.u.is_finite() && s.velocity.is_finite());
+    }
+}
+
+#[test]
+fn watchdogs_fire_and_recover() {
+    let set = paper(PaperVehicle::Light, DragLaw::Quadratic);
+    let mut opts = options(&set, "watchdogs", 7.0, &[], Thrusters::Ideal);
+    opts.run_mode = Some(RunMode::Realtime);
+    opts.goal = Some([3.0, 0.0, 0.0, 0.0]);
+    opts.faults = vec![
+        // A stalled thruster controller: the plant zeroes that thruster, then takes it back.
+        fault(2.0, "thruster_controller_surge", FaultSignal::Stop),
+        fault(3.3, "thruster_controller_surge", FaultSignal::Continue),
+        // A stalled plant: every velocity controller sees stale feedback, the spatial-attitude
+        // controller stale odometry and aborts the goal.
+        fault(4.5, "plant_simulator", FaultSignal::Stop),
+        fault(5.8, "plant_simulator", FaultSignal::Continue),
+    ];
+    let report = run(&opts);
+    assert!(
+        logged(&report, "plant_simulator", "surge thruster: no command for"),
+        "{:?}",
+        report.rosout
+    );
+    assert!(logged(
+        &report,
+        "plant_simulator",
+        "surge thruster: commands again; watchdog cleared"
+    ));
+    assert!(diagnosed(
+        &report,
+        "plant_simulator",
+        DiagnosticStatus::ERROR,
+        "zeroed by the watchdog: surge"
+    ));
+    for dof in ["surge", "sway", "heave", "roll", "pitch", "yaw"] {
+        let node = format!("velocity_controller_{dof}");
+        assert!(logged(&report, &node, "feedback stale"), "{node}");
+        assert!(logged(&report, &node, "feedback again"), "{node}");
+        assert!(
+            diagnosed(&report, &node, DiagnosticStatus::ERROR, "feedback stale"),
+            "{node}"
+        );
+    }
+    assert!(logged(
+        &report,
+        "spatial_attitude_controller",
+        "odometry stale"
+    ));
+    assert!(diagnosed(
+        &report,
+        "spatial_attitude_controller",
+        DiagnosticStatus::ERROR,
+        "odometry stale"
+    ));
+    // Every node reported, with its counters; the velocity controllers with C and μ.
+    for node in [
+        "plant_simulator",
+        "spatial_attitude_controller",
+        "velocity_controller_yaw",
+        "thruster_controller_heave",
+    ] {
+        assert!(
+            report
+                .diagnostics
+                .iter()
+                .any(|s| s.name == format!("/uuv/{node}")
+                    && s.values.iter().any(|kv| kv.key == "rejected_inputs")),
+            "{node}"
+        );
+    }
+    let vc = report
+        .diagnostics
+        .iter()
+        .find(|s| s.name == "/uuv/velocity_controller_surge")
+        .unwrap();
+    assert!(vc.values.iter().any(|kv| kv.key == "c") && vc.values.iter().any(|kv| kv.key == "mu"));
+    no_nan(&report);
+}
+
+#[test]
+fn killed_nodes_are_respawned_and_a_velocity_controller_keeps_its_c() {
+    let set = paper(PaperVehicle::Light, DragLaw::Quadratic);
+    let mut opts = options(&set, "respawn", 8.0, &["surge=-1@0.3"], Thrusters::Ideal);
+    opts.run_mode = Some(RunMode::Realtime);
+    opts.respawn = true;
+    opts.record = Some(opts.log_dir.clone().unwrap().parent().unwrap().join("bag"));
+    opts.faults = vec![
+        fault(4.0, "velocity_controller_surge", FaultSignal::Kill),
+        fault(4.5, "thruster_controller_sway", FaultSignal::Kill),
+        fault(5.0, "spatial_attitude_controller", FaultSignal::Kill),
+        fault(5.5, "recorder", FaultSignal::Kill),
+    ];
+    let report = run(&opts);
+    for node in [
+        "velocity_controller_surge",
+        "thruster_controller_sway",
+        "spatial_attitude_controller",
+        "recorder",
+    ] {
+        assert!(
+            report
+                .events
+                .iter()
+                .any(|e| e.contains(&format!("{node} died"))),
+            "{:?}",
+            report.events
+        );
+        assert!(
+            report
+                .events
+                .iter()
+                .any(|e| e.contains(&format!("{node} respawned"))),
+            "{:?}",
+            report.events
+        );
+    }
+    // The surge controller's states: a gap where it was dead, then the C it had.
+    let states = &report.tuning[0];
+    // (Faults are timed from the plant's start, before the graph has formed: sim time lags.)
+    let gaps: Vec<u64> = states
+        .windows(2)
+        .map(|w| w[1].header.stamp.nanos() - w[0].header.stamp.nanos())
+        .collect();
+    let gap = (0..gaps.len()).max_by_key(|&i| gaps[i]).unwrap();
+    assert!(gaps[gap] > 50_000_000, "no gap in the surge tuning states");
+    let (before, after) = (&states[gap], &states[gap + 1]);
+    assert!(!before.tuning, "C had frozen before the kill");
+    assert_eq!(
+        after.c, before.c,
+        "the respawned controller resumed with its C"
+    );
+    let away = (after.header.stamp.nanos() - before.header.stamp.nanos()) as f64 * 1e-9;
+    assert!(away < 2.0, "rejoined after {away} s");
+    assert!(logged(
+        &report,
+        "velocity_controller_surge",
+        "resuming with C ="
+    ));
+    // And the vehicle is back at its setpoint.
+    let last = report.odometry.last().unwrap();
+    // Odometry twist is FLU: surge −1 m/s is linear.x = −1.
+    assert!(
+        (last.twist.twist.linear.x + 1.0).abs() < 0.02,
+        "final surge {}",
+        last.twist.twist.linear.x
+    );
+    no_nan(&report);
+}
