@@ -132,32 +132,35 @@ impl Bag {
     pub fn messages(
         &self,
     ) -> Result<impl Iterator<Item = Result<BagMessage<'_>, BagError>> + '_, BagError> {
-        self.stream(enumset_empty())
+        self.stream(false)
     }
 
     /// As [`Self::messages`], but not requiring the end of the file (for `recover`).
     pub fn messages_lenient(
         &self,
     ) -> Result<impl Iterator<Item = Result<BagMessage<'_>, BagError>> + '_, BagError> {
-        self.stream(mcap::read::Options::IgnoreEndMagic.into())
+        self.stream(true)
     }
 
     fn stream(
         &self,
-        options: enumset::EnumSet<mcap::read::Options>,
+        lenient: bool,
     ) -> Result<impl Iterator<Item = Result<BagMessage<'_>, BagError>> + '_, BagError> {
-        let file = self.file.clone();
-        let stream = mcap::MessageStream::new_with_options(&self.data, options)
-            .map_err(|e| BagError::mcap(&self.file, e))?;
-        Ok(stream.map(move |m| {
-            m.map(|m| BagMessage {
-                channel: m.channel,
-                log_ns: m.log_time,
-                publish_ns: m.publish_time,
-                data: m.data.into_owned(),
-            })
-            .map_err(|e| BagError::mcap(&file, e))
-        }))
+        let reader = mcap::sans_io::LinearReader::new_with_options(
+            mcap::sans_io::LinearReaderOptions::default()
+                .with_skip_end_magic(lenient)
+                // A damaged length field must be an error, not an allocation of exabytes.
+                .with_record_length_limit(RECORD_LENGTH_LIMIT),
+        );
+        Ok(Messages {
+            bag: self,
+            reader,
+            fed: 0,
+            channels: mcap::read::ChannelAccumulator::default(),
+            lenient,
+            past_data_end: false,
+            done: false,
+        })
     }
 
     /// The summary section.
@@ -230,8 +233,97 @@ impl Bag {
     }
 }
 
-fn enumset_empty() -> enumset::EnumSet<mcap::read::Options> {
-    enumset::EnumSet::new()
+/// Longest record a bag may hold: far beyond any message, far below a damaged length.
+const RECORD_LENGTH_LIMIT: usize = 256 << 20;
+
+/// The messages of a bag in file order, from MCAP's sans-io reader.
+struct Messages<'a> {
+    bag: &'a Bag,
+    reader: mcap::sans_io::LinearReader,
+    /// Bytes of the file handed to the reader so far.
+    fed: usize,
+    channels: mcap::read::ChannelAccumulator<'static>,
+    lenient: bool,
+    past_data_end: bool,
+    done: bool,
+}
+
+impl<'a> Iterator for Messages<'a> {
+    type Item = Result<BagMessage<'a>, BagError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        use mcap::records::Record;
+        if self.done {
+            return None;
+        }
+        let err = |e| Some(Err(BagError::mcap(&self.bag.file, e)));
+        while let Some(event) = self.reader.next_event() {
+            let event = match event {
+                Ok(e) => e,
+                Err(e) => {
+                    self.done = true;
+                    return err(e);
+                }
+            };
+            match event {
+                mcap::sans_io::LinearReadEvent::ReadRequest(need) => {
+                    let rest = &self.bag.data[self.fed..];
+                    let n = need.min(rest.len());
+                    self.reader.insert(n).copy_from_slice(&rest[..n]);
+                    self.reader.notify_read(n);
+                    self.fed += n;
+                }
+                mcap::sans_io::LinearReadEvent::Record { data, opcode } => {
+                    let record = match mcap::parse_record(opcode, data) {
+                        Ok(r) => r,
+                        Err(e) => {
+                            self.done = true;
+                            return err(e);
+                        }
+                    };
+                    if self.past_data_end {
+                        continue;
+                    }
+                    let added = match record {
+                        Record::Schema { header, data } => self
+                            .channels
+                            .add_schema(header, std::borrow::Cow::Owned(data.into_owned())),
+                        Record::Channel(chan) => self.channels.add_channel(chan),
+                        Record::Message { header, data } => {
+                            let Some(channel) = self.channels.get(header.channel_id) else {
+                                self.done = true;
+                                return err(mcap::McapError::UnknownChannel(
+                                    header.sequence,
+                                    header.channel_id,
+                                ));
+                            };
+                            return Some(Ok(BagMessage {
+                                channel,
+                                log_ns: header.log_time,
+                                publish_ns: header.publish_time,
+                                data: data.into_owned(),
+                            }));
+                        }
+                        Record::DataEnd(_) => {
+                            if self.lenient {
+                                self.done = true;
+                                return None;
+                            }
+                            self.past_data_end = true;
+                            Ok(())
+                        }
+                        _ => Ok(()),
+                    };
+                    if let Err(e) = added {
+                        self.done = true;
+                        return err(e);
+                    }
+                }
+            }
+        }
+        self.done = true;
+        None
+    }
 }
 
 /// The topic description of an MCAP channel (count 0).

@@ -18,4 +18,5 @@ pub mod param_file;
 pub mod params;
 pub mod plant;
 pub mod presets;
+pub mod rng;
 pub mod sim;

@@ -11,21 +11,7 @@ use serde::de::DeserializeOwned;
 use serde::Serialize;
 use uvss_msgs::*;
 
-/// xorshift64*: a fixed sequence, so a failure reproduces.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
-    }
-    fn bytes(&mut self, max: usize) -> Vec<u8> {
-        let n = (self.next() as usize) % (max + 1);
-        (0..n).map(|_| self.next() as u8).collect()
-    }
-}
+use uvss_core::rng::{fuzz_cases, Rng};
 
 fn encode<T: Serialize>(value: &T) -> Vec<u8> {
     let mut out = Vec::new();
@@ -63,14 +49,14 @@ fn fuzz<T: Serialize + DeserializeOwned + PartialEq + std::fmt::Debug>(
     for n in 0..valid.len() {
         must_not_panic::<T>(name, &valid[..n]);
     }
-    let mut rng = Rng(seed);
-    for _ in 0..2_000 {
+    let mut rng = Rng::new(seed);
+    for _ in 0..fuzz_cases(2_000) {
         let mut flipped = valid.clone();
-        let bit = (rng.next() as usize) % (8 * flipped.len());
+        let bit = rng.below(8 * flipped.len());
         flipped[bit / 8] ^= 1 << (bit % 8);
         must_not_panic::<T>(name, &flipped);
     }
-    for _ in 0..10_000 {
+    for _ in 0..fuzz_cases(10_000) {
         must_not_panic::<T>(name, &rng.bytes(256));
     }
 }
@@ -221,16 +207,16 @@ fn the_parameter_file_parser_survives_arbitrary_text() {
     ))
     .unwrap();
     let defaults = uvss_core::presets::by_name("paper_light").unwrap();
-    let mut rng = Rng(12);
+    let mut rng = Rng::new(12);
     let mut inputs: Vec<String> = (0..valid.len())
         .step_by(97)
         .map(|n| valid[..n].to_string())
         .collect();
-    for _ in 0..2_000 {
+    for _ in 0..fuzz_cases(2_000) {
         let mut b = valid.clone().into_bytes();
-        let at = (rng.next() as usize) % b.len();
+        let at = rng.below(b.len());
         let alphabet = b" :-[]{}\n\t.e0x*&!|>'\"#%@";
-        b[at] = alphabet[(rng.next() as usize) % alphabet.len()];
+        b[at] = alphabet[rng.below(alphabet.len())];
         inputs.push(String::from_utf8_lossy(&b).into_owned());
         inputs.push(String::from_utf8_lossy(&rng.bytes(200)).into_owned());
     }
