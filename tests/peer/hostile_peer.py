@@ -3,8 +3,13 @@ Inf and out-of-range values, and payloads that do not decode, on user-facing and
 topics alike. It checks nothing itself; the Rust test checks that no node crashed, every
 rejection was reported on /rosout, and nothing non-finite reached the controllers.
 
-Usage: hostile_peer.py [--seconds S]
+Usage: hostile_peer.py [--seconds S]   send every kind every 10 ms for S seconds
+       hostile_peer.py --count N [--expect TOPIC=READERS]...
+                                        send N messages round-robin at full speed (reliable
+                                        writers keep all, so every reliable one arrives) and
+                                        print JSON counts per DDS topic
 """
+import json
 import math
 import sys
 import time
@@ -19,6 +24,7 @@ from cyclonedds.idl import IdlStruct  # noqa: E402
 from cyclonedds.idl.types import uint8  # noqa: E402
 from cyclonedds.pub import DataWriter  # noqa: E402
 from cyclonedds.topic import Topic  # noqa: E402
+from cyclonedds.util import duration  # noqa: E402
 
 from ros2_types import Point, Pose, PoseStamped, Quaternion, Twist, Vector3  # noqa: E402
 
@@ -33,8 +39,10 @@ def junk(typename):
 
 def main() -> int:
     seconds = float(sys.argv[sys.argv.index("--seconds") + 1]) if "--seconds" in sys.argv else 3.0
+    count = int(sys.argv[sys.argv.index("--count") + 1]) if "--count" in sys.argv else None
     dp = DomainParticipant(0)
-    reliable = Qos(Policy.Reliability.Reliable(max_blocking_time=1), Policy.History.KeepLast(10))
+    history = Policy.History.KeepAll if count is not None else Policy.History.KeepLast(10)
+    reliable = Qos(Policy.Reliability.Reliable(max_blocking_time=duration(seconds=10)), history)
     best_effort = Qos(Policy.Reliability.BestEffort, Policy.History.KeepLast(10))
     cmd = DataWriter(dp, Topic(dp, "rt/uuv/cmd_vel", Twist), qos=reliable)
     goal = DataWriter(dp, Topic(dp, "rt/uuv/goal_pose", PoseStamped), qos=reliable)
@@ -51,7 +59,7 @@ def main() -> int:
     ]:
         p = DomainParticipant(0)
         t = junk(typename)
-        malformed.append((DataWriter(p, Topic(p, topic, t), qos=qos), t))
+        malformed.append((DataWriter(p, Topic(p, topic, t), qos=qos), t, topic))
     bad_twists = [
         Twist(linear=Vector3(x=math.nan)),
         Twist(linear=Vector3(x=math.inf)),
@@ -63,6 +71,33 @@ def main() -> int:
         PoseStamped(pose=Pose(position=Point(z=math.inf))),
         PoseStamped(pose=Pose(orientation=Quaternion(x=0.0, y=0.0, z=0.0, w=0.0))),
     ]
+    if count is not None:
+        # Full speed: one message of each kind in turn until COUNT are out.
+        kinds = [(cmd, m, "rt/uuv/cmd_vel") for m in bad_twists]
+        kinds += [(goal, m, "rt/uuv/goal_pose") for m in bad_goals]
+        kinds += [(w, None, topic) for w, _, topic in malformed]
+        junk_of = {id(w): t for w, t, _ in malformed}
+        # Wait until the suite's readers are there (`--expect TOPIC=N`, else one per topic): a
+        # volatile write before matching is lost.
+        expect = dict(a.split("=") for i, a in enumerate(sys.argv) if i > 0 and sys.argv[i - 1] == "--expect")
+        deadline = time.time() + 30
+        while time.time() < deadline and any(
+            len(w.get_matched_subscriptions()) < int(expect.get(topic, 1)) for w, _, topic in kinds
+        ):
+            time.sleep(0.05)
+        sent = {}
+        for i in range(count):
+            w, m, topic = kinds[i % len(kinds)]
+            w.write(m if m is not None else junk_of[id(w)]())
+            sent[topic] = sent.get(topic, 0) + 1
+        # Reliable samples still in flight reach their readers before the participants close.
+        for w, _, _ in kinds:
+            try:
+                w.wait_for_acks(duration(seconds=10))
+            except Exception:  # noqa: BLE001 - best-effort writers have nothing to wait for
+                pass
+        print(json.dumps(sent))
+        return 0
     end = time.time() + seconds
     sent = 0
     while time.time() < end:
@@ -70,7 +105,7 @@ def main() -> int:
             cmd.write(m)
         for m in bad_goals:
             goal.write(m)
-        for w, t in malformed:
+        for w, t, _ in malformed:
             w.write(t())
         sent += len(bad_twists) + len(bad_goals) + len(malformed)
         time.sleep(0.01)

@@ -456,7 +456,31 @@ fn launch_and_report(args: LaunchArgs) -> Result<()> {
             .as_deref()
             .and_then(|s| serde_json::from_str(s).ok())
             .unwrap_or(serde_json::Value::Null);
-        let all = serde_json::json!({ "steps": rows, "plant": stats, "peak_rss_bytes": report.peak_rss_bytes, "recording": recording });
+        // Memory over the run: the mean of its second minute against that of its last minute.
+        let mean_rss = |from: f64, to: f64| {
+            let v: Vec<f64> = report
+                .rss_samples
+                .iter()
+                .filter(|(t, _)| *t >= from && *t < to)
+                .map(|(_, b)| *b as f64)
+                .collect();
+            (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+        };
+        let end = report.rss_samples.last().map_or(0.0, |(t, _)| *t);
+        let memory = serde_json::json!({
+            "second_minute_bytes": mean_rss(60.0, 120.0),
+            "last_minute_bytes": mean_rss(end - 60.0, end + 1.0),
+        });
+        // C of each stepped DOF when its adaptation stopped, against C at the end of the run.
+        let c_drift: Vec<serde_json::Value> = (0..6)
+            .filter_map(|i| {
+                let s = report.samples(i);
+                let frozen = s.iter().find(|x| x.stopped)?;
+                let last = s.last()?;
+                Some(serde_json::json!({ "dof": DOF_NAMES[i], "c_frozen": frozen.c, "c_end": last.c }))
+            })
+            .collect();
+        let all = serde_json::json!({ "steps": rows, "plant": stats, "peak_rss_bytes": report.peak_rss_bytes, "memory": memory, "c_drift": c_drift, "recording": recording, "events": report.events });
         println!("{}", serde_json::to_string_pretty(&all)?);
     } else {
         println!("| dof | C final | μ final | overshoot | static error | 2 % settling | cycles | steps |");

@@ -104,6 +104,9 @@ pub struct LaunchReport {
     pub events: Vec<String>,
     /// Every status received on `/diagnostics`.
     pub diagnostics: Vec<uvss_msgs::DiagnosticStatus>,
+    /// The children's summed resident memory over the run: (wall seconds since the plant
+    /// started, bytes), every 200 ms.
+    pub rss_samples: Vec<(f64, u64)>,
 }
 
 /// CPU time (user + system) of process `pid` from /proc, seconds.
@@ -501,6 +504,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                     .map(rss_bytes)
                     .sum();
                 report.peak_rss_bytes = report.peak_rss_bytes.max(rss);
+                report.rss_samples.push((suite_started.elapsed().as_secs_f64(), rss));
                 for n in nodes.iter_mut().chain(recorder.iter_mut()) {
                     if let Ok(Some(status)) = n.child.try_wait() {
                         let at = suite_started.elapsed().as_secs_f64();

@@ -13,6 +13,9 @@ use uvss_msgs::{Clock, Time};
 use crate::raw::{self, RawCdr};
 use crate::shell::{shutdown_signal, Shell};
 
+/// After the wanted readers matched, how long their side of discovery gets before playback.
+const DISCOVERY_SETTLE: Duration = Duration::from_millis(250);
+
 /// How to play a bag.
 #[derive(Debug, Clone)]
 pub struct PlayOptions {
@@ -22,7 +25,8 @@ pub struct PlayOptions {
     pub topics: Vec<String>,
     /// Publish `/clock` at this rate (Hz of bag time) with the recorded times.
     pub clock_hz: Option<f64>,
-    /// Before starting, wait (up to 30 s) until every played topic has this many readers.
+    /// Before starting, wait (up to 30 s) until every played topic has this many readers, then
+    /// 250 ms for their side of discovery.
     pub wait_readers: usize,
     /// Extra `--ros-args` for the player node.
     pub ros_args: Vec<String>,
@@ -79,6 +83,10 @@ pub async fn play(bag_path: &Path, opts: &PlayOptions) -> Result<PlayReport> {
                     >= opts.wait_readers
             });
             if matched {
+                // Matching is seen here first: the readers' side of discovery can lag by a
+                // round trip, and a reader drops samples of a writer it has not matched yet
+                // (measured with Cyclone: the first sample lost now and then). Give it that.
+                tokio::time::sleep(DISCOVERY_SETTLE).await;
                 break;
             }
             if tokio::time::Instant::now() > deadline {

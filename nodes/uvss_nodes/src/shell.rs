@@ -153,6 +153,8 @@ pub struct Shell {
     pub recorders: usize,
     recorded: Option<regex_lite::Regex>,
     rejected: std::cell::Cell<u64>,
+    /// When each kind of rejection was last warned about.
+    reject_warned: std::cell::RefCell<std::collections::HashMap<String, std::time::Instant>>,
     /// Messages sent per topic, written to stderr when the node stops (`published: name=N …`)
     /// so that a launcher can check a recording against what was sent.
     published: std::cell::RefCell<Vec<(String, Rc<Cell<u64>>)>>,
@@ -334,6 +336,7 @@ impl Shell {
                 recorded,
                 published: Default::default(),
                 rejected: std::cell::Cell::new(0),
+                reject_warned: Default::default(),
             },
             own,
         ))
@@ -444,12 +447,30 @@ impl Shell {
 
     /// An input refused (non-finite, out of range, undecodable): warn on `/rosout`, naming it,
     /// with the running count.
+    /// A flood of one kind is warned about once a second (each warning carries the count);
+    /// every rejection is counted, and the count is on `/diagnostics`.
     pub fn reject(&self, what: &str) {
         self.rejected.set(self.rejected.get() + 1);
-        self.warn(&format!(
-            "{what} (rejected inputs: {})",
-            self.rejected.get()
-        ));
+        // The kind: the whole text while few kinds have been seen; past that the topic and
+        // field without the value, so that a sender varying values cannot flood /rosout.
+        let mut warned = self.reject_warned.borrow_mut();
+        let kind = if warned.len() < 64 {
+            what.to_string()
+        } else {
+            what.split(" = ").next().unwrap_or(what).to_string()
+        };
+        let now = std::time::Instant::now();
+        let due = warned
+            .get(&kind)
+            .is_none_or(|t| now.duration_since(*t) >= std::time::Duration::from_secs(1));
+        if due {
+            warned.insert(kind, now);
+            drop(warned);
+            self.warn(&format!(
+                "{what} (rejected inputs: {})",
+                self.rejected.get()
+            ));
+        }
     }
 
     /// Inputs refused so far.

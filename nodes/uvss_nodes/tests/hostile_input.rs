@@ -70,3 +70,113 @@ fn hostile_input_is_rejected_reported_and_harmless() {
         "{m:?}"
     );
 }
+
+/// The last value of `key` a node reported on `/diagnostics`.
+fn last_diagnostic(report: &uvss_nodes::launch::LaunchReport, node: &str, key: &str) -> u64 {
+    report
+        .diagnostics
+        .iter()
+        .rev()
+        .find(|s| s.name == format!("/uuv/{node}"))
+        .and_then(|s| s.values.iter().find(|kv| kv.key == key))
+        .and_then(|kv| kv.value.parse().ok())
+        .unwrap_or_else(|| panic!("{node} reported no {key}"))
+}
+
+#[test]
+fn a_flood_of_ten_thousand_bad_messages_is_counted_harmless_and_recorded() {
+    let set = paper(PaperVehicle::Light, DragLaw::Quadratic);
+    let mut opts = common::options(&set, "flood", 8.0, &["surge=-1.0@0.0"], Thrusters::Ideal);
+    let bag = opts.log_dir.clone().unwrap().parent().unwrap().join("bag");
+    opts.record = Some(bag.clone());
+    let suite = std::thread::spawn(move || common::run(&opts));
+    // Readers per topic: the suite's and the recorder's (odometry: also the launcher's).
+    let expect = [
+        "rt/uuv/cmd_vel=2",
+        "rt/uuv/goal_pose=2",
+        "rt/uuv/velocity_setpoint=7",
+        "rt/uuv/odometry=3",
+        "rt/uuv/surge/feedback=3",
+        "rt/uuv/surge/control=2",
+        "rt/uuv/surge/thruster_command=2",
+    ];
+    let mut args = vec!["--count", "10000"];
+    for e in &expect {
+        args.extend(["--expect", e]);
+    }
+    let peer = common::python_peer("hostile_peer.py", &args);
+    assert!(
+        peer.status.success(),
+        "{}",
+        String::from_utf8_lossy(&peer.stderr)
+    );
+    let sent: std::collections::BTreeMap<String, u64> =
+        serde_json::from_slice(&peer.stdout).unwrap();
+    assert_eq!(sent.values().sum::<u64>(), 10_000);
+    let report = suite.join().unwrap();
+
+    // Nothing non-finite reached the odometry or any thruster command.
+    for m in &report.odometry {
+        let t = &m.twist.twist;
+        assert!([
+            t.linear.x,
+            t.linear.y,
+            t.linear.z,
+            t.angular.x,
+            t.angular.y,
+            t.angular.z
+        ]
+        .iter()
+        .all(|v| v.is_finite()));
+    }
+    let b = uvss_bag::Bag::open(&bag).unwrap();
+    for dof in ["surge", "sway", "heave", "roll", "pitch", "yaw"] {
+        for (_, v) in b
+            .decoded(&format!("/uuv/{dof}/thruster_command"))
+            .unwrap_or_default()
+        {
+            // The peer's undecodable samples are in the bag as received; they do not decode.
+            if let Some(c) = v.get("command").and_then(|c| c.as_f64()) {
+                assert!(c.is_finite(), "{dof} thruster command {c}");
+            }
+        }
+    }
+    // Every bad message a node took was counted, none twice. (A node's reader keeps the last
+    // 10 samples, as ROS's default QoS says: under a burst at full speed DDS may overwrite a
+    // few before the node takes them, so "taken" can be slightly fewer than "sent".)
+    let to = |t: &str| sent.get(&format!("rt/uuv/{t}")).copied().unwrap_or(0);
+    let within = |counted: u64, sent: u64, who: &str| {
+        assert!(
+            counted <= sent && counted as f64 >= 0.99 * sent as f64,
+            "{who}: counted {counted} of {sent}"
+        );
+    };
+    within(
+        last_diagnostic(&report, "spatial_attitude_controller", "rejected_inputs"),
+        to("cmd_vel") + to("goal_pose") + to("odometry"),
+        "spatial_attitude_controller",
+    );
+    for dof in ["sway", "heave", "roll", "pitch", "yaw"] {
+        let node = format!("velocity_controller_{dof}");
+        within(
+            last_diagnostic(&report, &node, "rejected_inputs"),
+            to("velocity_setpoint"),
+            &node,
+        );
+    }
+    assert!(last_diagnostic(&report, "plant_simulator", "rejected_inputs") > 0);
+    // The run's bag is complete: the suite's own topics hold all the suite sent, the topics
+    // the peer wrote to reliably also all of the peer's.
+    for t in b.topics().unwrap() {
+        let own = report.published.get(&t.name).copied().unwrap_or(0);
+        let peer = to(t.name.trim_start_matches("/uuv/"));
+        match t.name.as_str() {
+            "/uuv/cmd_vel" | "/uuv/goal_pose" | "/uuv/velocity_setpoint" | "/uuv/odometry" => {
+                assert_eq!(t.count, own + peer, "{}", t.name)
+            }
+            // Best-effort topics the peer wrote to: the suite's samples and some of the peer's.
+            n if peer > 0 => assert!(t.count >= own && t.count <= own + peer, "{n}"),
+            n => assert_eq!(t.count, own, "{n}"),
+        }
+    }
+}
