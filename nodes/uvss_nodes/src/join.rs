@@ -2,6 +2,9 @@
 
 use std::collections::BTreeMap;
 
+/// Steps behind the newest one that mean a restart, not a late or repeated message.
+const RESTART_GAP: u64 = 100;
+
 /// Collects per-step inputs of type `T` and hands out complete sets in step order. A set older
 /// than the newest complete one is dropped (in realtime mode a lost message must not stall the
 /// node); steps already handed out are refused as stale.
@@ -32,6 +35,17 @@ impl<T: Default> StepJoin<T> {
         Some(self.pending.entry(step).or_default())
     }
 
+    /// Start afresh if `step` lies far behind the newest one handed out: the plant restarted
+    /// (its steps count from 0 again). True if it did.
+    pub fn restart_if_behind(&mut self, step: u64) -> bool {
+        if self.done.is_some_and(|d| step + RESTART_GAP < d) {
+            self.pending.clear();
+            self.done = None;
+            return true;
+        }
+        false
+    }
+
     /// The newest step handed out.
     pub fn last_done(&self) -> Option<u64> {
         self.done
@@ -53,6 +67,20 @@ impl<T: Default> StepJoin<T> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_restarted_plant_starts_the_join_afresh() {
+        let mut j = StepJoin::<Two>::default();
+        for k in 0..500 {
+            j.entry(k).unwrap().0 = Some(1);
+            j.entry(k).unwrap().1 = Some(2);
+            assert_eq!(j.take_ready(full).map(|(s, _)| s), Some(k));
+        }
+        assert!(!j.restart_if_behind(499) && !j.restart_if_behind(450));
+        assert!(j.entry(3).is_none());
+        assert!(j.restart_if_behind(3));
+        assert!(j.entry(3).is_some());
+    }
 
     #[derive(Default)]
     struct Two(Option<i32>, Option<i32>);

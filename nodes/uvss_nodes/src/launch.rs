@@ -416,6 +416,8 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
     let suite_started = tokio::time::Instant::now();
     let mut faults: std::collections::VecDeque<Fault> = opts.faults.iter().cloned().collect();
     let realtime = opts.run_mode == Some(RunMode::Realtime);
+    // Realtime, no respawn: when the plant died, the run still lasts until then.
+    let mut plant_dead_until: Option<tokio::time::Instant> = None;
     let mut goal_pending = opts.goal;
     let mut cmd_pending: std::collections::VecDeque<(f64, [f64; 6])> =
         opts.cmd_vel.iter().copied().collect();
@@ -433,15 +435,38 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                 failure = Some("interrupted".into());
                 break;
             }
-            status = plant.child.wait(), if !plant_done => {
-                plant_done = true;
+            status = plant.child.wait(), if !plant_done && plant_dead_until.is_none() => {
+                let at = suite_started.elapsed().as_secs_f64();
                 match status {
-                    Ok(s) if s.success() => {}
+                    Ok(s) if s.success() => plant_done = true,
+                    Ok(s) if realtime => {
+                        report.events.push(format!("{at:.3} s: plant_simulator died: {s}"));
+                        if opts.respawn {
+                            // A new plant starts at rest at step 0 and runs what is left.
+                            let mut own = plant.own.clone();
+                            if let Some(i) = own.iter().position(|a| a == "--duration") {
+                                if let Some(d) = own.get_mut(i + 1) {
+                                    *d = format!("{}", (opts.duration_s - at).max(1.0));
+                                }
+                            }
+                            match spawn(opts, "plant_simulator", "plant_simulator", &own, &plant.params.clone()) {
+                                Ok(again) => {
+                                    plant = again;
+                                    report.events.push(format!("{at:.3} s: plant_simulator respawned"));
+                                }
+                                Err(e) => failure = Some(format!("cannot respawn plant_simulator: {e:#}")),
+                            }
+                        } else {
+                            // The rest keep running (their watchdogs see it) until the run's end.
+                            plant_dead_until = Some(suite_started + Duration::from_secs_f64(opts.duration_s + 2.0));
+                        }
+                    }
                     Ok(s) => failure = Some(format!("plant_simulator exited with {s}")),
                     Err(e) => failure = Some(format!("plant_simulator: {e}")),
                 }
                 if failure.is_some() { break; }
             }
+            _ = tokio::time::sleep_until(plant_dead_until.unwrap_or_else(tokio::time::Instant::now)), if plant_dead_until.is_some() => break,
             Some((i, r)) = streams.next() => {
                 if let Ok((m, _)) = r {
                     report.tuning[i].push(m);

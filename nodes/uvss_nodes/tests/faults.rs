@@ -200,3 +200,72 @@ fn killed_nodes_are_respawned_and_a_velocity_controller_keeps_its_c() {
     );
     no_nan(&report);
 }
+
+#[test]
+fn a_killed_plant_leaves_the_rest_running_and_with_respawn_the_suite_recovers() {
+    let set = paper(PaperVehicle::Light, DragLaw::Quadratic);
+    // Without respawn: reported, the controllers keep running and see stale feedback.
+    let mut opts = options(
+        &set,
+        "plant-death",
+        5.0,
+        &["surge=-1@0.3"],
+        Thrusters::Ideal,
+    );
+    opts.run_mode = Some(RunMode::Realtime);
+    opts.faults = vec![fault(3.0, "plant_simulator", FaultSignal::Kill)];
+    let report = run(&opts);
+    assert!(
+        report
+            .events
+            .iter()
+            .any(|e| e.contains("plant_simulator died")),
+        "{:?}",
+        report.events
+    );
+    assert_eq!(
+        report.events.iter().filter(|e| e.contains("died")).count(),
+        1,
+        "{:?}",
+        report.events
+    );
+    assert!(logged(
+        &report,
+        "velocity_controller_surge",
+        "feedback stale"
+    ));
+
+    // With respawn: a new plant starts at rest, and the controllers bring it to the setpoint
+    // with the C they had.
+    let mut opts = options(
+        &set,
+        "plant-respawn",
+        7.0,
+        &["surge=-1@0.3"],
+        Thrusters::Ideal,
+    );
+    opts.run_mode = Some(RunMode::Realtime);
+    opts.respawn = true;
+    opts.faults = vec![fault(3.0, "plant_simulator", FaultSignal::Kill)];
+    let report = run(&opts);
+    assert!(
+        report
+            .events
+            .iter()
+            .any(|e| e.contains("plant_simulator respawned")),
+        "{:?}",
+        report.events
+    );
+    assert!(logged(
+        &report,
+        "velocity_controller_surge",
+        "the plant restarted"
+    ));
+    let last = report.odometry.last().unwrap();
+    assert!(
+        (last.twist.twist.linear.x + 1.0).abs() < 0.02,
+        "final surge {}",
+        last.twist.twist.linear.x
+    );
+    no_nan(&report);
+}

@@ -165,18 +165,22 @@ fn a_flood_of_ten_thousand_bad_messages_is_counted_harmless_and_recorded() {
         );
     }
     assert!(last_diagnostic(&report, "plant_simulator", "rejected_inputs") > 0);
-    // The run's bag is complete: the suite's own topics hold all the suite sent, the topics
-    // the peer wrote to reliably also all of the peer's.
+    // The run's bag is complete: every reliable topic holds all the suite sent and all the
+    // peer sent on it. Best-effort internal topics may lose a sample to the burst (DDS does
+    // not resend those): at least 99.9 % of the suite's.
     for t in b.topics().unwrap() {
         let own = report.published.get(&t.name).copied().unwrap_or(0);
         let peer = to(t.name.trim_start_matches("/uuv/"));
-        match t.name.as_str() {
-            "/uuv/cmd_vel" | "/uuv/goal_pose" | "/uuv/velocity_setpoint" | "/uuv/odometry" => {
-                assert_eq!(t.count, own + peer, "{}", t.name)
-            }
-            // Best-effort topics the peer wrote to: the suite's samples and some of the peer's.
-            n if peer > 0 => assert!(t.count >= own && t.count <= own + peer, "{n}"),
-            n => assert_eq!(t.count, own, "{n}"),
+        let reliable = uvss_bag::Qos::from_yaml(&t.qos_yaml).unwrap().reliable;
+        if reliable {
+            assert_eq!(t.count, own + peer, "{}", t.name);
+        } else {
+            assert!(
+                t.count <= own + peer && t.count as f64 >= 0.999 * own as f64,
+                "{}: {} of {own} + {peer}",
+                t.name,
+                t.count
+            );
         }
     }
 }

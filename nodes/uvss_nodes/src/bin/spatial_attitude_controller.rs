@@ -137,6 +137,11 @@ async fn run() -> Result<()> {
                 Ok((m, _)) => {
                     odometry_at = Some(std::time::Instant::now());
                     let k = stamp::step_of(&m.header.stamp, rate);
+                    if next_step.is_some_and(|n| k + 100 < n) {
+                        // The plant restarted: its steps count from 0 again.
+                        next_step = None;
+                        shell.info(&format!("the plant restarted (odometry of step {k})"));
+                    }
                     if !use_sim_time {
                         now_s = wall_start.elapsed().as_secs_f64();
                     }

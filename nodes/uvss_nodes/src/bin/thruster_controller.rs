@@ -74,6 +74,11 @@ async fn run() -> Result<()> {
         tokio::select! {
             _ = &mut shutdown => break,
             Some(r) = control.next() => match r {
+                Ok((m, _)) if m.u.is_finite() && join.restart_if_behind(m.step) => {
+                    last_step = None;
+                    shell.info(&format!("the plant restarted (control of step {})", m.step));
+                    if let Some(e) = join.entry(m.step) { e.u = Some(m.u) }
+                }
                 Ok((m, _)) if !m.u.is_finite() => shell.reject(&format!("control: `u` = {} is not finite", m.u)),
                 Ok((m, _)) if join.last_done() == Some(m.step) => {
                     if let Some(c) = &last_command { let _ = command_pub.publish(c.clone()).await; }
@@ -82,6 +87,13 @@ async fn run() -> Result<()> {
                 Err(e) => shell.reject(&format!("control: undecodable message: {e:?}")),
             },
             Some(r) = feedback_stream.next() => match r {
+                Ok((m, _)) if m.thrust.is_finite() && m.rotor_speed.is_finite() && join.restart_if_behind(m.step) => {
+                    last_step = None;
+                    shell.info(&format!("the plant restarted (feedback of step {})", m.step));
+                    if let Some(e) = join.entry(m.step) {
+                        e.feedback = Some(ThrusterFeedback { rotor_speed: m.rotor_speed, thrust: m.thrust });
+                    }
+                }
                 Ok((m, _)) if !(m.thrust.is_finite() && m.rotor_speed.is_finite()) =>
                     shell.reject(&format!("feedback: `thrust` = {}, `rotor_speed` = {}: not finite", m.thrust, m.rotor_speed)),
                 Ok((m, _)) if join.last_done() == Some(m.step) => {

@@ -116,6 +116,10 @@ async fn run() -> Result<()> {
             Some(r) = setpoints.next() => match r {
                 Ok((m, _)) => {
                     let v = twist_array(&m.twist)[dof];
+                    if join.restart_if_behind(stamp::step_of(&m.header.stamp, rate)) {
+                        last_step = None;
+                        shell.info("the setpoint's steps count from 0 again: the plant restarted");
+                    }
                     if !v.is_finite() {
                         shell.reject(&format!("velocity_setpoint: `twist.{}` = {v} is not finite", TWIST_FIELDS[dof]));
                     } else if let Some(e) = join.entry(stamp::step_of(&m.header.stamp, rate)) {
@@ -128,6 +132,10 @@ async fn run() -> Result<()> {
                 Ok((m, _)) => {
                     let values = [("velocity", m.velocity), ("acceleration", m.acceleration), ("thrust", m.thrust)];
                     let finite = values.iter().all(|(_, v)| v.is_finite());
+                    if join.restart_if_behind(m.step) {
+                        last_step = None;
+                        shell.info(&format!("the plant restarted (feedback of step {})", m.step));
+                    }
                     if finite {
                         feedback_at = Some(std::time::Instant::now());
                         if stale {
