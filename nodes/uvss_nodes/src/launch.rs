@@ -60,7 +60,7 @@ pub struct LaunchOptions {
     pub faults: Vec<Fault>,
 }
 
-/// A signal for a node at a wall time after the plant started.
+/// A signal for a node, `at_s` wall seconds after the plant began to step (its first odometry).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Fault {
     pub at_s: f64,
@@ -416,6 +416,8 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
     let suite_started = tokio::time::Instant::now();
     let mut faults: std::collections::VecDeque<Fault> = opts.faults.iter().cloned().collect();
     let realtime = opts.run_mode == Some(RunMode::Realtime);
+    // Faults are timed from the first odometry: the plant is stepping.
+    let mut stepping_since: Option<tokio::time::Instant> = None;
     // Realtime, no respawn: when the plant died, the run still lasts until then.
     let mut plant_dead_until: Option<tokio::time::Instant> = None;
     let mut goal_pending = opts.goal;
@@ -474,7 +476,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                 }
             }
             Some(Ok((m, _))) = diagnostics.next() => report.diagnostics.extend(m.status),
-            _ = tokio::time::sleep_until(suite_started + Duration::from_secs_f64(faults.front().map_or(0.0, |f| f.at_s))), if !faults.is_empty() => {
+            _ = tokio::time::sleep_until(stepping_since.unwrap_or(suite_started) + Duration::from_secs_f64(faults.front().map_or(0.0, |f| f.at_s))), if !faults.is_empty() && stepping_since.is_some() => {
                 if let Some(f) = faults.pop_front() {
                     let target = nodes.iter().chain(std::iter::once(&plant)).chain(recorder.iter()).find(|n| n.name == f.node);
                     match target.and_then(|n| n.child.id()).and_then(|p| rustix::process::Pid::from_raw(p as i32)) {
@@ -498,6 +500,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
             }
             Some(r) = odometry.next() => {
                 if let Ok((m, _)) = r {
+                    stepping_since.get_or_insert_with(tokio::time::Instant::now);
                     let ready = stamp_ms(&m) >= 100 && goal_pub.get_subscription_count(&observer.node) > 0;
                     if let Some(g) = goal_pending.filter(|_| ready) {
                         goal_pending = None;

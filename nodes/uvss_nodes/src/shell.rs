@@ -6,7 +6,7 @@ use std::net::Ipv4Addr;
 use std::rc::Rc;
 use std::sync::{Arc, Mutex};
 
-use anyhow::{anyhow, Context as _, Result};
+use anyhow::{anyhow, bail, Context as _, Result};
 use ros2_client::{
     qos::{Durability, History, Reliability, WhenFull},
     Context, MessageTypeName, Name, Node, NodeName, NodeOptions, ParameterValue, Publisher,
@@ -68,11 +68,66 @@ pub fn localhost_only() -> bool {
             .is_ok_and(|v| v.trim().eq_ignore_ascii_case("LOCALHOST"))
 }
 
-/// A ROS 2 context on a fresh participant, restricted to 127.0.0.1 when the environment says so.
+/// The DDS Security keystore, as ROS 2 spells it: `ROS_SECURITY_ENABLE=true` and
+/// `ROS_SECURITY_KEYSTORE=DIR` (a directory made by `launch-scripts/make-keystore.sh`:
+/// identity_ca.cert.pem, permissions_ca.cert.pem, cert.pem, key.pem, governance.p7s,
+/// permissions.p7s, and `password` for key.pem). `None` when security is off.
+pub fn security_keystore() -> Result<Option<std::path::PathBuf>> {
+    let enabled =
+        std::env::var("ROS_SECURITY_ENABLE").is_ok_and(|v| v.trim().eq_ignore_ascii_case("true"));
+    if !enabled {
+        return Ok(None);
+    }
+    let dir = std::env::var("ROS_SECURITY_KEYSTORE")
+        .map_err(|_| anyhow!("ROS_SECURITY_ENABLE=true but ROS_SECURITY_KEYSTORE is not set"))?;
+    let dir = std::path::PathBuf::from(dir);
+    for f in [
+        "identity_ca.cert.pem",
+        "permissions_ca.cert.pem",
+        "cert.pem",
+        "key.pem",
+        "governance.p7s",
+        "permissions.p7s",
+    ] {
+        if !dir.join(f).exists() {
+            bail!(
+                "ROS_SECURITY_KEYSTORE={}: no {f} (make one with launch-scripts/make-keystore.sh)",
+                dir.display()
+            );
+        }
+    }
+    Ok(Some(dir))
+}
+
+#[cfg(feature = "security")]
+fn secure(
+    builder: DomainParticipantBuilder,
+    dir: &std::path::Path,
+) -> Result<DomainParticipantBuilder> {
+    let password = std::fs::read_to_string(dir.join("password")).unwrap_or_default();
+    Ok(builder.builtin_security(
+        rustdds::DomainParticipantSecurityConfigFiles::with_ros_default_names(
+            dir,
+            password.trim().to_string(),
+        ),
+    ))
+}
+
+#[cfg(not(feature = "security"))]
+fn secure(_: DomainParticipantBuilder, _: &std::path::Path) -> Result<DomainParticipantBuilder> {
+    // Fail closed, as ROS 2's Enforce strategy does.
+    bail!("ROS_SECURITY_ENABLE=true, but this build has no DDS Security: build with `--features security`")
+}
+
+/// A ROS 2 context on a fresh participant, restricted to 127.0.0.1 when the environment says so,
+/// with DDS Security when it is enabled.
 pub fn context() -> Result<Context> {
     let mut builder = DomainParticipantBuilder::new(domain_id()?);
     if localhost_only() {
         builder = builder.with_only_networks([Ipv4Addr::LOCALHOST]);
+    }
+    if let Some(dir) = security_keystore()? {
+        builder = secure(builder, &dir)?;
     }
     let participant = builder
         .build()

@@ -336,7 +336,9 @@ async fn run() -> Result<()> {
         resend_at = tokio::time::Instant::now() + RESEND;
         deadline = match suite.run_mode {
             RunMode::Lockstep => tokio::time::Instant::now() + timeout,
-            RunMode::Realtime => deadline + period,
+            // Paced by the wall clock: after a stall (the plant was stopped, or starved) go on
+            // from now rather than replaying the missed ticks at once.
+            RunMode::Realtime => (deadline + period).max(tokio::time::Instant::now()),
         };
         if k as f64 * dt >= duration_s - 1e-9 {
             break;
