@@ -10,10 +10,16 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 # netns.sh needs ip and unshare; the tests use pkill/pgrep. Debian images have them; a bare one
 # gets them here.
-if ! command -v ip >/dev/null || ! command -v unshare >/dev/null || ! command -v pkill >/dev/null; then
-  apt-get update -qq && apt-get install -y -qq iproute2 util-linux procps
+# The DDS Security build needs OpenSSL's development files and pkg-config; the keystore script
+# the openssl command.
+if ! command -v ip >/dev/null || ! command -v unshare >/dev/null || ! command -v pkill >/dev/null \
+  || ! command -v openssl >/dev/null || ! command -v pkg-config >/dev/null \
+  || ! dpkg -s libssl-dev >/dev/null 2>&1; then
+  apt-get update -qq && apt-get install -y -qq iproute2 util-linux procps openssl pkg-config libssl-dev
 fi
 python3 -m pip install --quiet --disable-pip-version-check cyclonedds==11.0.1 mcap-ros2-support==0.6.0 rosbags==0.11.9
 cargo fmt --all -- --check
 cargo clippy --all-targets --workspace --locked -- -D warnings
 launch-scripts/netns.sh cargo test --workspace --locked -- --test-threads=1
+# DDS Security end to end: the same nodes built with the `security` feature.
+launch-scripts/netns.sh cargo test -p uvss_nodes --features security --locked --test security -- --test-threads=1

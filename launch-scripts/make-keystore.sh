@@ -7,8 +7,8 @@
 #   launch-scripts/make-keystore.sh DIR [DOMAIN]
 #
 # DIR gets the file names ROS 2's rmw security and RustDDS look for: identity_ca.cert.pem,
-# permissions_ca.cert.pem, cert.pem, key.pem (encrypted with the password in DIR/password),
-# governance.p7s, permissions.p7s. Uses the openssl command line.
+# permissions_ca.cert.pem, cert.pem, key.pem (unencrypted, as in SROS2), governance.p7s,
+# permissions.p7s; DIR/password protects only the CA's key. Uses the openssl command line.
 set -euo pipefail
 dir="${1:?usage: make-keystore.sh DIR [DOMAIN]}"
 domain="${2:-0}"
@@ -20,9 +20,10 @@ openssl ecparam -name prime256v1 -out ec_parameters.pem
 openssl req -x509 -newkey param:ec_parameters.pem -keyout ca.key.pem -passout file:password \
   -out identity_ca.cert.pem -days 3650 -subj "/O=uvss/CN=uvss_ca" 2>/dev/null
 cp identity_ca.cert.pem permissions_ca.cert.pem
-# The enclave's identity.
-openssl req -newkey param:ec_parameters.pem -keyout key.pem -passout file:password \
+# The enclave's identity; its key unencrypted, as SROS2 keeps it (the directory is private).
+openssl req -newkey param:ec_parameters.pem -keyout key.pem -nodes \
   -out identity.csr.pem -subj "/O=uvss/CN=uvss_suite" 2>/dev/null
+chmod 600 key.pem ca.key.pem
 openssl x509 -req -days 3650 -in identity.csr.pem -CA identity_ca.cert.pem -CAkey ca.key.pem \
   -passin file:password -out cert.pem -set_serial 1 2>/dev/null
 cat > governance.xml <<XML

@@ -71,7 +71,7 @@ pub fn localhost_only() -> bool {
 /// The DDS Security keystore, as ROS 2 spells it: `ROS_SECURITY_ENABLE=true` and
 /// `ROS_SECURITY_KEYSTORE=DIR` (a directory made by `launch-scripts/make-keystore.sh`:
 /// identity_ca.cert.pem, permissions_ca.cert.pem, cert.pem, key.pem, governance.p7s,
-/// permissions.p7s, and `password` for key.pem). `None` when security is off.
+/// permissions.p7s; key.pem unencrypted as in SROS2). `None` when security is off.
 pub fn security_keystore() -> Result<Option<std::path::PathBuf>> {
     let enabled =
         std::env::var("ROS_SECURITY_ENABLE").is_ok_and(|v| v.trim().eq_ignore_ascii_case("true"));
