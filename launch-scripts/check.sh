@@ -21,5 +21,6 @@ python3 -m pip install --quiet --disable-pip-version-check cyclonedds==11.0.1 mc
 cargo fmt --all -- --check
 cargo clippy --all-targets --workspace --locked -- -D warnings
 launch-scripts/netns.sh cargo test --workspace --locked -- --test-threads=1
-# DDS Security end to end: the same nodes built with the `security` feature.
-launch-scripts/netns.sh cargo test -p uvss_nodes --features security --locked --test security -- --test-threads=1
+# The DDS Security build must keep compiling and passing its lints (its end-to-end test is
+# ignored: see nodes/uvss_nodes/tests/security.rs).
+cargo clippy -p uvss_nodes --features security --all-targets --locked -- -D warnings

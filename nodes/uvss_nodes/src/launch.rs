@@ -135,29 +135,7 @@ fn rss_bytes(pid: u32) -> u64 {
 impl LaunchReport {
     /// The tuning state of `dof` as metric samples.
     pub fn samples(&self, dof: usize) -> Vec<Sample> {
-        let mut tuned = false;
-        self.tuning[dof]
-            .iter()
-            .map(|m| {
-                tuned |= m.tuning;
-                Sample {
-                    t: m.header.stamp.seconds(),
-                    v_d: m.setpoint,
-                    v: m.velocity,
-                    e: m.error,
-                    e_dot: m.error_rate,
-                    s: m.s,
-                    g: m.relay,
-                    c: m.c,
-                    mu: m.mu,
-                    u: m.u,
-                    tau: m.thrust,
-                    cycles: m.cycles,
-                    tuning: m.tuning,
-                    stopped: tuned && !m.tuning,
-                }
-            })
-            .collect()
+        uvss_bag::analyze::samples(&self.tuning[dof])
     }
 }
 

@@ -85,3 +85,46 @@ pub fn first_non_finite(v: &[f64], names: &[&'static str]) -> Option<(&'static s
         .find(|(x, _)| !x.is_finite())
         .map(|(x, n)| (*n, *x))
 }
+
+/// A realtime watchdog's view of one input: when it last came and whether it is stale now.
+/// Off in lockstep and with `input_timeout_s` = 0.
+#[derive(Debug, Clone)]
+pub struct Staleness {
+    timeout: std::time::Duration,
+    enabled: bool,
+    last: Option<std::time::Instant>,
+}
+
+impl Staleness {
+    pub fn new(suite: &uvss_core::param_file::SuiteParams) -> Self {
+        Self {
+            timeout: std::time::Duration::from_secs_f64(suite.input_timeout_s),
+            enabled: suite.run_mode == uvss_core::param_file::RunMode::Realtime
+                && suite.input_timeout_s > 0.0,
+            last: None,
+        }
+    }
+
+    /// The input came now.
+    pub fn seen(&mut self) {
+        self.last = Some(std::time::Instant::now());
+    }
+
+    /// It came once, and not within the timeout since.
+    pub fn is_stale(&self) -> bool {
+        self.enabled && self.last.is_some_and(|t| t.elapsed() > self.timeout)
+    }
+
+    pub fn enabled(&self) -> bool {
+        self.enabled
+    }
+
+    pub fn timeout(&self) -> std::time::Duration {
+        self.timeout
+    }
+
+    /// A timer for checking, at a quarter of the timeout.
+    pub fn timer(&self) -> tokio::time::Interval {
+        tokio::time::interval(self.timeout.max(std::time::Duration::from_millis(4)) / 4)
+    }
+}

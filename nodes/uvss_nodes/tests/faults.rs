@@ -54,6 +54,18 @@ fn no_nan(report: &LaunchReport) {
     }
 }
 
+/// The vehicle ends at the −1 m/s surge setpoint (odometry twist is FLU: linear.x = −1), and no
+/// NaN showed.
+fn back_at_setpoint(report: &LaunchReport) {
+    let last = report.odometry.last().unwrap();
+    assert!(
+        (last.twist.twist.linear.x + 1.0).abs() < 0.02,
+        "final surge {}",
+        last.twist.twist.linear.x
+    );
+    no_nan(report);
+}
+
 #[test]
 fn watchdogs_fire_and_recover() {
     let set = paper(PaperVehicle::Light, DragLaw::Quadratic);
@@ -190,15 +202,7 @@ fn killed_nodes_are_respawned_and_a_velocity_controller_keeps_its_c() {
         "velocity_controller_surge",
         "resuming with C ="
     ));
-    // And the vehicle is back at its setpoint.
-    let last = report.odometry.last().unwrap();
-    // Odometry twist is FLU: surge −1 m/s is linear.x = −1.
-    assert!(
-        (last.twist.twist.linear.x + 1.0).abs() < 0.02,
-        "final surge {}",
-        last.twist.twist.linear.x
-    );
-    no_nan(&report);
+    back_at_setpoint(&report);
 }
 
 #[test]
@@ -261,11 +265,5 @@ fn a_killed_plant_leaves_the_rest_running_and_with_respawn_the_suite_recovers() 
         "velocity_controller_surge",
         "the plant restarted"
     ));
-    let last = report.odometry.last().unwrap();
-    assert!(
-        (last.twist.twist.linear.x + 1.0).abs() < 0.02,
-        "final surge {}",
-        last.twist.twist.linear.x
-    );
-    no_nan(&report);
+    back_at_setpoint(&report);
 }

@@ -26,6 +26,7 @@ use uvss_msgs::{
     ThrusterCommand, Transform, TransformStamped, TwistWithCovariance, Vector3,
 };
 use uvss_nodes::frames::{self, BODY_SIGN};
+use uvss_nodes::node_util::Staleness;
 use uvss_nodes::node_util::{array_twist, flag_value};
 use uvss_nodes::shell::{internal_qos, run_node, shutdown_signal, Counted, Shell};
 use uvss_nodes::stamp;
@@ -233,8 +234,7 @@ async fn run() -> Result<()> {
         };
     let mut arrived_this_step = [false; 6];
     // Realtime watchdog: when each DOF's last command came, and which thrusters it zeroed.
-    let input_timeout = Duration::from_secs_f64(suite.input_timeout_s);
-    let mut command_at: [Option<Instant>; 6] = [None; 6];
+    let mut command_age: [Staleness; 6] = std::array::from_fn(|_| Staleness::new(&suite));
     let mut zeroed = [false; 6];
     let mut watchdog_trips: u64 = 0;
     let diagnostics = shell.diagnostics()?;
@@ -266,7 +266,7 @@ async fn run() -> Result<()> {
                             if received[i].is_none_or(|r| m.step >= r) && m.step <= k {
                                 received[i] = Some(m.step);
                                 applied[i] = BODY_SIGN[i] * m.command;
-                                command_at[i] = Some(Instant::now());
+                                command_age[i].seen();
                                 if zeroed[i] {
                                     zeroed[i] = false;
                                     shell.info(&format!("{} thruster: commands again; watchdog cleared", DOF_NAMES[i]));
@@ -307,14 +307,12 @@ async fn run() -> Result<()> {
                     continue;
                 }
                 _ = tokio::time::sleep_until(deadline) => {
-                    if suite.run_mode == RunMode::Realtime && suite.input_timeout_s > 0.0 {
-                        for i in 0..6 {
-                            if !zeroed[i] && command_at[i].is_some_and(|t| t.elapsed() > input_timeout) {
-                                zeroed[i] = true;
-                                applied[i] = 0.0;
-                                watchdog_trips += 1;
-                                shell.warn(&format!("{} thruster: no command for {:?}; zeroed (watchdog trips: {watchdog_trips})", DOF_NAMES[i], input_timeout));
-                            }
+                    for i in 0..6 {
+                        if !zeroed[i] && command_age[i].is_stale() {
+                            zeroed[i] = true;
+                            applied[i] = 0.0;
+                            watchdog_trips += 1;
+                            shell.warn(&format!("{} thruster: no command for {:?}; zeroed (watchdog trips: {watchdog_trips})", DOF_NAMES[i], command_age[i].timeout()));
                         }
                     }
                     let late: Vec<&str> = (0..6).filter(|i| !arrived_this_step[*i]).map(|i| DOF_NAMES[i]).collect();

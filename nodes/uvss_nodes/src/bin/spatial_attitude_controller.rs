@@ -62,12 +62,9 @@ async fn run() -> Result<()> {
     let mut next_step: Option<u64> = None;
     let mut sent: Vec<TwistStamped> = Vec::new();
     // Realtime watchdog on the odometry: a goal is aborted when it goes stale.
-    let realtime = shell.suite.run_mode == uvss_core::param_file::RunMode::Realtime;
-    let input_timeout = std::time::Duration::from_secs_f64(shell.suite.input_timeout_s);
-    let mut odometry_at: Option<std::time::Instant> = None;
+    let mut odometry_age = uvss_nodes::node_util::Staleness::new(&shell.suite);
+    let mut watchdog = odometry_age.timer();
     let mut aborted: u64 = 0;
-    let mut watchdog =
-        tokio::time::interval(input_timeout.max(std::time::Duration::from_millis(4)) / 4);
     let diagnostics = shell.diagnostics()?;
     diagnostics.wait_for_recorders(&shell).await;
     let mut diagnostics_tick = uvss_nodes::shell::Diagnostics::interval();
@@ -112,12 +109,12 @@ async fn run() -> Result<()> {
                 }
                 Err(e) => shell.reject(&format!("goal_pose: undecodable message: {e:?}")),
             },
-            _ = watchdog.tick(), if realtime && input_timeout > std::time::Duration::ZERO => {
-                let stale = odometry_at.is_some_and(|t| t.elapsed() > input_timeout);
+            _ = watchdog.tick(), if odometry_age.enabled() => {
+                let stale = odometry_age.is_stale();
                 if stale && controller.goal().is_some() {
                     controller.abort_goal();
                     aborted += 1;
-                    shell.warn(&format!("odometry stale for {input_timeout:?}: goal aborted (aborted goals: {aborted})"));
+                    shell.warn(&format!("odometry stale for {:?}: goal aborted (aborted goals: {aborted})", odometry_age.timeout()));
                 }
                 stale_reported = stale;
             }
@@ -135,7 +132,7 @@ async fn run() -> Result<()> {
             }
             Some(r) = odometry.next() => match r {
                 Ok((m, _)) => {
-                    odometry_at = Some(std::time::Instant::now());
+                    odometry_age.seen();
                     let k = stamp::step_of(&m.header.stamp, rate);
                     if next_step.is_some_and(|n| k + 100 < n) {
                         // The plant restarted: its steps count from 0 again.

@@ -98,13 +98,10 @@ async fn run() -> Result<()> {
     let mut last_step: Option<u64> = None;
     let mut last_output: Option<(ControlSignal, TuningState)> = None;
     // Realtime watchdog on the feedback: when it last came, and whether it is stale now.
-    let realtime = shell.suite.run_mode == uvss_core::param_file::RunMode::Realtime;
-    let input_timeout = std::time::Duration::from_secs_f64(shell.suite.input_timeout_s);
-    let mut feedback_at: Option<std::time::Instant> = None;
+    let mut feedback_age = uvss_nodes::node_util::Staleness::new(&shell.suite);
+    let mut watchdog = feedback_age.timer();
     let mut stale = false;
     let mut stale_count: u64 = 0;
-    let mut watchdog =
-        tokio::time::interval(input_timeout.max(std::time::Duration::from_millis(4)) / 4);
     let diagnostics = shell.diagnostics()?;
     diagnostics.wait_for_recorders(&shell).await;
     let mut diagnostics_tick = uvss_nodes::shell::Diagnostics::interval();
@@ -137,7 +134,7 @@ async fn run() -> Result<()> {
                         shell.info(&format!("the plant restarted (feedback of step {})", m.step));
                     }
                     if finite {
-                        feedback_at = Some(std::time::Instant::now());
+                        feedback_age.seen();
                         if stale {
                             stale = false;
                             shell.info("feedback again; tuning stays stopped until the next setpoint step");
@@ -157,15 +154,15 @@ async fn run() -> Result<()> {
                 }
                 Err(e) => shell.reject(&format!("feedback: undecodable message: {e:?}")),
             },
-            _ = watchdog.tick(), if realtime && input_timeout > std::time::Duration::ZERO => {
-                if !stale && feedback_at.is_some_and(|t| t.elapsed() > input_timeout) {
+            _ = watchdog.tick(), if feedback_age.enabled() => {
+                if !stale && feedback_age.is_stale() {
                     stale = true;
                     stale_count += 1;
                     controller.stop_tuning();
                     // The safe output: no thrust demanded, for the step after the last one.
                     let step = last_step.map_or(0, |k| k + 1);
                     let _ = control_pub.publish(ControlSignal { header: stamp::header(step, rate, "base_link"), step, u: 0.0 }).await;
-                    shell.warn(&format!("feedback stale for {input_timeout:?}: tuning stopped, u = 0 (watchdog trips: {stale_count})"));
+                    shell.warn(&format!("feedback stale for {:?}: tuning stopped, u = 0 (watchdog trips: {stale_count})", feedback_age.timeout()));
                 }
             }
             _ = diagnostics_tick.tick() => {
