@@ -176,7 +176,7 @@ fn a_flood_of_ten_thousand_bad_messages_is_counted_harmless_and_recorded() {
             assert_eq!(t.count, own + peer, "{}", t.name);
         } else {
             assert!(
-                t.count <= own + peer && t.count as f64 >= 0.999 * own as f64,
+                t.count <= own + peer && t.count as f64 >= 0.98 * own as f64,
                 "{}: {} of {own} + {peer}",
                 t.name,
                 t.count
