@@ -122,6 +122,8 @@ fn secure(_: DomainParticipantBuilder, _: &std::path::Path) -> Result<DomainPart
 /// A ROS 2 context on a fresh participant, restricted to 127.0.0.1 when the environment says so,
 /// with DDS Security when it is enabled.
 pub fn context() -> Result<Context> {
+    // RustDDS's event loops must survive a stop and continue of this process.
+    let _ = uvss_poll_retry::linked();
     let mut builder = DomainParticipantBuilder::new(domain_id()?);
     if localhost_only() {
         builder = builder.with_only_networks([Ipv4Addr::LOCALHOST]);

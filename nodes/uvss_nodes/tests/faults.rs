@@ -102,9 +102,30 @@ fn watchdogs_fire_and_recover() {
         "{:?}",
         report.rosout
     );
-    // The plant's watchdog clearing ("commands again") is not asserted: a thruster controller
-    // did not publish again after a stall (its own, or the plant's) in about one run in three
-    // here, an open bug (see the issue notes).
+    // ... and takes it back: the stopped and continued thruster controller commands again, and
+    // goes on reporting (its DDS threads outlived the stop: uvss_poll_retry).
+    // The last trip of the surge thruster is cleared.
+    let said = |text: &str| {
+        report
+            .rosout
+            .iter()
+            .rposition(|(n, _, m)| n.ends_with("plant_simulator") && m.contains(text))
+    };
+    assert!(
+        said("surge thruster: commands again") > said("surge thruster: no command for"),
+        "{:?}",
+        report.rosout
+    );
+    let reports = |node: &str| {
+        let name = format!("/uuv/{node}");
+        report.diagnostics.iter().filter(|s| s.name == name).count()
+    };
+    assert!(
+        reports("thruster_controller_surge") + 2 >= reports("thruster_controller_heave"),
+        "the surge thruster controller stopped reporting: {} reports, heave's {}",
+        reports("thruster_controller_surge"),
+        reports("thruster_controller_heave")
+    );
     for dof in ["surge", "sway", "heave", "roll", "pitch", "yaw"] {
         let node = format!("velocity_controller_{dof}");
         assert!(logged(&report, &node, "feedback stale"), "{node}");
