@@ -2,6 +2,7 @@
 //! holds what they share. The control and physics live in `uvss_core`; this crate only moves
 //! their inputs and outputs over DDS.
 
+pub mod dds_log;
 pub mod frames;
 pub mod join;
 pub mod launch;

@@ -124,6 +124,7 @@ fn secure(_: DomainParticipantBuilder, _: &std::path::Path) -> Result<DomainPart
 pub fn context() -> Result<Context> {
     // RustDDS's event loops must survive a stop and continue of this process.
     let _ = uvss_poll_retry::linked();
+    crate::dds_log::install_from_env();
     let mut builder = DomainParticipantBuilder::new(domain_id()?);
     if localhost_only() {
         builder = builder.with_only_networks([Ipv4Addr::LOCALHOST]);

@@ -186,26 +186,48 @@ async fn run() -> Result<()> {
     // on each command topic.
     // And a recorder (`--wait-recorders`) on each topic it records.
     let controllers = usize::from(wait_readers > 0);
-    let ready = |shell: &Shell| {
-        shell.has_readers(&outputs.clock, 0)
-            && shell.has_readers(&outputs.tf, 0)
-            && outputs
+    // What is still missing, named, so that a start that never happens says why.
+    let missing = |shell: &Shell| {
+        let readers = [
+            (&outputs.clock.name, shell.has_readers(&outputs.clock, 0)),
+            (&outputs.tf.name, shell.has_readers(&outputs.tf, 0)),
+            (
+                &outputs.odometry.name,
+                shell.has_readers(&outputs.odometry, controllers),
+            ),
+        ]
+        .into_iter()
+        .chain(
+            outputs
                 .feedback
                 .iter()
-                .all(|t| shell.has_readers(t, wait_readers))
-            && shell.has_readers(&outputs.odometry, controllers)
-            && (wait_readers == 0
-                || command_subs
+                .map(|t| (&t.name, shell.has_readers(t, wait_readers))),
+        );
+        let mut m: Vec<String> = readers
+            .filter(|(_, ok)| !ok)
+            .map(|(name, _)| format!("readers of {name}"))
+            .collect();
+        if wait_readers > 0 {
+            m.extend(
+                command_subs
                     .iter()
-                    .all(|s| s.get_publisher_count(&shell.node) > 0))
+                    .zip(DOF_NAMES)
+                    .filter(|(s, _)| s.get_publisher_count(&shell.node) == 0)
+                    .map(|(_, d)| format!("a writer of {d}/thruster_command")),
+            );
+        }
+        m
     };
-    while !ready(&shell) {
+    while !missing(&shell).is_empty() {
         tokio::select! {
             _ = &mut shutdown => return Ok(()),
             _ = tokio::time::sleep(Duration::from_millis(20)) => {}
         }
         if waiting_since.elapsed() > Duration::from_secs(60) {
-            return Err(anyhow!("the controllers did not appear within 60 s"));
+            return Err(anyhow!(
+                "the controllers did not appear within 60 s; missing: {}",
+                missing(&shell).join(", ")
+            ));
         }
     }
     shell.info(&format!(

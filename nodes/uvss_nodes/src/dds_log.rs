@@ -1,0 +1,60 @@
+//! RustDDS's own log records on stderr, for chasing DDS problems: `RUST_LOG=warn` (or error,
+//! info, debug, trace; `rustdds=debug` works too, the level is what counts). Off by default:
+//! RustDDS logs every dropped best-effort sample at info.
+
+use log::{Level, LevelFilter, Log, Metadata, Record};
+
+struct Stderr;
+
+impl Log for Stderr {
+    fn enabled(&self, metadata: &Metadata) -> bool {
+        metadata.level() <= log::max_level()
+    }
+
+    fn log(&self, record: &Record) {
+        if self.enabled(record.metadata()) {
+            let level = match record.level() {
+                Level::Error => "ERROR",
+                Level::Warn => "WARN",
+                Level::Info => "INFO",
+                Level::Debug => "DEBUG",
+                Level::Trace => "TRACE",
+            };
+            eprintln!("[{level}] [{}]: {}", record.target(), record.args());
+        }
+    }
+
+    fn flush(&self) {}
+}
+
+/// The level `RUST_LOG` asks for; `None` when unset or unreadable.
+fn requested(value: &str) -> Option<LevelFilter> {
+    let level = value.rsplit(['=', ',']).next()?.trim();
+    level.parse().ok()
+}
+
+/// Installs the stderr logger once, if `RUST_LOG` asks for it.
+pub fn install_from_env() {
+    let Some(level) = std::env::var("RUST_LOG")
+        .ok()
+        .as_deref()
+        .and_then(requested)
+    else {
+        return;
+    };
+    if log::set_logger(&Stderr).is_ok() {
+        log::set_max_level(level);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_the_level() {
+        assert_eq!(requested("warn"), Some(LevelFilter::Warn));
+        assert_eq!(requested("rustdds=debug"), Some(LevelFilter::Debug));
+        assert_eq!(requested("loud"), None);
+    }
+}
