@@ -322,6 +322,11 @@ impl Shell {
                 .parameter_set_action(Box::new(move |k, v| {
                     let new = check2(k, v)?;
                     if let Ok(mut c) = current2.lock() {
+                        // ros2-client sets declared parameters to their values as the node
+                        // starts: that is no change, and must not restart a controller.
+                        if serde_yaml::to_value(&*c).ok() == serde_yaml::to_value(&new).ok() {
+                            return Ok(());
+                        }
                         *c = new.clone();
                     }
                     if let Ok(mut u) = update2.lock() {
