@@ -12,9 +12,9 @@ use tokio::process::{Child, Command};
 use uvss_core::param_file::RunMode;
 use uvss_core::plant::DOF_NAMES;
 use uvss_core::sim::metrics::Sample;
-use uvss_msgs::{Header, Log, Odometry, Pose, PoseStamped, TuningState};
+use uvss_msgs::{DiagnosticStatus, Header, Log, Odometry, Pose, PoseStamped, TuningState};
 
-use crate::shell::{self, Shell};
+use crate::shell::{self, Diagnostics, Shell};
 
 /// What drives the thrust in a launched suite.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -148,6 +148,61 @@ struct Node {
     params: Vec<String>,
 }
 
+/// What the launcher tells `/diagnostics` about the nodes it supervises: every death, respawn
+/// and injected fault as it happens, and once a second a summary (ERROR while a node is dead).
+#[derive(Default)]
+struct Supervision {
+    /// Events already published.
+    published: usize,
+    deaths: u64,
+    respawns: u64,
+    /// Nodes dead and not respawned.
+    dead: std::collections::BTreeSet<String>,
+}
+
+impl Supervision {
+    fn summary(&self, nodes: usize) -> (u8, String) {
+        if self.dead.is_empty() {
+            (DiagnosticStatus::OK, format!("{nodes} nodes running"))
+        } else {
+            let dead: Vec<&str> = self.dead.iter().map(String::as_str).collect();
+            (
+                DiagnosticStatus::ERROR,
+                format!("dead: {}", dead.join(", ")),
+            )
+        }
+    }
+
+    fn values(&self) -> Vec<(&'static str, String)> {
+        vec![
+            ("deaths", self.deaths.to_string()),
+            ("respawns", self.respawns.to_string()),
+        ]
+    }
+
+    /// Publish the events not yet published, each as its own status.
+    async fn publish_events(
+        &mut self,
+        events: &[String],
+        diagnostics: &Diagnostics,
+        shell: &Shell,
+    ) {
+        for e in &events[self.published.min(events.len())..] {
+            let level = if e.contains(" died: ") {
+                DiagnosticStatus::ERROR
+            } else if e.ends_with(" respawned") {
+                DiagnosticStatus::OK
+            } else {
+                DiagnosticStatus::WARN
+            };
+            diagnostics
+                .publish(shell, crate::stamp::wall(), level, e, &self.values())
+                .await;
+        }
+        self.published = events.len();
+    }
+}
+
 /// The environment of the children: the caller's, with loopback-only discovery unless the ROS
 /// variables already say what to do.
 fn child_env(cmd: &mut Command) {
@@ -264,6 +319,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
     )?;
     let goal_pub = observer.publisher::<PoseStamped>("goal_pose")?;
     let cmd_pub = observer.publisher::<uvss_msgs::Twist>("cmd_vel")?;
+    let launch_diagnostics = observer.diagnostics()?;
     observer.spawn_spinner()?;
 
     let mut common: Vec<String> = Vec::new();
@@ -409,8 +465,17 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
     // fire while messages keep arriving.
     let mut housekeeping = tokio::time::interval(Duration::from_millis(200));
     housekeeping.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+    let mut supervision = Supervision::default();
+    let mut summary_tick = Diagnostics::interval();
     loop {
+        supervision
+            .publish_events(&report.events, &launch_diagnostics, &observer)
+            .await;
         tokio::select! {
+            _ = summary_tick.tick() => {
+                let (level, message) = supervision.summary(nodes.len() + 1 + usize::from(recorder.is_some()));
+                launch_diagnostics.publish(&observer, crate::stamp::wall(), level, &message, &supervision.values()).await;
+            }
             _ = &mut shutdown => {
                 failure = Some("interrupted".into());
                 break;
@@ -421,6 +486,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                     Ok(s) if s.success() => plant_done = true,
                     Ok(s) if realtime => {
                         report.events.push(format!("{at:.3} s: plant_simulator died: {s}"));
+                        supervision.deaths += 1;
                         if opts.respawn {
                             // A new plant starts at rest at step 0 and runs what is left.
                             let mut own = plant.own.clone();
@@ -433,11 +499,13 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                                 Ok(again) => {
                                     plant = again;
                                     report.events.push(format!("{at:.3} s: plant_simulator respawned"));
+                                    supervision.respawns += 1;
                                 }
                                 Err(e) => failure = Some(format!("cannot respawn plant_simulator: {e:#}")),
                             }
                         } else {
                             // The rest keep running (their watchdogs see it) until the run's end.
+                            supervision.dead.insert("plant_simulator".into());
                             plant_dead_until = Some(suite_started + Duration::from_secs_f64(opts.duration_s + 2.0));
                         }
                     }
@@ -512,9 +580,14 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                 report.peak_rss_bytes = report.peak_rss_bytes.max(rss);
                 report.rss_samples.push((suite_started.elapsed().as_secs_f64(), rss));
                 for n in nodes.iter_mut().chain(recorder.iter_mut()) {
+                    // (A dead child stays dead: report it once.)
+                    if supervision.dead.contains(&n.name) {
+                        continue;
+                    }
                     if let Ok(Some(status)) = n.child.try_wait() {
                         let at = suite_started.elapsed().as_secs_f64();
                         report.events.push(format!("{at:.3} s: {} died: {status}", n.name));
+                        supervision.deaths += 1;
                         if opts.respawn {
                             let mut own = n.own.clone();
                             if n.binary == "recorder" {
@@ -529,12 +602,16 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                                 Ok(again) => {
                                     *n = again;
                                     report.events.push(format!("{at:.3} s: {} respawned", n.name));
+                                    supervision.respawns += 1;
                                 }
                                 Err(e) => failure = Some(format!("cannot respawn {}: {e:#}", n.name)),
                             }
-                        } else if !realtime {
-                            // Lockstep cannot go on without it.
-                            failure.get_or_insert(format!("{} died: {status}", n.name));
+                        } else {
+                            supervision.dead.insert(n.name.clone());
+                            if !realtime {
+                                // Lockstep cannot go on without it.
+                                failure.get_or_insert(format!("{} died: {status}", n.name));
+                            }
                         }
                     }
                 }
@@ -549,6 +626,9 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
             }
         }
     }
+    supervision
+        .publish_events(&report.events, &launch_diagnostics, &observer)
+        .await;
     for n in &nodes {
         terminate(n);
     }

@@ -21,3 +21,15 @@ pub fn step_of(stamp: &Time, rate_hz: f64) -> u64 {
     let p = period_ns(rate_hz);
     (stamp.nanos() + p / 2) / p
 }
+
+/// Nanoseconds of the wall clock since the Unix epoch.
+pub fn wall_ns() -> u64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos() as u64)
+}
+
+/// The wall clock as a stamp, for nodes without a sim clock of their own.
+pub fn wall() -> Time {
+    Time::from_nanos(wall_ns())
+}

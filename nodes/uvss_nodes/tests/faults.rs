@@ -140,6 +140,13 @@ fn watchdogs_fire_and_recover() {
         "spatial_attitude_controller",
         "odometry stale"
     ));
+    // The launcher reported each stall it caused.
+    assert!(diagnosed(
+        &report,
+        "uvss_launcher",
+        DiagnosticStatus::WARN,
+        "Stop plant_simulator"
+    ));
     assert!(diagnosed(
         &report,
         "spatial_attitude_controller",
@@ -205,6 +212,19 @@ fn killed_nodes_are_respawned_and_a_velocity_controller_keeps_its_c() {
             "{:?}",
             report.events
         );
+        // The launcher tells /diagnostics of both.
+        assert!(diagnosed(
+            &report,
+            "uvss_launcher",
+            DiagnosticStatus::ERROR,
+            &format!("{node} died")
+        ));
+        assert!(diagnosed(
+            &report,
+            "uvss_launcher",
+            DiagnosticStatus::OK,
+            &format!("{node} respawned")
+        ));
     }
     // The surge controller's states: a gap where it was dead, then the C it had.
     let states = &report.tuning[0];
@@ -255,6 +275,17 @@ fn a_killed_plant_leaves_the_rest_running_and_with_respawn_the_suite_recovers() 
         "velocity_controller_surge",
         "feedback stale"
     ));
+    // The launcher's summary on /diagnostics says so while the run lasts.
+    assert!(
+        diagnosed(
+            &report,
+            "uvss_launcher",
+            DiagnosticStatus::ERROR,
+            "dead: plant_simulator"
+        ),
+        "{:?}",
+        report.diagnostics
+    );
 
     // With respawn: a new plant starts at rest, and the controllers bring it to the setpoint
     // with the C they had.

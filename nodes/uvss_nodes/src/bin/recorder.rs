@@ -97,12 +97,6 @@ fn default_name(now: SystemTime) -> String {
     format!("rosbag2_{y:04}_{m:02}_{d:02}-{hh:02}_{mm:02}_{ss:02}")
 }
 
-fn wall_ns() -> u64 {
-    SystemTime::now()
-        .duration_since(SystemTime::UNIX_EPOCH)
-        .map_or(0, |d| d.as_nanos() as u64)
-}
-
 /// A discovered DDS topic as a ROS name and type: `rt/uuv/odometry`,
 /// `nav_msgs::msg::dds_::Odometry_` → `/uuv/odometry`, `nav_msgs/msg/Odometry`.
 fn ros_topic(dds_name: &str, dds_type: &str) -> Option<(String, String)> {
@@ -164,7 +158,7 @@ impl Recording {
         let log_ns = if self.use_sim_time {
             self.clock_ns
         } else {
-            wall_ns()
+            uvss_nodes::stamp::wall_ns()
         };
         let publish_ns = s
             .sample_info()
@@ -259,7 +253,7 @@ async fn run() -> Result<()> {
             }
             _ = diagnostics_tick.tick() => {
                 let recorded: u64 = rec.writer.counts().iter().map(|(_, n)| n).sum();
-                let stamp = uvss_msgs::Time::from_nanos(if rec.use_sim_time { rec.clock_ns } else { wall_ns() });
+                let stamp = uvss_msgs::Time::from_nanos(if rec.use_sim_time { rec.clock_ns } else { uvss_nodes::stamp::wall_ns() });
                 let (level, message) = if rec.unreadable > 0 {
                     (uvss_msgs::DiagnosticStatus::WARN, "some samples could not be read")
                 } else {
