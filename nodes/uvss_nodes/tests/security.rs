@@ -47,9 +47,11 @@ fn sniffed(mut child: Child) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
-// Ignored in the test command: RustDDS's secure discovery among the suite's sixteen participants
-// does not complete reliably here (passed 1 of 4 runs; the others stalled with the controllers
-// unmatched after 60 s, or one endpoint pair matched but never delivered data). Run it with
+// Ignored in the test command: RustDDS 0.15.1's secure discovery among the suite's sixteen
+// participants does not complete reliably here (passed 1 of 8 runs over two sessions; in the
+// others the controllers were still unmatched after 60 s, or one endpoint pair matched but never
+// delivered data; `RUST_LOG=warn` shows the handshakes and key exchanges failing inside RustDDS,
+// see the README). Run it with
 // `cargo test -p uvss_nodes --features security --test security -- --ignored` inside netns.sh.
 #[test]
 #[ignore = "RustDDS secure discovery of 16 participants is unreliable here; see the comment"]
