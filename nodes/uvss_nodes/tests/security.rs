@@ -48,8 +48,8 @@ fn sniffed(mut child: Child) -> serde_json::Value {
 }
 
 // Ignored in the test command: RustDDS 0.15.1's secure discovery among the suite's sixteen
-// participants does not complete reliably here (passed 1 of 8 runs over two sessions; in the
-// others the controllers were still unmatched after 60 s, or one endpoint pair matched but never
+// participants does not complete reliably here (this test passed 1 of 5 runs, and 0 of 4 secure
+// `uvss launch` runs started; in the others the controllers were still unmatched after 60 s, or one endpoint pair matched but never
 // delivered data; `RUST_LOG=warn` shows the handshakes and key exchanges failing inside RustDDS,
 // see the README). Run it with
 // `cargo test -p uvss_nodes --features security --test security -- --ignored` inside netns.sh.
