@@ -152,8 +152,8 @@ struct Node {
 /// and injected fault as it happens, and once a second a summary (ERROR while a node is dead).
 #[derive(Default)]
 struct Supervision {
-    /// Events already published.
-    published: usize,
+    /// Events not yet published, with their levels.
+    pending: Vec<(u8, String)>,
     deaths: u64,
     respawns: u64,
     /// Nodes dead and not respawned.
@@ -161,6 +161,36 @@ struct Supervision {
 }
 
 impl Supervision {
+    /// Note an event for the report and for `/diagnostics`.
+    fn event(&mut self, events: &mut Vec<String>, level: u8, text: String) {
+        events.push(text.clone());
+        self.pending.push((level, text));
+    }
+
+    fn died(
+        &mut self,
+        events: &mut Vec<String>,
+        at: f64,
+        node: &str,
+        status: impl std::fmt::Display,
+    ) {
+        self.deaths += 1;
+        self.event(
+            events,
+            DiagnosticStatus::ERROR,
+            format!("{at:.3} s: {node} died: {status}"),
+        );
+    }
+
+    fn respawned(&mut self, events: &mut Vec<String>, at: f64, node: &str) {
+        self.respawns += 1;
+        self.event(
+            events,
+            DiagnosticStatus::OK,
+            format!("{at:.3} s: {node} respawned"),
+        );
+    }
+
     fn summary(&self, nodes: usize) -> (u8, String) {
         if self.dead.is_empty() {
             (DiagnosticStatus::OK, format!("{nodes} nodes running"))
@@ -180,26 +210,14 @@ impl Supervision {
         ]
     }
 
-    /// Publish the events not yet published, each as its own status.
-    async fn publish_events(
-        &mut self,
-        events: &[String],
-        diagnostics: &Diagnostics,
-        shell: &Shell,
-    ) {
-        for e in &events[self.published.min(events.len())..] {
-            let level = if e.contains(" died: ") {
-                DiagnosticStatus::ERROR
-            } else if e.ends_with(" respawned") {
-                DiagnosticStatus::OK
-            } else {
-                DiagnosticStatus::WARN
-            };
+    /// Publish the pending events, each as its own status.
+    async fn publish_pending(&mut self, diagnostics: &Diagnostics, shell: &Shell) {
+        let values = self.values();
+        for (level, text) in self.pending.drain(..) {
             diagnostics
-                .publish(shell, crate::stamp::wall(), level, e, &self.values())
+                .publish(shell, crate::stamp::wall(), level, &text, &values)
                 .await;
         }
-        self.published = events.len();
     }
 }
 
@@ -469,7 +487,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
     let mut summary_tick = Diagnostics::interval();
     loop {
         supervision
-            .publish_events(&report.events, &launch_diagnostics, &observer)
+            .publish_pending(&launch_diagnostics, &observer)
             .await;
         tokio::select! {
             _ = summary_tick.tick() => {
@@ -485,8 +503,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                 match status {
                     Ok(s) if s.success() => plant_done = true,
                     Ok(s) if realtime => {
-                        report.events.push(format!("{at:.3} s: plant_simulator died: {s}"));
-                        supervision.deaths += 1;
+                        supervision.died(&mut report.events, at, "plant_simulator", s);
                         if opts.respawn {
                             // A new plant starts at rest at step 0 and runs what is left.
                             let mut own = plant.own.clone();
@@ -498,8 +515,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                             match spawn(opts, "plant_simulator", "plant_simulator", &own, &plant.params.clone()) {
                                 Ok(again) => {
                                     plant = again;
-                                    report.events.push(format!("{at:.3} s: plant_simulator respawned"));
-                                    supervision.respawns += 1;
+                                    supervision.respawned(&mut report.events, at, "plant_simulator");
                                 }
                                 Err(e) => failure = Some(format!("cannot respawn plant_simulator: {e:#}")),
                             }
@@ -533,7 +549,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                                 FaultSignal::Kill => rustix::process::Signal::KILL,
                             };
                             let _ = rustix::process::kill_process(pid, sig);
-                            report.events.push(format!("{:.3} s: {:?} {}", f.at_s, f.signal, f.node));
+                            supervision.event(&mut report.events, DiagnosticStatus::WARN, format!("{:.3} s: {:?} {}", f.at_s, f.signal, f.node));
                         }
                         None => failure = Some(format!("fault for {}: no such running node", f.node)),
                     }
@@ -586,8 +602,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                     }
                     if let Ok(Some(status)) = n.child.try_wait() {
                         let at = suite_started.elapsed().as_secs_f64();
-                        report.events.push(format!("{at:.3} s: {} died: {status}", n.name));
-                        supervision.deaths += 1;
+                        supervision.died(&mut report.events, at, &n.name, status);
                         if opts.respawn {
                             let mut own = n.own.clone();
                             if n.binary == "recorder" {
@@ -601,8 +616,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                             match spawn(opts, &n.binary.clone(), &n.name.clone(), &own, &n.params.clone()) {
                                 Ok(again) => {
                                     *n = again;
-                                    report.events.push(format!("{at:.3} s: {} respawned", n.name));
-                                    supervision.respawns += 1;
+                                    supervision.respawned(&mut report.events, at, &n.name);
                                 }
                                 Err(e) => failure = Some(format!("cannot respawn {}: {e:#}", n.name)),
                             }
@@ -627,7 +641,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
         }
     }
     supervision
-        .publish_events(&report.events, &launch_diagnostics, &observer)
+        .publish_pending(&launch_diagnostics, &observer)
         .await;
     for n in &nodes {
         terminate(n);
