@@ -686,6 +686,10 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
     if let Some(dir) = &opts.log_dir {
         report.published = published_counts(dir);
     }
+    // The launcher's own publications (its /diagnostics, cmd_vel, goal_pose) count too.
+    for (topic, n) in observer.published_counts() {
+        *report.published.entry(topic).or_insert(0) += n;
+    }
     report.plant_stats = std::fs::read_to_string(&stats).ok();
     let _ = std::fs::remove_file(&stats);
     for t in report.tuning.iter_mut() {

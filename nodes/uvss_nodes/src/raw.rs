@@ -98,7 +98,10 @@ impl no_key::SerializerAdapter<RawCdr> for RawAdapter {
 
 /// Samples a raw reader keeps until taken: a burst of several seconds at 1 kHz, and a bound on
 /// memory when the taker cannot keep up.
-const READER_DEPTH: usize = 5000;
+pub const READER_DEPTH: usize = 5000;
+
+/// A reader handing over the CDR bytes it received.
+pub type RawReader = DataReader<RawCdr, RawAdapter>;
 
 /// The ROS profile of a recorded QoS; readers keep the last [`READER_DEPTH`] samples.
 pub fn profile(q: &Qos, reader: bool) -> QosProfile {
@@ -141,12 +144,7 @@ fn topic(shell: &Shell, name: &str, full_type: &str, qos: &QosProfile) -> Result
 }
 
 /// A reader of absolute topic `name` of type `pkg/msg/Type` handing over the bytes received.
-pub fn reader(
-    shell: &Shell,
-    name: &str,
-    full_type: &str,
-    qos: &Qos,
-) -> Result<DataReader<RawCdr, RawAdapter>> {
+pub fn reader(shell: &Shell, name: &str, full_type: &str, qos: &Qos) -> Result<RawReader> {
     let profile = profile(qos, true);
     let topic = topic(shell, name, full_type, &profile)?;
     let subscriber = shell

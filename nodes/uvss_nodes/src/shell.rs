@@ -252,13 +252,21 @@ impl Drop for Shell {
 }
 
 impl Shell {
+    /// Messages published so far on each topic of this node's counted publishers.
+    pub fn published_counts(&self) -> Vec<(String, u64)> {
+        self.published
+            .borrow()
+            .iter()
+            .map(|(name, n)| (name.clone(), n.get()))
+            .collect()
+    }
+
     /// Write the `published: topic=N …` line (also done when the shell is dropped).
     pub fn report_published(&self) {
         let counts: Vec<String> = self
-            .published
-            .borrow()
+            .published_counts()
             .iter()
-            .map(|(name, n)| format!("{name}={}", n.get()))
+            .map(|(name, n)| format!("{name}={n}"))
             .collect();
         if !counts.is_empty() {
             eprintln!("published: {}", counts.join(" "));

@@ -17,7 +17,7 @@ use std::pin::pin;
 use std::time::{Duration, SystemTime};
 
 use anyhow::{anyhow, bail, Result};
-use futures::stream::{select_all, StreamExt};
+use futures::stream::StreamExt;
 use futures::FutureExt;
 use uvss_bag::{BagWriter, Qos, TopicId, TopicInfo};
 use uvss_msgs::Clock;
@@ -105,18 +105,18 @@ fn ros_topic(dds_name: &str, dds_type: &str) -> Option<(String, String)> {
     Some((name, format!("{pkg}/msg/{}", rest.strip_suffix('_')?)))
 }
 
-type Sample = (
-    usize,
-    rustdds::dds::ReadResult<rustdds::no_key::DataSample<raw::RawCdr>>,
-);
-type SampleStream = std::pin::Pin<Box<dyn futures::Stream<Item = Sample>>>;
+/// How often the readers are emptied. RustDDS's sample stream takes one sample per call and
+/// each take scans the reader's whole cache, so a recorder that fell behind (caches full, 5,000
+/// samples each) slowed down by the cache's depth and never caught up: in a 30-minute soak it
+/// kept 2.9 % of the messages. A batch take per poll scans once for all that has arrived.
+const POLL_PERIOD: Duration = Duration::from_millis(1);
 
 /// The bag being written and the readers feeding it.
 struct Recording {
     writer: BagWriter,
-    /// Recorded topics, by reader index.
+    /// Recorded topics and their readers, by index.
     topics: Vec<(String, TopicId)>,
-    streams: futures::stream::SelectAll<SampleStream>,
+    readers: Vec<raw::RawReader>,
     use_sim_time: bool,
     /// The newest `/clock`, ns.
     clock_ns: u64,
@@ -142,31 +142,38 @@ impl Recording {
             qos,
             schema: text,
         })?;
-        let index = self.topics.len();
         self.topics.push((name.to_string(), id));
-        self.streams.push(Box::pin(
-            reader.async_sample_stream().map(move |s| (index, s)),
-        ));
+        self.readers.push(reader);
         Ok(true)
     }
 
-    fn store(&mut self, (index, result): Sample) -> Result<()> {
-        let Ok(s) = result else {
-            self.unreadable += 1;
-            return Ok(());
-        };
+    /// Store everything the readers hold; how many samples that was.
+    fn take_all(&mut self) -> Result<usize> {
         let log_ns = if self.use_sim_time {
             self.clock_ns
         } else {
             uvss_nodes::stamp::wall_ns()
         };
-        let publish_ns = s
-            .sample_info()
-            .source_timestamp()
-            .map_or(log_ns, raw::timestamp_ns);
-        self.writer
-            .write(self.topics[index].1, log_ns, publish_ns, &s.value().0)?;
-        Ok(())
+        let mut taken = 0;
+        for (reader, (_, topic)) in self.readers.iter_mut().zip(&self.topics) {
+            let batch = match reader.take(raw::READER_DEPTH, rustdds::ReadCondition::not_read()) {
+                Ok(b) => b,
+                Err(_) => {
+                    self.unreadable += 1;
+                    continue;
+                }
+            };
+            taken += batch.len();
+            for s in batch {
+                let publish_ns = s
+                    .sample_info()
+                    .source_timestamp()
+                    .map_or(log_ns, raw::timestamp_ns);
+                self.writer
+                    .write(*topic, log_ns, publish_ns, &s.value().0)?;
+            }
+        }
+        Ok(taken)
     }
 }
 
@@ -214,7 +221,7 @@ async fn run() -> Result<()> {
     let mut rec = Recording {
         writer: BagWriter::create(&options.output)?,
         topics: Vec::new(),
-        streams: select_all(Vec::new()),
+        readers: Vec::new(),
         use_sim_time,
         clock_ns: 0,
         unreadable: 0,
@@ -238,6 +245,8 @@ async fn run() -> Result<()> {
     let mut diagnostics_tick = uvss_nodes::shell::Diagnostics::interval();
     let mut clocks = pin!(clock_sub.async_stream());
     let mut shutdown = pin!(shutdown_signal());
+    let mut poll = tokio::time::interval(POLL_PERIOD);
+    poll.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
     let mut flush = tokio::time::interval(options.flush_interval);
     flush.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
     loop {
@@ -245,11 +254,8 @@ async fn run() -> Result<()> {
             biased;
             _ = &mut shutdown => break,
             Some(Ok(c)) = clocks.next() => rec.clock_ns = c.0.clock.nanos(),
-            Some(sample) = rec.streams.next() => {
-                rec.store(sample)?;
-                // The readers are no tokio resources: without this a backlog would keep the
-                // runtime from ever polling its timers and signals (no flush, no SIGTERM).
-                tokio::task::consume_budget().await;
+            _ = poll.tick() => {
+                rec.take_all()?;
             }
             _ = diagnostics_tick.tick() => {
                 let recorded: u64 = rec.writer.counts().iter().map(|(_, n)| n).sum();
@@ -282,14 +288,17 @@ async fn run() -> Result<()> {
     shell.info("stopping: taking what has arrived, then finishing the bag");
     // Drain: take what has arrived until the readers stay quiet for 100 ms (at most 2 s).
     let drain_end = tokio::time::Instant::now() + Duration::from_secs(2);
-    while tokio::time::Instant::now() < drain_end {
+    let mut last_sample = tokio::time::Instant::now();
+    while tokio::time::Instant::now() < drain_end
+        && last_sample.elapsed() < Duration::from_millis(100)
+    {
         while let Some(Some(Ok(c))) = clocks.next().now_or_never() {
             rec.clock_ns = c.0.clock.nanos();
         }
-        match tokio::time::timeout(Duration::from_millis(100), rec.streams.next()).await {
-            Ok(Some(sample)) => rec.store(sample)?,
-            _ => break,
+        if rec.take_all()? > 0 {
+            last_sample = tokio::time::Instant::now();
         }
+        poll.tick().await;
     }
     let counts = rec.writer.counts();
     if rec.unreadable > 0 {
@@ -306,7 +315,7 @@ async fn run() -> Result<()> {
     // The bag is complete. Tearing the participant down waits for its event loop, which after
     // an overload may still be working through queued datagrams for many seconds: skip it.
     shell.report_published();
-    std::mem::forget(rec.streams);
+    std::mem::forget(rec.readers);
     std::mem::forget(shell);
     Ok(())
 }
