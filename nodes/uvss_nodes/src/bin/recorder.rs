@@ -7,9 +7,10 @@
 //! `uvss bag recover` saves the rest). Topics discovered on the network whose names match a
 //! pattern and whose types uvss knows are added as they appear.
 //!
-//! Messages are stored as the CDR bytes received; `log_time` is the receive time in the node's
-//! clock (`/clock` when `use_sim_time` is set for it, as the launcher does; else the wall
-//! clock), `publish_time` the writer's source timestamp.
+//! Messages are stored as the CDR bytes received; `log_time` is the receive time (to the
+//! millisecond at which the readers are emptied) in the node's clock (`/clock` when
+//! `use_sim_time` is set for it, as the launcher does; else the wall clock), `publish_time` the
+//! writer's source timestamp.
 //! SIGINT/SIGTERM drain what has arrived and finish the bag (summary and metadata.yaml).
 
 use std::path::PathBuf;
