@@ -148,13 +148,18 @@ impl Recording {
         Ok(true)
     }
 
-    /// Store everything the readers hold; how many samples that was.
-    fn take_all(&mut self) -> Result<usize> {
-        let log_ns = if self.use_sim_time {
+    /// Now in the recorder's clock: the newest `/clock` under `use_sim_time`, else the wall.
+    fn now_ns(&self) -> u64 {
+        if self.use_sim_time {
             self.clock_ns
         } else {
             uvss_nodes::stamp::wall_ns()
-        };
+        }
+    }
+
+    /// Store everything the readers hold; how many samples that was.
+    fn take_all(&mut self) -> Result<usize> {
+        let log_ns = self.now_ns();
         let mut taken = 0;
         for (reader, (_, topic)) in self.readers.iter_mut().zip(&self.topics) {
             let batch = match reader.take(raw::READER_DEPTH, rustdds::ReadCondition::not_read()) {
@@ -260,7 +265,7 @@ async fn run() -> Result<()> {
             }
             _ = diagnostics_tick.tick() => {
                 let recorded: u64 = rec.writer.counts().iter().map(|(_, n)| n).sum();
-                let stamp = uvss_msgs::Time::from_nanos(if rec.use_sim_time { rec.clock_ns } else { uvss_nodes::stamp::wall_ns() });
+                let stamp = uvss_msgs::Time::from_nanos(rec.now_ns());
                 let (level, message) = if rec.unreadable > 0 {
                     (uvss_msgs::DiagnosticStatus::WARN, "some samples could not be read")
                 } else {
