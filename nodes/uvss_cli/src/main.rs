@@ -91,9 +91,17 @@ struct LaunchArgs {
     /// lockstep (deterministic) or realtime (paced by the wall clock).
     #[arg(long, default_value = "lockstep")]
     mode: String,
-    /// Sim seconds to run.
-    #[arg(long, default_value_t = 5.0)]
-    duration: f64,
+    /// Sim seconds to run; without it the suite runs until SIGINT/SIGTERM (Ctrl-C).
+    #[arg(long)]
+    duration: Option<f64>,
+    /// composed (every node in one process, topics in-process), isolated (a process per node)
+    /// or split (the plant in one process, the controllers in another).
+    #[arg(long, default_value = "composed")]
+    layout: String,
+    /// Do not subscribe to the tuning states and odometry from the launcher (no step table;
+    /// nothing read from outside the suite's processes, for benchmarks).
+    #[arg(long)]
+    no_observe: bool,
     /// Velocity step DOF=VALUE@SIM_SECONDS (repeatable), applied at that control step.
     #[arg(long = "step")]
     steps: Vec<String>,
@@ -260,7 +268,10 @@ fn run(cli: Cli) -> Result<()> {
             launch_and_report(LaunchArgs {
                 params: vec![],
                 mode: "lockstep".into(),
-                duration: 5.0,
+                duration: Some(5.0),
+                layout: "composed".into(),
+                // The table comes from the bag.
+                no_observe: true,
                 steps: vec!["surge=-1.0@0.0".into()],
                 cmd_vel: vec![],
                 thrusters: Some("ideal".into()),
@@ -357,7 +368,9 @@ fn launch_and_report(args: LaunchArgs) -> Result<()> {
     let LaunchArgs {
         mut params,
         mode,
-        duration: duration_s,
+        duration,
+        layout,
+        no_observe,
         steps,
         cmd_vel,
         thrusters,
@@ -367,6 +380,8 @@ fn launch_and_report(args: LaunchArgs) -> Result<()> {
         logs,
         json,
     } = args;
+    let duration_s = duration.unwrap_or(f64::INFINITY);
+    let layout: uvss_nodes::layout::Layout = layout.parse()?;
     let run_mode = Some(match mode.as_str() {
         "lockstep" => RunMode::Lockstep,
         "realtime" => RunMode::Realtime,
@@ -391,6 +406,9 @@ fn launch_and_report(args: LaunchArgs) -> Result<()> {
         params,
         run_mode,
         duration_s,
+        layout,
+        observe: !no_observe,
+        progress: true,
         steps,
         thrusters,
         log_dir: Some(logs),

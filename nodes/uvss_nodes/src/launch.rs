@@ -14,6 +14,7 @@ use uvss_core::plant::DOF_NAMES;
 use uvss_core::sim::metrics::Sample;
 use uvss_msgs::{DiagnosticStatus, Header, Log, Odometry, Pose, PoseStamped, TuningState};
 
+use crate::layout::{self, Layout, Member, ProcessPlan};
 use crate::shell::{self, Diagnostics, Shell};
 
 /// What drives the thrust in a launched suite.
@@ -35,7 +36,15 @@ pub struct LaunchOptions {
     pub params: Vec<PathBuf>,
     pub run_mode: Option<RunMode>,
     /// Sim seconds to run; the plant stops there and the launcher shuts the suite down.
+    /// Infinite: run until SIGINT/SIGTERM.
     pub duration_s: f64,
+    /// Which nodes share a process.
+    pub layout: Layout,
+    /// Subscribe to the observed DOFs' tuning states and the odometry for the report (each a
+    /// delivery out of the suite's process every step).
+    pub observe: bool,
+    /// Show the sim time, real-time factor and missed steps as the run goes (stderr).
+    pub progress: bool,
     /// Scheduled steps `dof=value@seconds`, applied at their exact control step.
     pub steps: Vec<String>,
     pub thrusters: Option<Thrusters>,
@@ -98,8 +107,11 @@ pub struct LaunchReport {
     pub published: std::collections::BTreeMap<String, u64>,
     /// Tuning states received per observed DOF, repeats of resent steps included.
     pub tuning_received: [u64; 6],
-    /// CPU time of the recorder over its wall time, in cores (0.25 = a quarter of one core).
+    /// CPU time of the recorder over its wall time, in cores (0.25 = a quarter of one core),
+    /// when it had its own process.
     pub recorder_cpu_share: Option<f64>,
+    /// CPU time of all the suite's processes over the run's wall time, in cores.
+    pub cpu_share: Option<f64>,
     /// Deaths, respawns and injected faults, in order.
     pub events: Vec<String>,
     /// Every status received on `/diagnostics`.
@@ -139,13 +151,18 @@ impl LaunchReport {
     }
 }
 
-struct Node {
-    name: String,
+/// A running process of the layout.
+struct Process {
+    plan: ProcessPlan,
     child: Child,
-    /// How it was started, to start it again.
-    binary: String,
-    own: Vec<String>,
-    params: Vec<String>,
+}
+
+impl Process {
+    fn pid(&self) -> Option<rustix::process::Pid> {
+        self.child
+            .id()
+            .and_then(|p| rustix::process::Pid::from_raw(p as i32))
+    }
 }
 
 /// What the launcher tells `/diagnostics` about the nodes it supervises: every death, respawn
@@ -231,26 +248,24 @@ fn child_env(cmd: &mut Command) {
     }
 }
 
-fn spawn(
-    opts: &LaunchOptions,
-    binary: &str,
-    name: &str,
-    own: &[String],
-    params: &[String],
-) -> Result<Node> {
-    let path = opts.bin_dir.join(binary);
-    let mut cmd = Command::new(&path);
-    cmd.args(own).arg("--ros-args");
+fn spawn(opts: &LaunchOptions, plan: &ProcessPlan) -> Result<Process> {
+    let mut ros_args = Vec::new();
     for p in &opts.params {
-        cmd.arg("--params-file").arg(p);
+        ros_args.push("--params-file".to_string());
+        ros_args.push(p.display().to_string());
     }
-    for p in opts.extra_params.iter().chain(params) {
-        cmd.arg("-p").arg(p);
+    for p in &opts.extra_params {
+        ros_args.push("-p".to_string());
+        ros_args.push(p.clone());
     }
+    let (path, args) = plan.command(&opts.bin_dir, &ros_args);
+    let mut cmd = Command::new(&path);
+    cmd.args(&args);
     child_env(&mut cmd);
     cmd.stdin(Stdio::null()).stdout(Stdio::null());
     match &opts.log_dir {
         Some(dir) => {
+            let name = &plan.name;
             let log = std::fs::File::create(dir.join(format!("{name}.log")))
                 .with_context(|| format!("cannot create the log of {name} in {}", dir.display()))?;
             cmd.stderr(log);
@@ -266,49 +281,20 @@ fn spawn(
             path.display()
         )
     })?;
-    Ok(Node {
-        name: name.to_string(),
+    Ok(Process {
+        plan: plan.clone(),
         child,
-        binary: binary.to_string(),
-        own: own.to_vec(),
-        params: params.to_vec(),
     })
 }
 
-fn terminate(node: &Node) {
-    if let Some(pid) = node
-        .child
-        .id()
-        .and_then(|p| rustix::process::Pid::from_raw(p as i32))
-    {
-        let _ = rustix::process::kill_process(pid, rustix::process::Signal::TERM);
+fn signal(process: &Process, signal: rustix::process::Signal) {
+    if let Some(pid) = process.pid() {
+        let _ = rustix::process::kill_process(pid, signal);
     }
 }
 
-/// Start the suite, run it for `opts.duration_s` sim seconds, shut it down and report.
-pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
-    if let Some(dir) = &opts.log_dir {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    }
-    for s in &opts.steps {
-        uvss_core::control::spatial::parse_step(s).map_err(|e| anyhow!("--step: {e}"))?;
-    }
-    if !(opts.duration_s.is_finite() && opts.duration_s > 0.0) {
-        bail!(
-            "--duration {}: must be a positive number of seconds",
-            opts.duration_s
-        );
-    }
-    // The observer: a node of our own that records what the controllers publish.
-    if std::env::var_os("ROS_LOCALHOST_ONLY").is_none()
-        && std::env::var_os("ROS_AUTOMATIC_DISCOVERY_RANGE").is_none()
-    {
-        // Only this process and its children read it; set before any thread starts DDS.
-        std::env::set_var("ROS_LOCALHOST_ONLY", "1");
-    }
-    let (mut observer, _) = Shell::start("uvss_launcher", vec![])?;
-    // Observe surge and every DOF with a scheduled step: each observed tuning state is one more
-    // reliable delivery per control step for the suite to carry.
+/// The observed DOFs: surge and every DOF with a scheduled step.
+fn observed_dofs(opts: &LaunchOptions) -> [bool; 6] {
     let mut observed = [false; 6];
     observed[0] = true;
     for s in &opts.steps {
@@ -316,30 +302,14 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
             observed[step.dof] = true;
         }
     }
-    let subs: Vec<(usize, ros2_client::Subscription<TuningState>)> = DOF_NAMES
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| observed[*i])
-        .map(|(i, d)| {
-            observer
-                .subscription(&format!("{d}/tuning_state"))
-                .map(|s| (i, s))
-        })
-        .collect::<Result<_>>()?;
-    let rosout_sub = observer.subscription_with::<Log>(
-        "/rosout",
-        shell::reliable_qos().history(ros2_client::qos::History::KeepLast { depth: 1000 }),
-    )?;
-    let odometry_sub = observer.subscription::<Odometry>("odometry")?;
-    let diagnostics_sub = observer.subscription_with::<uvss_msgs::DiagnosticArray>(
-        "/diagnostics",
-        shell::reliable_qos().history(ros2_client::qos::History::KeepLast { depth: 100 }),
-    )?;
-    let goal_pub = observer.publisher::<PoseStamped>("goal_pose")?;
-    let cmd_pub = observer.publisher::<uvss_msgs::Twist>("cmd_vel")?;
-    let launch_diagnostics = observer.diagnostics()?;
-    observer.spawn_spinner()?;
+    if !opts.observe {
+        observed = [false; 6];
+    }
+    observed
+}
 
+/// The suite's nodes with their arguments, recorder first and plant last.
+fn members(opts: &LaunchOptions, observed: &[bool; 6], stats: &Path, state_dir: Option<&Path>) -> Vec<Member> {
     let mut common: Vec<String> = Vec::new();
     if let Some(mode) = opts.run_mode {
         common.push(format!(
@@ -350,8 +320,6 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
             }
         ));
     }
-    let stats = std::env::temp_dir().join(format!("uvss-plant-stats-{}.json", std::process::id()));
-    let _ = std::fs::remove_file(&stats);
     let mut plant_params = common.clone();
     let mut thruster_params = common.clone();
     match opts.thrusters {
@@ -365,23 +333,18 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
         Some(Thrusters::Nonadaptive) => thruster_params.push("mode:=nonadaptive".into()),
         None => {}
     }
-    let mut nodes = Vec::new();
-    // The recorder first: every other node holds its first message until the recorder listens.
-    let mut recorder = match &opts.record {
-        Some(dir) => {
-            let mut own = vec!["-o".to_string(), dir.display().to_string()];
-            own.extend(opts.record_args.iter().cloned());
-            Some(spawn(opts, "recorder", "recorder", &own, &common)?)
-        }
-        None => None,
+    let member = |kind: &str, name: &str, own: Vec<String>, params: &[String]| Member {
+        kind: kind.into(),
+        name: name.into(),
+        own,
+        params: params.to_vec(),
     };
+    let mut out = Vec::new();
     // Publishers wait for the recorder only when it records everything: a node cannot tell
     // which of its topics a selection leaves out (and would wait for ever on those).
-    let recorder_started = std::time::Instant::now();
-    let recording = recorder.is_some();
     let recorded = recorded_pattern(&opts.record_args);
     let wait_recorders = |mut own: Vec<String>| {
-        if recording {
+        if opts.record.is_some() {
             own.extend(["--wait-recorders".to_string(), "1".to_string()]);
             if let Some(re) = &recorded {
                 own.extend(["--wait-recorders-for".to_string(), re.clone()]);
@@ -389,6 +352,152 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
         }
         own
     };
+    if let Some(dir) = &opts.record {
+        let mut own = vec!["-o".to_string(), dir.display().to_string()];
+        own.extend(opts.record_args.iter().cloned());
+        out.push(member("recorder", "recorder", own, &common));
+    }
+    for (i, d) in DOF_NAMES.iter().enumerate() {
+        let readers = if observed[i] { "1" } else { "0" };
+        let mut own = vec![
+            "--dof".to_string(),
+            (*d).to_string(),
+            "--wait-state-readers".into(),
+            readers.into(),
+        ];
+        if let Some(s) = state_dir {
+            own.extend(["--state-dir".to_string(), s.display().to_string()]);
+        }
+        out.push(member(
+            "velocity_controller",
+            &format!("velocity_controller_{d}"),
+            wait_recorders(own),
+            &common,
+        ));
+        out.push(member(
+            "thruster_controller",
+            &format!("thruster_controller_{d}"),
+            wait_recorders(vec!["--dof".into(), (*d).into()]),
+            &thruster_params,
+        ));
+    }
+    let mut sac_params = common.clone();
+    if !opts.steps.is_empty() {
+        let list: Vec<String> = opts.steps.iter().map(|s| format!("\"{s}\"")).collect();
+        sac_params.push(format!("schedule:=[{}]", list.join(", ")));
+    }
+    out.push(member(
+        "spatial_attitude_controller",
+        "spatial_attitude_controller",
+        wait_recorders(vec!["--wait-readers".into(), "6".into()]),
+        &sac_params,
+    ));
+    let mut plant_own = vec!["--stats".to_string(), stats.display().to_string()];
+    if opts.duration_s.is_finite() {
+        plant_own.extend(["--duration".to_string(), format!("{}", opts.duration_s)]);
+    }
+    out.push(member("plant_simulator", "plant_simulator", wait_recorders(plant_own), &plant_params));
+    out
+}
+
+/// The plan of a process to start again after it died at `at` s: a new bag beside the one a
+/// dead recorder left, and a new plant (at rest, step 0) for what is left of the run.
+fn respawn_plan(plan: &ProcessPlan, duration_s: f64, at: f64) -> ProcessPlan {
+    let mut plan = plan.clone();
+    for m in &mut plan.members {
+        let (flag, value) = match m.kind.as_str() {
+            "recorder" => ("-o", None),
+            "plant_simulator" => ("--duration", Some(format!("{}", (duration_s - at).max(1.0)))),
+            _ => continue,
+        };
+        if let Some(i) = m.own.iter().position(|a| a == flag) {
+            if let Some(v) = m.own.get_mut(i + 1) {
+                *v = value.unwrap_or_else(|| format!("{v}_respawned_{at:.0}s"));
+            }
+        }
+    }
+    plan
+}
+
+/// The plant's progress from its `/diagnostics`: step and missed steps.
+fn plant_progress(status: &uvss_msgs::DiagnosticStatus) -> Option<(u64, u64)> {
+    if !status.name.ends_with("/plant_simulator") {
+        return None;
+    }
+    let value = |k: &str| {
+        status
+            .values
+            .iter()
+            .find(|v| v.key == k)
+            .and_then(|v| v.value.parse::<u64>().ok())
+    };
+    Some((value("step")?, value("missed_steps")?))
+}
+
+/// Keep at most `cap` of the newest entries of `v` (an unbounded run keeps a window).
+fn keep_newest<T>(v: &mut Vec<T>, cap: usize) {
+    if v.len() > cap {
+        v.drain(..v.len() - cap / 2);
+    }
+}
+
+/// Start the suite, run it for `opts.duration_s` sim seconds (or until SIGINT/SIGTERM when it is
+/// infinite), shut it down and report.
+pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
+    if let Some(dir) = &opts.log_dir {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    }
+    for s in &opts.steps {
+        uvss_core::control::spatial::parse_step(s).map_err(|e| anyhow!("--step: {e}"))?;
+    }
+    if opts.duration_s.is_nan() || opts.duration_s <= 0.0 {
+        bail!(
+            "--duration {}: must be a positive number of seconds",
+            opts.duration_s
+        );
+    }
+    let until_stopped = opts.duration_s.is_infinite();
+    // The observer: a node of our own that records what the controllers publish.
+    if std::env::var_os("ROS_LOCALHOST_ONLY").is_none()
+        && std::env::var_os("ROS_AUTOMATIC_DISCOVERY_RANGE").is_none()
+    {
+        // Only this process and its children read it; set before any thread starts DDS.
+        std::env::set_var("ROS_LOCALHOST_ONLY", "1");
+    }
+    let (mut observer, _) = Shell::start("uvss_launcher", vec![])?;
+    // Each observed tuning state is one more delivery out of the suite's process per step.
+    let observed = observed_dofs(opts);
+    let subs: Vec<(usize, shell::Sub<TuningState>)> = DOF_NAMES
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| observed[*i])
+        .map(|(i, d)| {
+            observer
+                .subscription(&format!("{d}/tuning_state"))
+                .map(|s| (i, s))
+        })
+        .collect::<Result<_>>()?;
+    let rosout_sub = observer.subscription_with::<Log>(
+        "/rosout",
+        shell::reliable_qos().history(ros2_client::qos::History::KeepLast { depth: 1000 }),
+    )?;
+    // Odometry, when something is timed by it or the run is observed.
+    let needs_odometry =
+        opts.observe || opts.goal.is_some() || !opts.cmd_vel.is_empty() || !opts.faults.is_empty();
+    let odometry_sub = needs_odometry
+        .then(|| observer.subscription::<Odometry>("odometry"))
+        .transpose()?;
+    let diagnostics_sub = observer.subscription_with::<uvss_msgs::DiagnosticArray>(
+        "/diagnostics",
+        shell::reliable_qos().history(ros2_client::qos::History::KeepLast { depth: 100 }),
+    )?;
+    let goal_pub = observer.publisher::<PoseStamped>("goal_pose")?;
+    let cmd_pub = observer.publisher::<uvss_msgs::Twist>("cmd_vel")?;
+    let launch_diagnostics = observer.diagnostics()?;
+    observer.spawn_spinner()?;
+
+    let stats = std::env::temp_dir().join(format!("uvss-plant-stats-{}.json", std::process::id()));
+    let _ = std::fs::remove_file(&stats);
     // With respawn, velocity controllers keep their C in a state directory fresh for this run.
     let state_dir = opts.respawn.then(|| {
         opts.log_dir
@@ -401,61 +510,17 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create the state directory {}", dir.display()))?;
     }
-    for (i, d) in DOF_NAMES.iter().enumerate() {
-        let readers = if observed[i] { "1" } else { "0" };
-        nodes.push(spawn(
-            opts,
-            "velocity_controller",
-            &format!("velocity_controller_{d}"),
-            &wait_recorders(
-                [
-                    vec![
-                        "--dof".into(),
-                        (*d).into(),
-                        "--wait-state-readers".into(),
-                        readers.into(),
-                    ],
-                    state_dir
-                        .iter()
-                        .flat_map(|s| ["--state-dir".to_string(), s.display().to_string()])
-                        .collect(),
-                ]
-                .concat(),
-            ),
-            &common,
-        )?);
-        nodes.push(spawn(
-            opts,
-            "thruster_controller",
-            &format!("thruster_controller_{d}"),
-            &wait_recorders(vec!["--dof".into(), (*d).into()]),
-            &thruster_params,
-        )?);
-    }
-    let mut sac_params = common.clone();
-    if !opts.steps.is_empty() {
-        let list: Vec<String> = opts.steps.iter().map(|s| format!("\"{s}\"")).collect();
-        sac_params.push(format!("schedule:=[{}]", list.join(", ")));
-    }
-    nodes.push(spawn(
-        opts,
-        "spatial_attitude_controller",
-        "spatial_attitude_controller",
-        &wait_recorders(vec!["--wait-readers".into(), "6".into()]),
-        &sac_params,
-    )?);
-    let mut plant = spawn(
-        opts,
-        "plant_simulator",
-        "plant_simulator",
-        &wait_recorders(vec![
-            "--duration".into(),
-            format!("{}", opts.duration_s),
-            "--stats".into(),
-            stats.display().to_string(),
-        ]),
-        &plant_params,
-    )?;
+    let plans = layout::plan(
+        opts.layout,
+        members(opts, &observed, &stats, state_dir.as_deref()),
+    );
+    let node_count: usize = plans.iter().map(|p| p.members.len()).sum();
+    let mut processes: Vec<Process> = plans
+        .iter()
+        .map(|p| spawn(opts, p))
+        .collect::<Result<_>>()?;
+    let suite_started = tokio::time::Instant::now();
+    let cpu_at_start: f64 = processes.iter().filter_map(|p| p.child.id()).filter_map(cpu_seconds).sum();
 
     let mut report = LaunchReport::default();
     let mut streams = pin!(select_all(subs.iter().map(|(i, s)| {
@@ -463,9 +528,11 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
         s.async_stream().map(move |r| (i, r)).boxed_local()
     })));
     let mut rosout = pin!(rosout_sub.async_stream());
-    let mut odometry = pin!(odometry_sub.async_stream());
+    let mut odometry: shell::SubStream<'_, Odometry> = match &odometry_sub {
+        Some(s) => Box::pin(s.async_stream()),
+        None => Box::pin(futures::stream::pending()),
+    };
     let mut diagnostics = pin!(diagnostics_sub.async_stream());
-    let suite_started = tokio::time::Instant::now();
     let mut faults: std::collections::VecDeque<Fault> = opts.faults.iter().cloned().collect();
     let realtime = opts.run_mode == Some(RunMode::Realtime);
     // Faults are timed from the first odometry: the plant is stepping.
@@ -479,76 +546,57 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
     let mut failure: Option<String> = None;
     let mut plant_done = false;
     let mut drained_ticks = 0;
+    let mut progress = Progress::new(opts.progress, opts.run_mode, observer.suite.control_rate_hz);
     // One timer for the whole run: a sleep made anew in every turn of the loop would never
     // fire while messages keep arriving.
     let mut housekeeping = tokio::time::interval(Duration::from_millis(200));
     housekeeping.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
     let mut supervision = Supervision::default();
     let mut summary_tick = Diagnostics::interval();
+    // An unbounded run keeps a window of what it observed, not all of it.
+    let cap = if until_stopped { WINDOW } else { usize::MAX };
     loop {
         supervision
             .publish_pending(&launch_diagnostics, &observer)
             .await;
         tokio::select! {
             _ = summary_tick.tick() => {
-                let (level, message) = supervision.summary(nodes.len() + 1 + usize::from(recorder.is_some()));
+                let (level, message) = supervision.summary(node_count);
                 launch_diagnostics.publish(&observer, crate::stamp::wall(), level, &message, &supervision.values()).await;
+                progress.show(suite_started.elapsed().as_secs_f64());
             }
             _ = &mut shutdown => {
-                failure = Some("interrupted".into());
-                break;
-            }
-            status = plant.child.wait(), if !plant_done && plant_dead_until.is_none() => {
-                let at = suite_started.elapsed().as_secs_f64();
-                match status {
-                    Ok(s) if s.success() => plant_done = true,
-                    Ok(s) if realtime => {
-                        supervision.died(&mut report.events, at, "plant_simulator", s);
-                        if opts.respawn {
-                            // A new plant starts at rest at step 0 and runs what is left.
-                            let mut own = plant.own.clone();
-                            if let Some(i) = own.iter().position(|a| a == "--duration") {
-                                if let Some(d) = own.get_mut(i + 1) {
-                                    *d = format!("{}", (opts.duration_s - at).max(1.0));
-                                }
-                            }
-                            match spawn(opts, "plant_simulator", "plant_simulator", &own, &plant.params.clone()) {
-                                Ok(again) => {
-                                    plant = again;
-                                    supervision.respawned(&mut report.events, at, "plant_simulator");
-                                }
-                                Err(e) => failure = Some(format!("cannot respawn plant_simulator: {e:#}")),
-                            }
-                        } else {
-                            // The rest keep running (their watchdogs see it) until the run's end.
-                            supervision.dead.insert("plant_simulator".into());
-                            plant_dead_until = Some(suite_started + Duration::from_secs_f64(opts.duration_s + 2.0));
-                        }
-                    }
-                    Ok(s) => failure = Some(format!("plant_simulator exited with {s}")),
-                    Err(e) => failure = Some(format!("plant_simulator: {e}")),
+                if !until_stopped {
+                    failure = Some("interrupted".into());
                 }
-                if failure.is_some() { break; }
+                break;
             }
             _ = tokio::time::sleep_until(plant_dead_until.unwrap_or_else(tokio::time::Instant::now)), if plant_dead_until.is_some() => break,
             Some((i, r)) = streams.next() => {
                 if let Ok((m, _)) = r {
                     report.tuning[i].push(m);
                     report.tuning_received[i] += 1;
+                    keep_newest(&mut report.tuning[i], cap);
                 }
             }
-            Some(Ok((m, _))) = diagnostics.next() => report.diagnostics.extend(m.status),
+            Some(Ok((m, _))) = diagnostics.next() => {
+                for s in &m.status {
+                    if let Some(p) = plant_progress(s) {
+                        progress.plant = Some(p);
+                    }
+                }
+                report.diagnostics.extend(m.status);
+                keep_newest(&mut report.diagnostics, cap);
+            }
             _ = tokio::time::sleep_until(stepping_since.unwrap_or(suite_started) + Duration::from_secs_f64(faults.front().map_or(0.0, |f| f.at_s))), if !faults.is_empty() && stepping_since.is_some() => {
                 if let Some(f) = faults.pop_front() {
-                    let target = nodes.iter().chain(std::iter::once(&plant)).chain(recorder.iter()).find(|n| n.name == f.node);
-                    match target.and_then(|n| n.child.id()).and_then(|p| rustix::process::Pid::from_raw(p as i32)) {
-                        Some(pid) => {
-                            let sig = match f.signal {
+                    match processes.iter().find(|p| p.plan.members.iter().any(|m| m.name == f.node)) {
+                        Some(p) => {
+                            signal(p, match f.signal {
                                 FaultSignal::Stop => rustix::process::Signal::STOP,
                                 FaultSignal::Continue => rustix::process::Signal::CONT,
                                 FaultSignal::Kill => rustix::process::Signal::KILL,
-                            };
-                            let _ = rustix::process::kill_process(pid, sig);
+                            });
                             supervision.event(&mut report.events, DiagnosticStatus::WARN, format!("{:.3} s: {:?} {}", f.at_s, f.signal, f.node));
                         }
                         None => failure = Some(format!("fault for {}: no such running node", f.node)),
@@ -558,12 +606,13 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
             Some(r) = rosout.next() => {
                 if let Ok((m, _)) = r {
                     report.rosout.push((m.name, m.level, m.msg));
+                    keep_newest(&mut report.rosout, cap);
                 }
             }
             Some(r) = odometry.next() => {
                 if let Ok((m, _)) = r {
                     stepping_since.get_or_insert_with(tokio::time::Instant::now);
-                    let ready = stamp_ms(&m) >= 100 && goal_pub.get_subscription_count(&observer.node) > 0;
+                    let ready = stamp_ms(&m) >= 100 && goal_pub.readers() > 0;
                     if let Some(g) = goal_pending.filter(|_| ready) {
                         goal_pending = None;
                         let (s, c) = (0.5 * g[3]).sin_cos();
@@ -574,58 +623,55 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                         let _ = goal_pub.publish(PoseStamped { header: Header { stamp: m.header.stamp, frame_id: "odom".into() }, pose }).await;
                     }
                     while let Some((at, v)) = cmd_pending.front().copied() {
-                        if m.header.stamp.seconds() < at || cmd_pub.get_subscription_count(&observer.node) == 0 {
+                        if m.header.stamp.seconds() < at || cmd_pub.readers() == 0 {
                             break;
                         }
                         cmd_pending.pop_front();
                         let _ = cmd_pub.publish(crate::node_util::array_twist(&v)).await;
                     }
-                    if stamp_ms(&m).is_multiple_of(10) {
+                    if opts.observe && stamp_ms(&m).is_multiple_of(10) {
                         report.odometry.push(m);
+                        keep_newest(&mut report.odometry, cap);
                     }
                 }
             }
             _ = housekeeping.tick() => {
-                let rss: u64 = nodes
-                    .iter()
-                    .chain(std::iter::once(&plant))
-                    .chain(recorder.iter())
-                    .filter_map(|n| n.child.id())
-                    .map(rss_bytes)
-                    .sum();
+                let rss: u64 = processes.iter().filter_map(|p| p.child.id()).map(rss_bytes).sum();
                 report.peak_rss_bytes = report.peak_rss_bytes.max(rss);
                 report.rss_samples.push((suite_started.elapsed().as_secs_f64(), rss));
-                for n in nodes.iter_mut().chain(recorder.iter_mut()) {
-                    // (A dead child stays dead: report it once.)
-                    if supervision.dead.contains(&n.name) {
+                keep_newest(&mut report.rss_samples, cap);
+                // The plant writes its summary when it has run its duration.
+                plant_done |= stats.exists();
+                for p in processes.iter_mut() {
+                    // (A dead process stays dead: report it once.)
+                    if supervision.dead.contains(&p.plan.name) {
                         continue;
                     }
-                    if let Ok(Some(status)) = n.child.try_wait() {
-                        let at = suite_started.elapsed().as_secs_f64();
-                        supervision.died(&mut report.events, at, &n.name, status);
-                        if opts.respawn {
-                            let mut own = n.own.clone();
-                            if n.binary == "recorder" {
-                                // A new bag beside the one the dead recorder left.
-                                if let Some(i) = own.iter().position(|a| a == "-o") {
-                                    if let Some(dir) = own.get_mut(i + 1) {
-                                        *dir = format!("{dir}_respawned_{at:.0}s");
-                                    }
-                                }
+                    let Ok(Some(status)) = p.child.try_wait() else { continue };
+                    let plant_only = p.plan.members.iter().all(|m| m.kind == "plant_simulator");
+                    if status.success() && plant_only {
+                        plant_done = true;
+                        supervision.dead.insert(p.plan.name.clone());
+                        continue;
+                    }
+                    let at = suite_started.elapsed().as_secs_f64();
+                    supervision.died(&mut report.events, at, &p.plan.name, status);
+                    if !realtime {
+                        // Lockstep cannot go on without it.
+                        failure.get_or_insert(format!("{} exited with {status}", p.plan.name));
+                    } else if opts.respawn {
+                        match spawn(opts, &respawn_plan(&p.plan, opts.duration_s, at)) {
+                            Ok(again) => {
+                                *p = again;
+                                supervision.respawned(&mut report.events, at, &p.plan.name);
                             }
-                            match spawn(opts, &n.binary.clone(), &n.name.clone(), &own, &n.params.clone()) {
-                                Ok(again) => {
-                                    *n = again;
-                                    supervision.respawned(&mut report.events, at, &n.name);
-                                }
-                                Err(e) => failure = Some(format!("cannot respawn {}: {e:#}", n.name)),
-                            }
-                        } else {
-                            supervision.dead.insert(n.name.clone());
-                            if !realtime {
-                                // Lockstep cannot go on without it.
-                                failure.get_or_insert(format!("{} died: {status}", n.name));
-                            }
+                            Err(e) => failure = Some(format!("cannot respawn {}: {e:#}", p.plan.name)),
+                        }
+                    } else {
+                        // The rest keep running (their watchdogs see it) until the run's end.
+                        supervision.dead.insert(p.plan.name.clone());
+                        if p.plan.has("plant_simulator") {
+                            plant_dead_until = Some(suite_started + Duration::from_secs_f64(opts.duration_s.min(1e6) + 2.0));
                         }
                     }
                 }
@@ -640,49 +686,20 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
             }
         }
     }
+    progress.finish();
     supervision
         .publish_pending(&launch_diagnostics, &observer)
         .await;
-    for n in &nodes {
-        terminate(n);
-    }
-    terminate(&plant);
-    for n in nodes.iter_mut().chain(std::iter::once(&mut plant)) {
-        match tokio::time::timeout(Duration::from_secs(5), n.child.wait()).await {
-            Ok(Ok(status)) if !status.success() && failure.is_none() && status.code().is_some() => {
-                failure = Some(format!("{} exited with {status}", n.name));
-            }
-            Ok(_) => {}
-            Err(_) => {
-                let _ = n.child.start_kill();
-                failure.get_or_insert(format!(
-                    "{} did not stop within 5 s of SIGTERM; killed",
-                    n.name
-                ));
-            }
-        }
-    }
-    // The recorder last, once every publisher is gone: it drains what they sent and finishes
-    // the bag.
-    if let Some(mut r) = recorder {
-        report.recorder_cpu_share = r
-            .child
-            .id()
-            .and_then(cpu_seconds)
-            .map(|cpu| cpu / recorder_started.elapsed().as_secs_f64());
-        terminate(&r);
-        match tokio::time::timeout(Duration::from_secs(20), r.child.wait()).await {
-            Ok(Ok(status)) if status.success() => {}
-            Ok(Ok(status)) => {
-                failure.get_or_insert(format!("recorder exited with {status}"));
-            }
-            _ => {
-                let _ = r.child.start_kill();
-                failure
-                    .get_or_insert("recorder did not finish within 20 s of SIGTERM; killed".into());
-            }
-        }
-    }
+    let wall = suite_started.elapsed().as_secs_f64();
+    let cpu: f64 = processes.iter().filter_map(|p| p.child.id()).filter_map(cpu_seconds).sum();
+    report.cpu_share = Some((cpu - cpu_at_start) / wall);
+    report.recorder_cpu_share = processes
+        .iter()
+        .find(|p| p.plan.members.len() == 1 && p.plan.has("recorder"))
+        .and_then(|p| p.child.id())
+        .and_then(cpu_seconds)
+        .map(|c| c / wall);
+    stop(&mut processes, &mut failure).await;
     if let Some(dir) = &opts.log_dir {
         report.published = published_counts(dir);
     }
@@ -706,6 +723,88 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
         );
     }
     Ok(report)
+}
+
+/// How much an unbounded run keeps of each observed series: two minutes at 1 kHz.
+const WINDOW: usize = 120_000;
+
+/// SIGTERM to every process: those without a recorder first, then those with one, once every
+/// publisher outside them is gone, so that it drains what they sent and finishes the bag.
+async fn stop(processes: &mut [Process], failure: &mut Option<String>) {
+    for recorders in [false, true] {
+        let group = |p: &Process| p.plan.has("recorder") == recorders;
+        for p in processes.iter().filter(|p| group(p)) {
+            signal(p, rustix::process::Signal::TERM);
+        }
+        let patience = Duration::from_secs(if recorders { 20 } else { 5 });
+        for p in processes.iter_mut().filter(|p| group(p)) {
+            match tokio::time::timeout(patience, p.child.wait()).await {
+                Ok(Ok(status)) if !status.success() && failure.is_none() && status.code().is_some() => {
+                    *failure = Some(format!("{} exited with {status}", p.plan.name));
+                }
+                Ok(_) => {}
+                Err(_) => {
+                    let _ = p.child.start_kill();
+                    failure.get_or_insert(format!(
+                        "{} did not stop within {patience:?} of SIGTERM; killed",
+                        p.plan.name
+                    ));
+                }
+            }
+        }
+    }
+}
+
+/// The run's progress as the plant reports it on `/diagnostics`: sim time, real-time factor,
+/// missed steps. On a terminal one status line rewritten each second; otherwise a line every
+/// ten seconds (for logs).
+struct Progress {
+    enabled: bool,
+    terminal: bool,
+    rate_hz: f64,
+    /// The plant's newest (step, missed steps).
+    plant: Option<(u64, u64)>,
+    /// Wall seconds and step of the first report, for the real-time factor.
+    first: Option<(f64, u64)>,
+    shown: u64,
+}
+
+impl Progress {
+    fn new(enabled: bool, _mode: Option<RunMode>, rate_hz: f64) -> Self {
+        use std::io::IsTerminal;
+        Self {
+            enabled,
+            terminal: std::io::stderr().is_terminal(),
+            rate_hz,
+            plant: None,
+            first: None,
+            shown: 0,
+        }
+    }
+
+    fn show(&mut self, wall_s: f64) {
+        let Some((step, missed)) = self.plant else { return };
+        let (t0, k0) = *self.first.get_or_insert((wall_s, step));
+        self.shown += 1;
+        if !self.enabled || (!self.terminal && self.shown % 10 != 1) {
+            return;
+        }
+        let sim = step as f64 / self.rate_hz;
+        let rtf = if wall_s > t0 { (step - k0) as f64 / self.rate_hz / (wall_s - t0) } else { f64::NAN };
+        let share = if step > 0 { 100.0 * missed as f64 / step as f64 } else { 0.0 };
+        let line = format!("sim {sim:.1} s | real-time factor {rtf:.2} | missed steps {missed} ({share:.2} %)");
+        if self.terminal {
+            eprint!("\r{line}   ");
+        } else {
+            eprintln!("{line}");
+        }
+    }
+
+    fn finish(&self) {
+        if self.enabled && self.terminal && self.shown > 0 {
+            eprintln!();
+        }
+    }
 }
 
 /// The topics a recorder with arguments `args` records, as one regular expression over

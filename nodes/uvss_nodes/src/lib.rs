@@ -1,11 +1,17 @@
-//! The uvss ROS 2 nodes. Each binary in `src/bin` is one node in its own process; this library
-//! holds what they share. The control and physics live in `uvss_core`; this crate only moves
-//! their inputs and outputs over DDS.
+//! The uvss ROS 2 nodes. Each node is a component (`components`): written once, it runs alone
+//! in its own process (the binaries in `src/bin`) or with others in one container process
+//! (`component_container`, see `host`), where topics are delivered in-process (`intra`) and
+//! reach DDS only while someone outside listens. The control and physics live in `uvss_core`;
+//! this crate only moves their inputs and outputs.
 
+pub mod components;
 pub mod dds_log;
 pub mod frames;
+pub mod host;
+pub mod intra;
 pub mod join;
 pub mod launch;
+pub mod layout;
 pub mod names;
 pub mod node_util;
 pub mod play;

@@ -40,11 +40,9 @@ pub fn count_flag(args: &[String], name: &str) -> Result<usize> {
         .map(|n| n.unwrap_or(0))
 }
 
-/// The program's arguments, and its own ones (those outside `--ros-args`).
-pub fn program_args() -> Result<(Vec<String>, Vec<String>)> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let (own, _) = crate::ros_args::parse(&args)?;
-    Ok((args, own))
+/// The node's own arguments among `args`: those outside `--ros-args`.
+pub fn own_args(args: &[String]) -> Result<Vec<String>> {
+    Ok(crate::ros_args::parse(args)?.0)
 }
 
 /// A twist as six numbers: linear xyz, angular xyz.

@@ -139,6 +139,7 @@ fn topic(shell: &Shell, name: &str, full_type: &str, qos: &QosProfile) -> Result
     let ros_name = Name::parse(name).map_err(|e| anyhow!("topic name `{name}`: {e:?}"))?;
     shell
         .node
+        .borrow()
         .create_topic(&ros_name, type_name(full_type)?, qos)
         .map_err(|e| anyhow!("topic {name}: {e:?}"))
 }

@@ -1,7 +1,7 @@
 //! What every uvss node does the same way: the ROS command line, parameter files, the DDS
 //! participant (domain, loopback-only), names and remaps, QoS, logging to `/rosout`, signals.
 
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
 use std::net::Ipv4Addr;
 use std::rc::Rc;
 use std::sync::{Arc, Mutex};
@@ -12,10 +12,12 @@ use ros2_client::{
     Context, MessageTypeName, Name, Node, NodeName, NodeOptions, ParameterValue, Publisher,
     QosProfile, Subscription,
 };
+use futures::{Stream, StreamExt};
 use rustdds::DomainParticipantBuilder;
 use uvss_core::param_file::{ParamFile, SuiteParams};
 use uvss_msgs::RosMessage;
 
+use crate::intra::{self, Queue, QueueStream, TopicHandle};
 use crate::names::Resolver;
 use crate::ros_args::{self, RosArgs};
 
@@ -195,7 +197,9 @@ fn from_parameter(v: &ParameterValue) -> serde_yaml::Value {
 
 /// A running node with its resolved configuration.
 pub struct Shell {
-    pub node: Node,
+    /// The ROS 2 node; shared with its publishers and subscriptions, which ask it for their
+    /// matched DDS endpoints.
+    pub node: Rc<RefCell<Node>>,
     /// The node's ROS 2 context (its DDS participant), for raw readers and writers.
     pub context: Context,
     /// The node's base name (after `-r __node:=`).
@@ -218,32 +222,114 @@ pub struct Shell {
     published: std::cell::RefCell<Vec<(String, Rc<Cell<u64>>)>>,
 }
 
-/// A publisher that counts what it sends.
+/// How long a publisher trusts its last look at the readers outside the process: a reader
+/// that appears is served from at most this much later (asking the node costs a lock).
+const OUTSIDE_CHECK: std::time::Duration = std::time::Duration::from_millis(2);
+
+/// In-process queues keep the last this many messages per subscriber: far more than a node on
+/// the host's one thread falls behind by.
+const INTRA_DEPTH: usize = 1000;
+
+/// A publisher that counts what it sends. A message goes to the subscribers in this process
+/// first (see [`crate::intra`]) and to DDS only while a reader outside the process is matched.
 pub struct Counted<M: serde::Serialize> {
     /// The resolved topic name.
     pub name: String,
     inner: Publisher<M>,
     count: Rc<Cell<u64>>,
+    topic: TopicHandle<M>,
+    node: Rc<RefCell<Node>>,
+    /// When the readers outside were last counted, and whether there were any.
+    outside: Cell<(std::time::Instant, bool)>,
 }
 
-impl<M: serde::Serialize> std::ops::Deref for Counted<M> {
-    type Target = Publisher<M>;
-
-    fn deref(&self) -> &Publisher<M> {
-        &self.inner
-    }
+/// The CDR bytes of `m` as a DDS sample carries them: the little-endian encapsulation header,
+/// then the body.
+pub fn cdr_bytes<M: serde::Serialize>(m: &M) -> Option<Vec<u8>> {
+    let body = cdr_encoding::to_vec::<M, byteorder::LittleEndian>(m).ok()?;
+    let mut out = Vec::with_capacity(body.len() + 4);
+    out.extend_from_slice(&[0, 1, 0, 0]);
+    out.extend_from_slice(&body);
+    Some(out)
 }
 
-impl<M: serde::Serialize> Counted<M> {
-    /// Publish `m`; false if DDS refused it.
+impl<M: serde::Serialize + Clone + 'static> Counted<M> {
+    /// Publish `m`: to this process's subscribers, and over DDS when someone outside listens;
+    /// false if DDS refused it.
     pub async fn publish(&self, m: M) -> bool {
-        let sent = self.inner.async_publish(m).await.is_ok();
+        self.topic.deliver(&m, cdr_bytes);
+        let sent = !self.outside_listens() || self.inner.async_publish(m).await.is_ok();
         if sent {
             self.count.set(self.count.get() + 1);
         }
         sent
     }
+
+    /// Matched DDS readers outside this process.
+    pub fn outside_readers(&self) -> usize {
+        let matched = self.inner.get_subscription_count(&self.node.borrow());
+        let outside = matched.saturating_sub(self.topic.local_dds_readers());
+        self.outside
+            .set((std::time::Instant::now(), outside > 0));
+        outside
+    }
+
+    fn outside_listens(&self) -> bool {
+        let (at, any) = self.outside.get();
+        if at.elapsed() < OUTSIDE_CHECK {
+            any
+        } else {
+            self.outside_readers() > 0
+        }
+    }
+
+    /// Readers of this topic: subscribers in this process and matched readers outside it.
+    pub fn readers(&self) -> usize {
+        self.topic.local_subscribers() + self.outside_readers()
+    }
 }
+
+/// A subscription: messages published in this process arrive through its in-process queue,
+/// messages from outside through DDS (a DDS sample of a writer in this process is dropped: its
+/// clone came in-process).
+pub struct Sub<M: 'static> {
+    inner: Subscription<M>,
+    local: Rc<Queue<M>>,
+    topic: TopicHandle<M>,
+    node: Rc<RefCell<Node>>,
+}
+
+impl<M: 'static + serde::de::DeserializeOwned> Sub<M> {
+    /// Every message, in-process and from DDS, as ros2-client's stream gives them (the
+    /// message info left out).
+    pub fn async_stream(
+        &self,
+    ) -> impl futures::stream::FusedStream<Item = ros2_client::ReadResult<(M, ())>> + '_ {
+        let dds = self.inner.async_stream().filter_map(|r| {
+            futures::future::ready(match r {
+                Ok((_, info)) if intra::is_own_writer(&info.publisher_gid()) => None,
+                Ok((m, _)) => Some(Ok((m, ()))),
+                Err(e) => Some(Err(e)),
+            })
+        });
+        futures::stream::select(QueueStream(Rc::clone(&self.local)).map(|m| Ok((m, ()))), dds)
+    }
+
+    /// Publishers of this topic: in this process, and matched DDS writers outside it.
+    pub fn publishers(&self) -> usize {
+        let matched = self.inner.get_publisher_count(&self.node.borrow());
+        self.topic.local_publishers() + matched.saturating_sub(self.topic.local_dds_writers())
+    }
+
+    /// In-process messages pushed out unread by newer ones.
+    pub fn overwritten(&self) -> u64 {
+        self.local.overwritten()
+    }
+}
+
+/// The stream type of [`Sub::async_stream`], for nodes that keep several.
+pub type SubStream<'a, M> =
+    std::pin::Pin<Box<dyn Stream<Item = ros2_client::ReadResult<(M, ())>> + 'a>>;
 
 impl Drop for Shell {
     fn drop(&mut self) {
@@ -394,6 +480,7 @@ impl Shell {
         let node = context
             .new_node(node_name, node_options)
             .map_err(|e| anyhow!("cannot create node {name}: {e:?}"))?;
+        let node = Rc::new(RefCell::new(node));
         Ok((
             Shell {
                 node,
@@ -418,17 +505,18 @@ impl Shell {
         let ros_name =
             Name::parse(&resolved).map_err(|e| anyhow!("topic name `{resolved}`: {e:?}"))?;
         self.node
+            .borrow()
             .create_topic(&ros_name, MessageTypeName::new(M::PACKAGE, M::NAME), qos)
             .map_err(|e| anyhow!("topic {resolved}: {e:?}"))
     }
 
     /// A reliable publisher on `name` (resolved and remapped).
-    pub fn publisher<M: RosMessage>(&mut self, name: &str) -> Result<Counted<M>> {
+    pub fn publisher<M: RosMessage + Clone + 'static>(&mut self, name: &str) -> Result<Counted<M>> {
         self.publisher_with(name, reliable_qos())
     }
 
     /// A publisher with its own QoS.
-    pub fn publisher_with<M: RosMessage>(
+    pub fn publisher_with<M: RosMessage + Clone + 'static>(
         &mut self,
         name: &str,
         qos: QosProfile,
@@ -436,31 +524,52 @@ impl Shell {
         let topic = self.topic::<M>(name, &qos)?;
         let inner = self
             .node
+            .borrow_mut()
             .create_publisher(&topic, Some(qos))
             .map_err(|e| anyhow!("publisher on {name}: {e:?}"))?;
         let count = Rc::new(Cell::new(0));
         let name = self.resolver.resolve(name);
+        let handle = TopicHandle::<M>::open(&name, &type_name::<M>())?;
+        handle.add_publisher(inner.gid());
         self.published
             .borrow_mut()
             .push((name.clone(), Rc::clone(&count)));
-        Ok(Counted { name, inner, count })
+        Ok(Counted {
+            name,
+            inner,
+            count,
+            topic: handle,
+            node: Rc::clone(&self.node),
+            // Counted at the first publish.
+            outside: Cell::new((std::time::Instant::now() - OUTSIDE_CHECK, false)),
+        })
     }
 
     /// A reliable subscription on `name`.
-    pub fn subscription<M: RosMessage>(&mut self, name: &str) -> Result<Subscription<M>> {
+    pub fn subscription<M: RosMessage + 'static>(&mut self, name: &str) -> Result<Sub<M>> {
         self.subscription_with(name, reliable_qos())
     }
 
     /// A subscription with its own QoS (e.g. [`best_effort_qos`] for `/clock`).
-    pub fn subscription_with<M: RosMessage>(
+    pub fn subscription_with<M: RosMessage + 'static>(
         &mut self,
         name: &str,
         qos: QosProfile,
-    ) -> Result<Subscription<M>> {
+    ) -> Result<Sub<M>> {
         let topic = self.topic::<M>(name, &qos)?;
-        self.node
+        let inner = self
+            .node
+            .borrow_mut()
             .create_subscription(&topic, Some(qos))
-            .map_err(|e| anyhow!("subscription on {name}: {e:?}"))
+            .map_err(|e| anyhow!("subscription on {name}: {e:?}"))?;
+        let handle = TopicHandle::<M>::open(&self.resolver.resolve(name), &type_name::<M>())?;
+        handle.add_dds_reader();
+        Ok(Sub {
+            inner,
+            local: handle.subscribe(INTRA_DEPTH),
+            topic: handle,
+            node: Rc::clone(&self.node),
+        })
     }
 
     /// The node's `/diagnostics` reporter.
@@ -480,6 +589,7 @@ impl Shell {
     pub fn spawn_spinner(&mut self) -> Result<()> {
         let spinner = self
             .node
+            .borrow_mut()
             .spinner()
             .map_err(|e| anyhow!("cannot start the spinner: {e:?}"))?;
         tokio::spawn(async move {
@@ -491,7 +601,10 @@ impl Shell {
     }
 
     /// The recorders that record `publisher`'s topic.
-    pub fn recorders_of<M: serde::Serialize>(&self, publisher: &Counted<M>) -> usize {
+    pub fn recorders_of<M: serde::Serialize + Clone + 'static>(
+        &self,
+        publisher: &Counted<M>,
+    ) -> usize {
         match &self.recorded {
             Some(re) if !re.is_match(&publisher.name) => 0,
             _ => self.recorders,
@@ -499,14 +612,18 @@ impl Shell {
     }
 
     /// True once `publisher` has `readers` matched readers plus the recorders of its topic.
-    pub fn has_readers<M: serde::Serialize>(&self, publisher: &Counted<M>, readers: usize) -> bool {
-        publisher.get_subscription_count(&self.node) >= readers + self.recorders_of(publisher)
+    pub fn has_readers<M: serde::Serialize + Clone + 'static>(
+        &self,
+        publisher: &Counted<M>,
+        readers: usize,
+    ) -> bool {
+        publisher.readers() >= readers + self.recorders_of(publisher)
     }
 
     /// Wait until `publisher` has at least `readers` matched readers, plus the recorders of its
     /// topic: the first sample of a volatile topic reaches only readers matched when it is
     /// written. Polls the match count.
-    pub async fn wait_for_readers<M: serde::Serialize>(
+    pub async fn wait_for_readers<M: serde::Serialize + Clone + 'static>(
         &self,
         publisher: &Counted<M>,
         readers: usize,
@@ -551,17 +668,17 @@ impl Shell {
 
     pub fn info(&self, msg: &str) {
         eprintln!("[INFO] [{}]: {msg}", self.name);
-        ros2_client::rosout!(self.node, ros2_client::ros2::LogLevel::Info, "{msg}");
+        ros2_client::rosout!(*self.node.borrow(), ros2_client::ros2::LogLevel::Info, "{msg}");
     }
 
     pub fn warn(&self, msg: &str) {
         eprintln!("[WARN] [{}]: {msg}", self.name);
-        ros2_client::rosout!(self.node, ros2_client::ros2::LogLevel::Warn, "{msg}");
+        ros2_client::rosout!(*self.node.borrow(), ros2_client::ros2::LogLevel::Warn, "{msg}");
     }
 
     pub fn error(&self, msg: &str) {
         eprintln!("[ERROR] [{}]: {msg}", self.name);
-        ros2_client::rosout!(self.node, ros2_client::ros2::LogLevel::Error, "{msg}");
+        ros2_client::rosout!(*self.node.borrow(), ros2_client::ros2::LogLevel::Error, "{msg}");
     }
 }
 
@@ -632,39 +749,12 @@ impl Diagnostics {
     }
 }
 
-/// Resolves on SIGINT or SIGTERM.
-pub async fn shutdown_signal() {
-    let term = async {
-        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
-            Ok(mut s) => {
-                s.recv().await;
-            }
-            Err(_) => std::future::pending::<()>().await,
-        }
-    };
-    tokio::select! {
-        _ = tokio::signal::ctrl_c() => {}
-        _ = term => {}
-    }
+/// `pkg/msg/Type` of `M`.
+fn type_name<M: RosMessage>() -> String {
+    format!("{}/msg/{}", M::PACKAGE, M::NAME)
 }
 
-/// Run `main` on a single-threaded runtime and turn an error into exit code 2 with a message.
-pub fn run_node(main: impl std::future::Future<Output = Result<()>>) -> std::process::ExitCode {
-    let runtime = match tokio::runtime::Builder::new_current_thread()
-        .enable_all()
-        .build()
-    {
-        Ok(r) => r,
-        Err(e) => {
-            eprintln!("error: cannot start the runtime: {e}");
-            return std::process::ExitCode::from(2);
-        }
-    };
-    match runtime.block_on(main) {
-        Ok(()) => std::process::ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e:#}");
-            std::process::ExitCode::from(2)
-        }
-    }
+/// Resolves when this node is to stop: SIGINT or SIGTERM, or its container's shutdown.
+pub async fn shutdown_signal() {
+    crate::host::stopped(crate::host::Stage::Nodes).await
 }

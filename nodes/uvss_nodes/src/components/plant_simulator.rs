@@ -1,0 +1,383 @@
+//! `plant_simulator`: the 6-DOF vehicle (`uvss_core::plant::SixDofPlant`) with its six
+//! thrusters' physics. Publishes, per control step, `<dof>/feedback` (v, dv/dt, thrust and rotor
+//! speed of each DOF, FLU), `odometry` (pose in `odom`, ENU; twist in `base_link`, FLU), `/clock`
+//! and `/tf`; consumes `<dof>/thruster_command`.
+//!
+//! Lockstep: step k → k+1 only once all six commands of step k have arrived; a command missing
+//! for `step_timeout_s` is warned about, counted, and the last one is used. Realtime: paced by
+//! the wall clock, using the newest commands.
+//!
+//! Own arguments: `--duration SECONDS` (sim time, then exit), `--wait-readers N` (start once
+//! every feedback topic has N readers, its velocity and thruster controller, and `odometry` the
+//! spatial-attitude controller; default 2, 0 starts at once), `--stats FILE` (timing summary,
+//! JSON).
+
+use std::pin::pin;
+use std::time::{Duration, Instant};
+
+use anyhow::{anyhow, Result};
+use futures::stream::{select_all, StreamExt};
+use uvss_core::param_file::RunMode;
+use uvss_core::plant::{SixDofPlant, Thruster, DOF_NAMES};
+use uvss_core::presets::{paper, DragLaw, PaperVehicle};
+use uvss_msgs::DiagnosticStatus;
+use uvss_msgs::{
+    Clock, DofFeedback, Odometry, Point, Pose, PoseWithCovariance, Quaternion, TfMessage,
+    ThrusterCommand, Transform, TransformStamped, TwistWithCovariance, Vector3,
+};
+use crate::frames::{self, BODY_SIGN};
+use crate::node_util::Staleness;
+use crate::node_util::{array_twist, flag_value};
+use crate::shell::{internal_qos, shutdown_signal, Counted, Shell};
+use crate::stamp;
+
+/// Lockstep: how long to wait for a step's commands before sending the step again.
+const RESEND: Duration = Duration::from_millis(10);
+
+struct Outputs {
+    odometry: Counted<Odometry>,
+    feedback: Vec<Counted<DofFeedback>>,
+    clock: Counted<Clock>,
+    tf: Counted<TfMessage>,
+}
+
+/// Publish everything the controllers need for step `k`, in FLU/ENU.
+async fn publish_step(
+    out: &Outputs,
+    plant: &SixDofPlant,
+    commands_frd: &[f64; 6],
+    k: u64,
+    rate: f64,
+) {
+    let state = plant.state();
+    let eta = state.pose;
+    let nu = frames::body(&state.velocity);
+    let accel = frames::body(&plant.acceleration(commands_frd));
+    let header = stamp::header(k, rate, "odom");
+    let p = frames::world_position([eta[0], eta[1], eta[2]]);
+    let q = frames::attitude_to_enu(eta[3], eta[4], eta[5]);
+    let orientation = Quaternion {
+        x: q.i,
+        y: q.j,
+        z: q.k,
+        w: q.w,
+    };
+    let position = Point {
+        x: p[0],
+        y: p[1],
+        z: p[2],
+    };
+    let nu_a: [f64; 6] = std::array::from_fn(|i| nu[i]);
+    for i in 0..6 {
+        let r = plant.thruster_reading(i);
+        let _ = out.feedback[i]
+            .publish(DofFeedback {
+                header: stamp::header(k, rate, "base_link"),
+                step: k,
+                velocity: nu[i],
+                acceleration: accel[i],
+                thrust: BODY_SIGN[i] * r.thrust,
+                rotor_speed: BODY_SIGN[i] * r.rotor_speed,
+            })
+            .await;
+    }
+    let _ = out
+        .clock
+        .publish(Clock {
+            clock: header.stamp,
+        })
+        .await;
+    let _ = out
+        .odometry
+        .publish(Odometry {
+            header: header.clone(),
+            child_frame_id: "base_link".into(),
+            pose: PoseWithCovariance {
+                pose: Pose {
+                    position,
+                    orientation,
+                },
+                covariance: [0.0; 36],
+            },
+            twist: TwistWithCovariance {
+                twist: array_twist(&nu_a),
+                covariance: [0.0; 36],
+            },
+        })
+        .await;
+    let _ = out
+        .tf
+        .publish(TfMessage {
+            transforms: vec![TransformStamped {
+                header,
+                child_frame_id: "base_link".into(),
+                transform: Transform {
+                    translation: Vector3 {
+                        x: p[0],
+                        y: p[1],
+                        z: p[2],
+                    },
+                    rotation: orientation,
+                },
+            }],
+        })
+        .await;
+}
+
+fn percentile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let idx = ((sorted.len() - 1) as f64 * q).round() as usize;
+    sorted[idx]
+}
+
+/// Run the node with its command line `args` (program name left out) until shut down.
+pub async fn run(args: Vec<String>) -> Result<()> {
+    let (mut shell, own) = Shell::start("plant_simulator", args)?;
+    let parse = |name: &str, default: f64| -> Result<f64> {
+        match flag_value(&own, name) {
+            None => Ok(default),
+            Some(v) => v
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite() && *x >= 0.0)
+                .ok_or_else(|| anyhow!("{name} {v}: expected a number >= 0")),
+        }
+    };
+    let duration_s = parse("--duration", f64::INFINITY)?;
+    let wait_readers = parse("--wait-readers", 2.0)? as usize;
+    let stats_file = flag_value(&own, "--stats").map(String::from);
+
+    let set = shell
+        .params
+        .vehicle_set(&paper(PaperVehicle::Light, DragLaw::Quadratic))?;
+    let thrusters: Vec<Thruster> = set
+        .real_thrusters
+        .iter()
+        .map(|t| Thruster::new(t.clone()))
+        .collect::<Result<_, _>>()?;
+    let thrusters: [Thruster; 6] = thrusters.try_into().map_err(|_| anyhow!("six thrusters"))?;
+    let mut plant = SixDofPlant::new(set.vehicle.clone(), thrusters)?;
+    let suite = shell.suite.clone();
+    let rate = suite.control_rate_hz;
+    let dt = 1.0 / rate;
+
+    let outputs = Outputs {
+        odometry: shell.publisher("odometry")?,
+        feedback: DOF_NAMES
+            .iter()
+            .map(|d| shell.publisher_with(&format!("{d}/feedback"), internal_qos()))
+            .collect::<Result<_>>()?,
+        clock: shell.publisher("/clock")?,
+        tf: shell.publisher("/tf")?,
+    };
+    let command_subs: Vec<crate::shell::Sub<ThrusterCommand>> = DOF_NAMES
+        .iter()
+        .map(|d| shell.subscription_with(&format!("{d}/thruster_command"), internal_qos()))
+        .collect::<Result<_>>()?;
+    shell.spawn_spinner()?;
+
+    let mut shutdown = pin!(shutdown_signal());
+    // Start once the controllers are listening, so that step 0 reaches all of them.
+    let waiting_since = Instant::now();
+    // Every controller's readers must be matched before step 0: each feedback topic's
+    // (velocity and thruster controller), odometry's (spatial-attitude controller), and a writer
+    // on each command topic.
+    // And a recorder (`--wait-recorders`) on each topic it records.
+    let controllers = usize::from(wait_readers > 0);
+    // What is still missing, named, so that a start that never happens says why.
+    let missing = |shell: &Shell| {
+        let readers = [
+            (&outputs.clock.name, shell.has_readers(&outputs.clock, 0)),
+            (&outputs.tf.name, shell.has_readers(&outputs.tf, 0)),
+            (
+                &outputs.odometry.name,
+                shell.has_readers(&outputs.odometry, controllers),
+            ),
+        ]
+        .into_iter()
+        .chain(
+            outputs
+                .feedback
+                .iter()
+                .map(|t| (&t.name, shell.has_readers(t, wait_readers))),
+        );
+        let mut m: Vec<String> = readers
+            .filter(|(_, ok)| !ok)
+            .map(|(name, _)| format!("readers of {name}"))
+            .collect();
+        if wait_readers > 0 {
+            m.extend(
+                command_subs
+                    .iter()
+                    .zip(DOF_NAMES)
+                    .filter(|(s, _)| s.publishers() == 0)
+                    .map(|(_, d)| format!("a writer of {d}/thruster_command")),
+            );
+        }
+        m
+    };
+    while !missing(&shell).is_empty() {
+        tokio::select! {
+            _ = &mut shutdown => return Ok(()),
+            _ = tokio::time::sleep(Duration::from_millis(20)) => {}
+        }
+        if waiting_since.elapsed() > Duration::from_secs(60) {
+            return Err(anyhow!(
+                "the controllers did not appear within 60 s; missing: {}",
+                missing(&shell).join(", ")
+            ));
+        }
+    }
+    shell.info(&format!(
+        "vehicle {} ({:?} at {rate} Hz), starting",
+        set.name, suite.run_mode
+    ));
+
+    let mut commands =
+        pin!(select_all(command_subs.iter().enumerate().map(|(i, s)| {
+            s.async_stream().map(move |r| (i, r)).boxed_local()
+        })));
+    let mut k: u64 = 0;
+    let mut applied = [0.0f64; 6]; // FRD
+    let mut received: [Option<u64>; 6] = [None; 6];
+    let mut missed: u64 = 0;
+    let mut latencies_us: Vec<f64> = Vec::new();
+    let timeout = Duration::from_secs_f64(suite.step_timeout_s);
+    let started = Instant::now();
+    let period = Duration::from_secs_f64(dt);
+    let mut published_at = Instant::now();
+    publish_step(&outputs, &plant, &applied, k, rate).await;
+    let mut deadline = tokio::time::Instant::now()
+        + match suite.run_mode {
+            RunMode::Lockstep => timeout,
+            RunMode::Realtime => period,
+        };
+    let mut arrived_this_step = [false; 6];
+    // Realtime watchdog: when each DOF's last command came, and which thrusters it zeroed.
+    let mut command_age: [Staleness; 6] = std::array::from_fn(|_| Staleness::new(&suite));
+    let mut zeroed = [false; 6];
+    let mut watchdog_trips: u64 = 0;
+    let diagnostics = shell.diagnostics()?;
+    diagnostics.wait_for_recorders(&shell).await;
+    let mut diagnostics_tick = crate::shell::Diagnostics::interval();
+    let mut missed_reported: u64 = 0;
+    let mut resends: u64 = 0;
+    let mut resend_at = tokio::time::Instant::now() + RESEND;
+
+    loop {
+        let all_in = arrived_this_step.iter().all(|x| *x);
+        let advance = match suite.run_mode {
+            RunMode::Lockstep => all_in,
+            RunMode::Realtime => false,
+        };
+        if !advance {
+            tokio::select! {
+                _ = &mut shutdown => break,
+                Some((i, r)) = commands.next() => {
+                    match r {
+                        Ok((m, _)) if !m.command.is_finite() => {
+                            shell.reject(&format!("{}/thruster_command: `command` = {} is not finite", DOF_NAMES[i], m.command));
+                        }
+                        Ok((m, _)) => {
+                            if m.step == k && !arrived_this_step[i] {
+                                arrived_this_step[i] = true;
+                                latencies_us.push(published_at.elapsed().as_secs_f64() * 1e6);
+                            }
+                            if received[i].is_none_or(|r| m.step >= r) && m.step <= k {
+                                received[i] = Some(m.step);
+                                applied[i] = BODY_SIGN[i] * m.command;
+                                command_age[i].seen();
+                                if zeroed[i] {
+                                    zeroed[i] = false;
+                                    shell.info(&format!("{} thruster: commands again; watchdog cleared", DOF_NAMES[i]));
+                                }
+                            }
+                        }
+                        Err(e) => {
+                            shell.reject(&format!("{}/thruster_command: undecodable message: {e:?}", DOF_NAMES[i]));
+                        }
+                    }
+                    continue;
+                }
+                _ = tokio::time::sleep_until(resend_at), if suite.run_mode == RunMode::Lockstep => {
+                    // A best-effort sample of this step went missing (typically while the
+                    // graph settles): send the step again; the controllers answer repeats.
+                    publish_step(&outputs, &plant, &applied, k, rate).await;
+                    resends += 1;
+                    resend_at = tokio::time::Instant::now() + RESEND;
+                    continue;
+                }
+                _ = diagnostics_tick.tick() => {
+                    let zeroed_names: Vec<&str> = (0..6).filter(|i| zeroed[*i]).map(|i| DOF_NAMES[i]).collect();
+                    let (level, message) = if !zeroed_names.is_empty() {
+                        (DiagnosticStatus::ERROR, format!("thrusters zeroed by the watchdog: {}", zeroed_names.join(", ")))
+                    } else if missed > missed_reported {
+                        (DiagnosticStatus::WARN, format!("{} steps missed in the last period", missed - missed_reported))
+                    } else {
+                        (DiagnosticStatus::OK, "running".to_string())
+                    };
+                    missed_reported = missed;
+                    diagnostics.publish(&shell, stamp::header(k, rate, "").stamp, level, &message, &[
+                        ("step", k.to_string()),
+                        ("missed_steps", missed.to_string()),
+                        ("resent_steps", resends.to_string()),
+                        ("watchdog_trips", watchdog_trips.to_string()),
+                        ("zeroed_thrusters", zeroed_names.join(" ")),
+                    ]).await;
+                    continue;
+                }
+                _ = tokio::time::sleep_until(deadline) => {
+                    for i in 0..6 {
+                        if !zeroed[i] && command_age[i].is_stale() {
+                            zeroed[i] = true;
+                            applied[i] = 0.0;
+                            watchdog_trips += 1;
+                            shell.warn(&format!("{} thruster: no command for {:?}; zeroed (watchdog trips: {watchdog_trips})", DOF_NAMES[i], command_age[i].timeout()));
+                        }
+                    }
+                    let late: Vec<&str> = (0..6).filter(|i| !arrived_this_step[*i]).map(|i| DOF_NAMES[i]).collect();
+                    if !late.is_empty() {
+                        missed += 1;
+                        if suite.run_mode == RunMode::Lockstep {
+                            shell.warn(&format!("step {k}: no thruster command from {} within {:?}; using the last (missed steps: {missed})", late.join(", "), timeout));
+                        }
+                    }
+                }
+            }
+        }
+        // Advance one step with the commands held.
+        plant.step(&applied, dt, suite.plant_substeps);
+        k += 1;
+        arrived_this_step = [false; 6];
+        published_at = Instant::now();
+        publish_step(&outputs, &plant, &applied, k, rate).await;
+        resend_at = tokio::time::Instant::now() + RESEND;
+        deadline = match suite.run_mode {
+            RunMode::Lockstep => tokio::time::Instant::now() + timeout,
+            // Paced by the wall clock: after a stall (the plant was stopped, or starved) go on
+            // from now rather than replaying the missed ticks at once.
+            RunMode::Realtime => (deadline + period).max(tokio::time::Instant::now()),
+        };
+        if k as f64 * dt >= duration_s - 1e-9 {
+            break;
+        }
+    }
+    let wall = started.elapsed().as_secs_f64();
+    latencies_us.sort_by(f64::total_cmp);
+    let summary = format!(
+        "{{\"steps\": {k}, \"sim_seconds\": {:.6}, \"wall_seconds\": {wall:.6}, \"real_time_factor\": {:.4}, \"missed_steps\": {missed}, \"resent_steps\": {resends}, \"watchdog_trips\": {watchdog_trips}, \"rejected_inputs\": {}, \"latency_us_p50\": {:.1}, \"latency_us_p99\": {:.1}}}",
+        k as f64 * dt,
+        k as f64 * dt / wall,
+        shell.rejected(),
+        percentile(&latencies_us, 0.5),
+        percentile(&latencies_us, 0.99),
+    );
+    shell.info(&format!("done: {summary}"));
+    if let Some(f) = stats_file {
+        std::fs::write(&f, summary + "\n").map_err(|e| anyhow!("cannot write --stats {f}: {e}"))?;
+    }
+    Ok(())
+}
+

@@ -1,0 +1,360 @@
+//! `recorder`: records topics to a rosbag2 directory with MCAP storage, like `ros2 bag record`.
+//!
+//! Own arguments: `-o DIR` (default `rosbag2_<UTC date-time>`), topic names (absolute or relative
+//! to the namespace), `-e REGEX` (topics whose absolute name matches), `-a` (the default when no
+//! topic or pattern is given: every suite topic under the namespace plus `/clock` and `/tf`),
+//! `--flush-interval SECONDS` (default 1: at most that much is lost to a SIGKILL, and
+//! `uvss bag recover` saves the rest). Topics discovered on the network whose names match a
+//! pattern and whose types uvss knows are added as they appear.
+//!
+//! Messages are stored as the CDR bytes received; `log_time` is the receive time (to the
+//! millisecond at which the readers are emptied) in the node's clock (`/clock` when
+//! `use_sim_time` is set for it, as the launcher does; else the wall clock), `publish_time` the
+//! writer's source timestamp.
+//! SIGINT/SIGTERM drain what has arrived and finish the bag (summary and metadata.yaml).
+
+use std::path::PathBuf;
+use std::pin::pin;
+use std::time::{Duration, SystemTime};
+
+use anyhow::{anyhow, bail, Result};
+use futures::stream::StreamExt;
+use futures::FutureExt;
+use uvss_bag::{BagWriter, Qos, TopicId, TopicInfo};
+use uvss_msgs::Clock;
+use crate::raw;
+use crate::shell::{best_effort_qos, Shell};
+use crate::topics::{rosout, schema, suite_topics};
+
+/// Which topics to record.
+struct Selection {
+    names: Vec<String>,
+    pattern: Option<regex_lite::Regex>,
+    all: bool,
+}
+
+impl Selection {
+    fn wants(&self, name: &str) -> bool {
+        self.all
+            || self.names.iter().any(|n| n == name)
+            || self.pattern.as_ref().is_some_and(|p| p.is_match(name))
+    }
+}
+
+struct Options {
+    output: PathBuf,
+    flush_interval: Duration,
+    topics: Vec<String>,
+    pattern: Option<String>,
+    all: bool,
+}
+
+fn parse_options(own: &[String]) -> Result<Options> {
+    let mut o = Options {
+        output: PathBuf::from(default_name(SystemTime::now())),
+        flush_interval: Duration::from_secs(1),
+        topics: Vec::new(),
+        pattern: None,
+        all: false,
+    };
+    let mut it = own.iter();
+    while let Some(a) = it.next() {
+        let mut value = |flag: &str| {
+            it.next()
+                .cloned()
+                .ok_or_else(|| anyhow!("{flag} needs a value"))
+        };
+        match a.as_str() {
+            "-o" | "--output" => o.output = PathBuf::from(value(a)?),
+            "-e" | "--regex" => o.pattern = Some(value(a)?),
+            "-a" | "--all" => o.all = true,
+            "--flush-interval" => {
+                let v = value(a)?;
+                let s: f64 = v
+                    .parse()
+                    .ok()
+                    .filter(|s: &f64| s.is_finite() && *s > 0.0 && *s <= 3600.0)
+                    .ok_or_else(|| {
+                        anyhow!("--flush-interval {v}: expected seconds in (0, 3600]")
+                    })?;
+                o.flush_interval = Duration::from_secs_f64(s);
+            }
+            s if s.starts_with('-') => bail!("unknown option {s}"),
+            name => o.topics.push(name.to_string()),
+        }
+    }
+    if o.topics.is_empty() && o.pattern.is_none() {
+        o.all = true;
+    }
+    Ok(o)
+}
+
+/// `rosbag2_YYYY_MM_DD-HH_MM_SS` (UTC), as `ros2 bag record` names its bags.
+fn default_name(now: SystemTime) -> String {
+    let secs = now
+        .duration_since(SystemTime::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    let [y, m, d, hh, mm, ss] = uvss_bag::utc_fields(secs);
+    format!("rosbag2_{y:04}_{m:02}_{d:02}-{hh:02}_{mm:02}_{ss:02}")
+}
+
+/// A discovered DDS topic as a ROS name and type: `rt/uuv/odometry`,
+/// `nav_msgs::msg::dds_::Odometry_` → `/uuv/odometry`, `nav_msgs/msg/Odometry`.
+fn ros_topic(dds_name: &str, dds_type: &str) -> Option<(String, String)> {
+    let name = format!("/{}", dds_name.strip_prefix("rt/")?);
+    let (pkg, rest) = dds_type.split_once("::msg::dds_::")?;
+    Some((name, format!("{pkg}/msg/{}", rest.strip_suffix('_')?)))
+}
+
+/// How often the readers are emptied. RustDDS's sample stream takes one sample per call and
+/// each take scans the reader's whole cache, so a recorder that fell behind (caches full, 5,000
+/// samples each) slowed down by the cache's depth and never caught up: in a 30-minute soak it
+/// kept 2.9 % of the messages. A batch take per poll scans once for all that has arrived.
+const POLL_PERIOD: Duration = Duration::from_millis(1);
+
+/// The bag being written and the readers feeding it.
+struct Recording {
+    writer: BagWriter,
+    /// Recorded topics and their readers, by index.
+    topics: Vec<(String, TopicId)>,
+    readers: Vec<raw::RawReader>,
+    /// What the nodes of this process publish on each topic, delivered in-process.
+    local: Vec<std::rc::Rc<crate::intra::Queue<crate::intra::RawSample>>>,
+    use_sim_time: bool,
+    /// The newest `/clock`, ns.
+    clock_ns: u64,
+    unreadable: u64,
+}
+
+impl Recording {
+    /// Start recording `name`; false if it already is or uvss has no definition of its type.
+    fn add(&mut self, shell: &Shell, name: &str, type_name: &str, qos: Qos) -> Result<bool> {
+        if self.topics.iter().any(|(n, _)| n == name) {
+            return Ok(false);
+        }
+        let Some(text) = schema(type_name) else {
+            shell.warn(&format!(
+                "not recording {name}: no definition of {type_name}"
+            ));
+            return Ok(false);
+        };
+        let local = crate::intra::subscribe_raw(name, type_name, raw::READER_DEPTH)?;
+        let reader = raw::reader(shell, name, type_name, &qos)?;
+        crate::intra::add_raw_dds_reader(name);
+        let id = self.writer.add_topic(&TopicInfo {
+            name: name.to_string(),
+            type_name: type_name.to_string(),
+            qos,
+            schema: text,
+        })?;
+        self.topics.push((name.to_string(), id));
+        self.readers.push(reader);
+        self.local.push(local);
+        Ok(true)
+    }
+
+    /// Now in the recorder's clock: the newest `/clock` under `use_sim_time`, else the wall.
+    fn now_ns(&self) -> u64 {
+        if self.use_sim_time {
+            self.clock_ns
+        } else {
+            crate::stamp::wall_ns()
+        }
+    }
+
+    /// Store everything the readers hold; how many samples that was.
+    fn take_all(&mut self) -> Result<usize> {
+        let log_ns = self.now_ns();
+        let mut taken = 0;
+        for ((reader, local), (_, topic)) in self.readers.iter_mut().zip(&self.local).zip(&self.topics) {
+            for m in local.drain() {
+                taken += 1;
+                self.writer.write(*topic, log_ns, m.published_ns, &m.cdr)?;
+            }
+            let batch = match reader.take(raw::READER_DEPTH, rustdds::ReadCondition::not_read()) {
+                Ok(b) => b,
+                Err(_) => {
+                    self.unreadable += 1;
+                    continue;
+                }
+            };
+            for s in batch {
+                // Published in this process: its copy came in-process.
+                if crate::intra::is_own_writer(&s.sample_info().writer_guid().into()) {
+                    continue;
+                }
+                taken += 1;
+                let publish_ns = s
+                    .sample_info()
+                    .source_timestamp()
+                    .map_or(log_ns, raw::timestamp_ns);
+                self.writer
+                    .write(*topic, log_ns, publish_ns, &s.value().0)?;
+            }
+        }
+        Ok(taken)
+    }
+}
+
+/// Run the node with its command line `args` (program name left out) until shut down.
+pub async fn run(args: Vec<String>) -> Result<()> {
+    let own = crate::node_util::own_args(&args)?;
+    let (mut shell, _) = Shell::start("recorder", args)?;
+    let options = parse_options(&own)?;
+    let selection = Selection {
+        names: options
+            .topics
+            .iter()
+            .map(|t| shell.resolver.resolve(t))
+            .collect(),
+        pattern: options
+            .pattern
+            .as_deref()
+            .map(regex_lite::Regex::new)
+            .transpose()
+            .map_err(|e| anyhow!("-e: not a regular expression: {e}"))?,
+        all: options.all,
+    };
+    // As `ros2 bag record`: the wall clock unless `use_sim_time` is set for this node (the
+    // suite's nodes default to sim time; a recorder in a foreign stack must not wait for a
+    // /clock that never comes).
+    let use_sim_time = shell
+        .params
+        .flat(&shell.name)
+        .iter()
+        .any(|(k, v, _)| k == "use_sim_time" && v.as_bool() == Some(true));
+    let clock_sub = shell.subscription_with::<Clock>("/clock", best_effort_qos())?;
+
+    // The suite's own topics (and /rosout when asked for by name or pattern).
+    let mut known: Vec<(String, String, Qos)> = suite_topics()
+        .into_iter()
+        .map(|t| {
+            (
+                shell.resolver.resolve(&t.name),
+                t.type_name.to_string(),
+                t.qos,
+            )
+        })
+        .collect();
+    let r = rosout();
+    known.push((r.name, r.type_name.to_string(), r.qos));
+    let mut rec = Recording {
+        writer: BagWriter::create(&options.output)?,
+        topics: Vec::new(),
+        readers: Vec::new(),
+        local: Vec::new(),
+        use_sim_time,
+        clock_ns: 0,
+        unreadable: 0,
+    };
+    for (name, type_name, qos) in &known {
+        let by_default = selection.all && name != "/rosout";
+        let asked = selection.names.contains(name)
+            || selection.pattern.as_ref().is_some_and(|p| p.is_match(name));
+        if by_default || asked {
+            rec.add(&shell, name, type_name, *qos)?;
+        }
+    }
+    shell.spawn_spinner()?;
+    shell.info(&format!(
+        "recording {} topics to {}",
+        rec.topics.len(),
+        options.output.display()
+    ));
+
+    let diagnostics = shell.diagnostics()?;
+    let mut diagnostics_tick = crate::shell::Diagnostics::interval();
+    let mut clocks = pin!(clock_sub.async_stream());
+    // Last in a container: after every node that could still publish.
+    let mut shutdown = pin!(crate::host::stopped(crate::host::Stage::Last));
+    let mut poll = tokio::time::interval(POLL_PERIOD);
+    poll.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+    let mut flush = tokio::time::interval(options.flush_interval);
+    flush.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+    loop {
+        tokio::select! {
+            biased;
+            _ = &mut shutdown => break,
+            Some(Ok(c)) = clocks.next() => rec.clock_ns = c.0.clock.nanos(),
+            _ = poll.tick() => {
+                rec.take_all()?;
+            }
+            _ = diagnostics_tick.tick() => {
+                let recorded: u64 = rec.writer.counts().iter().map(|(_, n)| n).sum();
+                let stamp = uvss_msgs::Time::from_nanos(rec.now_ns());
+                let (level, message) = if rec.unreadable > 0 {
+                    (uvss_msgs::DiagnosticStatus::WARN, "some samples could not be read")
+                } else {
+                    (uvss_msgs::DiagnosticStatus::OK, "recording")
+                };
+                diagnostics.publish(&shell, stamp, level, message, &[
+                    ("topics", rec.topics.len().to_string()),
+                    ("messages", recorded.to_string()),
+                    ("unreadable_samples", rec.unreadable.to_string()),
+                ]).await;
+            }
+            _ = flush.tick() => {
+                rec.writer.flush()?;
+                // Topics of the wider graph that match and that uvss can describe.
+                if selection.pattern.is_some() || !selection.names.is_empty() {
+                    for t in shell.context.discovered_topics() {
+                        let Some((name, type_name)) = ros_topic(&t.name, &t.type_name) else { continue };
+                        if selection.wants(&name) && rec.add(&shell, &name, &type_name, Qos::DEFAULT)? {
+                            shell.info(&format!("recording discovered topic {name} ({type_name})"));
+                        }
+                    }
+                }
+            }
+        }
+    }
+    shell.info("stopping: taking what has arrived, then finishing the bag");
+    // Drain: take what has arrived until the readers stay quiet for 100 ms (at most 2 s).
+    let drain_end = tokio::time::Instant::now() + Duration::from_secs(2);
+    let mut last_sample = tokio::time::Instant::now();
+    while tokio::time::Instant::now() < drain_end
+        && last_sample.elapsed() < Duration::from_millis(100)
+    {
+        while let Some(Some(Ok(c))) = clocks.next().now_or_never() {
+            rec.clock_ns = c.0.clock.nanos();
+        }
+        if rec.take_all()? > 0 {
+            last_sample = tokio::time::Instant::now();
+        }
+        poll.tick().await;
+    }
+    let counts = rec.writer.counts();
+    if rec.unreadable > 0 {
+        shell.warn(&format!("{} samples could not be read", rec.unreadable));
+    }
+    let summary = rec.writer.finish()?;
+    let lines: Vec<String> = counts.iter().map(|(n, c)| format!("{n}: {c}")).collect();
+    shell.info(&format!(
+        "finished {} with {} messages ({})",
+        summary.dir.display(),
+        summary.messages,
+        lines.join(", ")
+    ));
+    // The bag is complete. Tearing the participant down waits for its event loop, which after
+    // an overload may still be working through queued datagrams for many seconds: skip it.
+    shell.report_published();
+    std::mem::forget(rec.readers);
+    std::mem::forget(shell);
+    Ok(())
+}
+
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_like_rosbag2() {
+        let t = SystemTime::UNIX_EPOCH + Duration::from_secs(1_781_254_861);
+        assert_eq!(default_name(t), "rosbag2_2026_06_12-09_01_01");
+        assert_eq!(
+            ros_topic("rt/uuv/odometry", "nav_msgs::msg::dds_::Odometry_"),
+            Some(("/uuv/odometry".into(), "nav_msgs/msg/Odometry".into()))
+        );
+        assert_eq!(ros_topic("rq/x", "a::srv::dds_::B_"), None);
+    }
+}
