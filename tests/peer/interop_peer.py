@@ -2,8 +2,11 @@
 `ros2 topic pub /uuv/cmd_vel geometry_msgs/msg/Twist "{linear: {x: -1.0}}"` does and checks,
 from what it decodes, that the surge velocity reaches -1 m/s and that mu and C converge.
 
+It also reads one internal per-DOF topic (`surge/control`, best-effort) from outside the suite's
+process. Missing data fails a check: no odometry, no tuning state, no internal sample.
+
 Exit code 0 when every check holds; the findings are printed as JSON either way.
-Usage: interop_peer.py [--timeout SECONDS]
+Usage: interop_peer.py [--timeout SECONDS] [--c-range LOW HIGH]
 """
 import json
 import statistics
@@ -19,7 +22,8 @@ from cyclonedds.pub import DataWriter  # noqa: E402
 from cyclonedds.sub import DataReader  # noqa: E402
 from cyclonedds.topic import Topic  # noqa: E402
 
-from ros2_types import Odometry, ParticipantEntitiesInfo, TuningState, Twist, Vector3  # noqa: E402
+from ros2_types import (ControlSignal, Odometry, ParticipantEntitiesInfo, TuningState,  # noqa: E402
+                        Twist, Vector3)
 
 EXPECTED_NODES = (
     ["plant_simulator", "spatial_attitude_controller"]
@@ -31,6 +35,10 @@ SETTLE_AFTER_STEP_S = 2.5
 
 def main() -> int:
     timeout = float(sys.argv[sys.argv.index("--timeout") + 1]) if "--timeout" in sys.argv else 90.0
+    c_low, c_high = 7.0, 9.5
+    if "--c-range" in sys.argv:
+        i = sys.argv.index("--c-range")
+        c_low, c_high = float(sys.argv[i + 1]), float(sys.argv[i + 2])
     dp = DomainParticipant(0)
     reliable = Qos(Policy.Reliability.Reliable(max_blocking_time=1), Policy.History.KeepLast(10))
     # As `ros2 topic pub`: reliable, volatile, keep-last 10.
@@ -39,18 +47,21 @@ def main() -> int:
         Policy.Reliability.Reliable(max_blocking_time=1), Policy.History.KeepLast(2000)))
     tuning = DataReader(dp, Topic(dp, "rt/uuv/surge/tuning_state", TuningState), qos=Qos(
         Policy.Reliability.Reliable(max_blocking_time=1), Policy.History.KeepLast(2000)))
+    control = DataReader(dp, Topic(dp, "rt/uuv/surge/control", ControlSignal), qos=Qos(
+        Policy.Reliability.BestEffort, Policy.History.KeepLast(2000)))
     graph_topic = Topic(dp, "ros_discovery_info", ParticipantEntitiesInfo)
     graph_qos = Qos(Policy.Reliability.Reliable(max_blocking_time=1), Policy.Durability.TransientLocal,
                     Policy.History.KeepLast(100))
     graph = DataReader(dp, graph_topic, qos=graph_qos)
     graph_since = time.time()
 
-    states, velocities, nodes = [], {}, {}
+    states, velocities, nodes, controls = [], {}, {}, 0
     step_at = None
     end = time.time() + timeout
     last_pub = 0.0
     while time.time() < end:
-        if time.time() - last_pub > 0.2:
+        # `ros2 topic pub` repeats at 1 Hz.
+        if time.time() - last_pub > 1.0:
             cmd.write(Twist(linear=Vector3(x=-1.0)))
             last_pub = time.time()
         for s in tuning.take(N=2000):
@@ -63,6 +74,7 @@ def main() -> int:
             if isinstance(s, Odometry):
                 t = s.header.stamp.sec + 1e-9 * s.header.stamp.nanosec
                 velocities[t] = s.twist.twist.linear.x
+        controls += sum(1 for s in control.take(N=2000) if isinstance(s, ControlSignal))
         for s in graph.take(N=100):
             if isinstance(s, ParticipantEntitiesInfo):
                 for n in s.node_entities_info_seq:
@@ -79,7 +91,8 @@ def main() -> int:
                 break
         time.sleep(0.01)
 
-    findings = {"tuning_states": len(states), "odometry": len(velocities), "nodes": sorted(nodes)}
+    findings = {"tuning_states": len(states), "odometry": len(velocities), "control": controls,
+                "nodes": sorted(nodes)}
     ok = True
 
     def check(name, cond, value):
@@ -88,23 +101,28 @@ def main() -> int:
         ok = ok and bool(cond)
 
     check("step_seen", step_at is not None, step_at)
+    check("odometry_seen", bool(velocities), len(velocities))
+    check("internal_topic_seen", controls > 0, controls)
     missing = [n for n in EXPECTED_NODES if f"/uuv/{n}" not in nodes]
     check("all_fourteen_nodes", not missing, missing)
-    if step_at is not None and velocities:
-        after = [v for t, v in sorted(velocities.items()) if t >= step_at]
-        check("velocity_reaches_step", bool(after) and abs(after[-1] + 1.0) < 0.01, after[-1] if after else None)
-        check("overshoot_below_1_percent", bool(after) and min(after) > -1.01, min(after) if after else None)
-        step_states = [s for s in states if s.setpoint == -1.0]
-        cycle_mu, last_cycles, stopped = [], None, False
-        for s in step_states:
-            stopped = stopped or (not s.tuning and s.cycles > 0)
-            if not stopped and s.cycles != last_cycles and s.mu == s.mu:
-                cycle_mu.append(s.mu)
-            last_cycles = s.cycles
-        mu_final = statistics.median(cycle_mu[-10:]) if cycle_mu else float("nan")
-        c_final = step_states[-1].c if step_states else float("nan")
-        check("mu_final_within_0.05_of_0.9", abs(mu_final - 0.9) <= 0.05, mu_final)
-        check("c_final_light_in_7_to_9.5", 7.0 <= c_final <= 9.5, c_final)
+    # Every check runs: missing data fails it.
+    after = [v for t, v in sorted(velocities.items()) if step_at is not None and t >= step_at]
+    check("velocity_reaches_step", bool(after) and abs(after[-1] + 1.0) < 0.01, after[-1] if after else None)
+    check("overshoot_below_1_percent", bool(after) and min(after) > -1.01, min(after) if after else None)
+    tail = after[-200:]
+    static = abs(statistics.mean(tail) + 1.0) if tail else float("nan")
+    check("static_error_below_0.1_percent", static < 1e-3, static)
+    step_states = [s for s in states if s.setpoint == -1.0]
+    cycle_mu, last_cycles, stopped = [], None, False
+    for s in step_states:
+        stopped = stopped or (not s.tuning and s.cycles > 0)
+        if not stopped and s.cycles != last_cycles and s.mu == s.mu:
+            cycle_mu.append(s.mu)
+        last_cycles = s.cycles
+    mu_final = statistics.median(cycle_mu[-10:]) if cycle_mu else float("nan")
+    c_final = step_states[-1].c if step_states else float("nan")
+    check("mu_final_within_0.05_of_0.9", abs(mu_final - 0.9) <= 0.05, mu_final)
+    check(f"c_final_in_{c_low}_to_{c_high}", c_low <= c_final <= c_high, c_final)
     print(json.dumps(findings, indent=1))
     return 0 if ok else 1
 

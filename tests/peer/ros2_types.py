@@ -7,7 +7,7 @@ Each struct mirrors its .msg field for field; the typename is the DDS name ROS 2
 from dataclasses import dataclass, field
 
 from cyclonedds.idl import IdlStruct
-from cyclonedds.idl.types import array, int8, int32, sequence, uint8, uint32, float64
+from cyclonedds.idl.types import array, int8, int32, sequence, uint8, uint32, uint64, float64
 
 
 @dataclass
@@ -104,6 +104,12 @@ class TuningState(IdlStruct, typename="uvss_msgs::msg::dds_::TuningState_"):
 
 
 @dataclass
+class ControlSignal(IdlStruct, typename="uvss_msgs::msg::dds_::ControlSignal_"):
+    header: Header
+    step: uint64
+    u: float64
+
+
 class Gid(IdlStruct, typename="rmw_dds_common::msg::dds_::Gid_"):
     data: array[uint8, 16] = field(default_factory=lambda: [0] * 16)
 

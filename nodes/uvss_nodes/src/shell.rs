@@ -239,9 +239,15 @@ pub struct Counted<M: serde::Serialize> {
     count: Rc<Cell<u64>>,
     topic: TopicHandle<M>,
     node: Rc<RefCell<Node>>,
+    context: Context,
     /// When the readers outside were last counted, and whether there were any.
     outside: Cell<(std::time::Instant, bool)>,
+    /// When the readers of other types were last counted, and how many there were.
+    foreign: Cell<(std::time::Instant, usize)>,
 }
+
+/// How long a publisher trusts its count of readers of other types on its topic name.
+const FOREIGN_CHECK: std::time::Duration = std::time::Duration::from_millis(100);
 
 /// The CDR bytes of `m` as a DDS sample carries them: the little-endian encapsulation header,
 /// then the body.
@@ -253,7 +259,7 @@ pub fn cdr_bytes<M: serde::Serialize>(m: &M) -> Option<Vec<u8>> {
     Some(out)
 }
 
-impl<M: serde::Serialize + Clone + 'static> Counted<M> {
+impl<M: RosMessage + Clone + 'static> Counted<M> {
     /// Publish `m`: to this process's subscribers, and over DDS when someone outside listens;
     /// false if DDS refused it.
     pub async fn publish(&self, m: M) -> bool {
@@ -268,10 +274,38 @@ impl<M: serde::Serialize + Clone + 'static> Counted<M> {
     /// Matched DDS readers outside this process.
     pub fn outside_readers(&self) -> usize {
         let matched = self.inner.get_subscription_count(&self.node.borrow());
-        let outside = matched.saturating_sub(self.topic.local_dds_readers());
+        let mut outside = matched.saturating_sub(self.topic.local_dds_readers());
+        if outside > 0 {
+            outside = outside.saturating_sub(self.foreign_typed_readers());
+        }
         self.outside
             .set((std::time::Instant::now(), outside > 0));
         outside
+    }
+
+    /// Readers on this topic name with another type: RustDDS matches them by name alone, and
+    /// every ros2-client node has one on `/clock` (of `builtin_interfaces/Time`), which would
+    /// otherwise look like fifteen listeners of the plant's clock. Looked up in the discovery
+    /// data at most every [`FOREIGN_CHECK`], and only while readers beyond this process's match.
+    fn foreign_typed_readers(&self) -> usize {
+        let (at, n) = self.foreign.get();
+        if at.elapsed() < FOREIGN_CHECK {
+            return n;
+        }
+        let dds_name = format!("rt{}", self.name);
+        let dds_type = format!("{}::msg::dds_::{}_", M::PACKAGE, M::NAME);
+        let n = self
+            .context
+            .domain_participant()
+            .discovered_readers()
+            .iter()
+            .filter(|r| {
+                let t = &r.subscription_topic_data;
+                *t.topic_name() == dds_name && *t.type_name() != dds_type
+            })
+            .count();
+        self.foreign.set((std::time::Instant::now(), n));
+        n
     }
 
     fn outside_listens(&self) -> bool {
@@ -312,7 +346,10 @@ impl<M: 'static + serde::de::DeserializeOwned> Sub<M> {
                 Err(e) => Some(Err(e)),
             })
         });
-        futures::stream::select(QueueStream(Rc::clone(&self.local)).map(|m| Ok((m, ()))), dds)
+        // Each side polled only when it was woken: polling RustDDS's reader takes its cache
+        // lock and the time of day, a cost every in-process message would pay otherwise.
+        let local = QueueStream(Rc::clone(&self.local)).map(|m| Ok((m, ())));
+        futures::stream::select_all([local.boxed_local(), dds.boxed_local()])
     }
 
     /// Publishers of this topic: in this process, and matched DDS writers outside it.
@@ -540,8 +577,10 @@ impl Shell {
             count,
             topic: handle,
             node: Rc::clone(&self.node),
+            context: self.context.clone(),
             // Counted at the first publish.
-            outside: Cell::new((std::time::Instant::now() - OUTSIDE_CHECK, false)),
+            outside: Cell::new((stale_by(OUTSIDE_CHECK), false)),
+            foreign: Cell::new((stale_by(FOREIGN_CHECK), 0)),
         })
     }
 
@@ -601,7 +640,7 @@ impl Shell {
     }
 
     /// The recorders that record `publisher`'s topic.
-    pub fn recorders_of<M: serde::Serialize + Clone + 'static>(
+    pub fn recorders_of<M: RosMessage + Clone + 'static>(
         &self,
         publisher: &Counted<M>,
     ) -> usize {
@@ -612,7 +651,7 @@ impl Shell {
     }
 
     /// True once `publisher` has `readers` matched readers plus the recorders of its topic.
-    pub fn has_readers<M: serde::Serialize + Clone + 'static>(
+    pub fn has_readers<M: RosMessage + Clone + 'static>(
         &self,
         publisher: &Counted<M>,
         readers: usize,
@@ -623,7 +662,7 @@ impl Shell {
     /// Wait until `publisher` has at least `readers` matched readers, plus the recorders of its
     /// topic: the first sample of a volatile topic reaches only readers matched when it is
     /// written. Polls the match count.
-    pub async fn wait_for_readers<M: serde::Serialize + Clone + 'static>(
+    pub async fn wait_for_readers<M: RosMessage + Clone + 'static>(
         &self,
         publisher: &Counted<M>,
         readers: usize,
@@ -757,4 +796,10 @@ fn type_name<M: RosMessage>() -> String {
 /// Resolves when this node is to stop: SIGINT or SIGTERM, or its container's shutdown.
 pub async fn shutdown_signal() {
     crate::host::stopped(crate::host::Stage::Nodes).await
+}
+
+/// An instant `age` ago (now, early after boot): a cached look that is due at once.
+fn stale_by(age: std::time::Duration) -> std::time::Instant {
+    let now = std::time::Instant::now();
+    now.checked_sub(age).unwrap_or(now)
 }

@@ -65,6 +65,8 @@ fn realtime_run(
 ) -> LaunchReport {
     let set = paper(PaperVehicle::Light, DragLaw::Quadratic);
     let mut opts = options(&set, test, duration_s, steps, Thrusters::Ideal);
+    // Faults hit one node: each node in its own process.
+    opts.layout = uvss_nodes::layout::Layout::Isolated;
     opts.run_mode = Some(RunMode::Realtime);
     opts.faults = faults;
     setup(&mut opts);

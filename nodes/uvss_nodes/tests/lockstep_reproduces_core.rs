@@ -1,7 +1,8 @@
-//! Lockstep over DDS is the in-process core, step for step: fourteen processes exchanging
-//! CDR over RustDDS compute exactly what `uvss_core::sim::vehicle::VehicleSim` computes, because
-//! every node runs the same core code on the same f64 inputs (CDR carries them bit for bit) in
-//! the same order.
+//! Lockstep is the in-process core, step for step, in every layout: fourteen nodes, whether in
+//! fourteen processes exchanging CDR over RustDDS, in one container delivering in-process, or
+//! split plant | controllers over DDS, compute exactly what `uvss_core::sim::vehicle::VehicleSim`
+//! computes, because every node runs the same core code on the same f64 inputs (CDR and clones
+//! carry them bit for bit) in the same order.
 
 #![allow(clippy::unwrap_used)] // test helpers: a failed unwrap is a failed test
 
@@ -12,18 +13,34 @@ use uvss_core::nalgebra::Vector6;
 use uvss_core::presets::{paper, DragLaw, PaperVehicle};
 use uvss_core::sim::vehicle::VehicleSim;
 use uvss_nodes::launch::Thrusters;
+use uvss_nodes::layout::Layout;
 
-fn reproduces(which: PaperVehicle) {
+fn reproduces(which: PaperVehicle, layout: Layout) {
     let set = paper(which, DragLaw::Quadratic);
     let steps = 2000;
-    let report = common::run_suite(
+    let mut opts = common::options(
         &set,
-        &format!("lockstep-{which:?}"),
+        &format!("lockstep-{which:?}-{layout:?}"),
         steps as f64 / 1000.0,
         &["surge=-1.0@0.0"],
         Thrusters::Ideal,
     );
-    let surge = &report.tuning[0];
+    opts.layout = layout;
+    // The tuning states as the suite's own recorder took them (in-process where the layout
+    // shares a process): the launcher's reader outside could not keep up with a composed
+    // lockstep run, and would measure DDS, not the suite.
+    let bag_dir = opts.log_dir.clone().unwrap().with_file_name("bag");
+    opts.record = Some(bag_dir.clone());
+    opts.record_args = vec!["surge/tuning_state".into()];
+    opts.observe = false;
+    let report = common::run(&opts);
+    let bag = uvss_bag::Bag::open(&bag_dir).unwrap();
+    let series = uvss_bag::analyze::tuning_series(&bag).unwrap();
+    let surge = &series
+        .iter()
+        .find(|(t, _)| t == "/uuv/surge/tuning_state")
+        .unwrap()
+        .1;
     assert!(
         surge.len() >= steps,
         "{} of {steps} steps recorded",
@@ -72,11 +89,31 @@ fn reproduces(which: PaperVehicle) {
 }
 
 #[test]
-fn lockstep_light_equals_the_core() {
-    reproduces(PaperVehicle::Light);
+fn lockstep_light_equals_the_core_composed() {
+    reproduces(PaperVehicle::Light, Layout::Composed);
 }
 
 #[test]
-fn lockstep_heavy_equals_the_core() {
-    reproduces(PaperVehicle::Heavy);
+fn lockstep_heavy_equals_the_core_composed() {
+    reproduces(PaperVehicle::Heavy, Layout::Composed);
+}
+
+#[test]
+fn lockstep_light_equals_the_core_isolated() {
+    reproduces(PaperVehicle::Light, Layout::Isolated);
+}
+
+#[test]
+fn lockstep_heavy_equals_the_core_isolated() {
+    reproduces(PaperVehicle::Heavy, Layout::Isolated);
+}
+
+#[test]
+fn lockstep_light_equals_the_core_split() {
+    reproduces(PaperVehicle::Light, Layout::Split);
+}
+
+#[test]
+fn lockstep_heavy_equals_the_core_split() {
+    reproduces(PaperVehicle::Heavy, Layout::Split);
 }
