@@ -1,14 +1,42 @@
 #!/usr/bin/env bash
-# Benchmarks of the whole node suite (fourteen processes over RustDDS on loopback), inside a
-# loopback-only network namespace:
-#   1. lockstep real-time factor at 1 kHz (paper light vehicle, surge step, 20 sim seconds);
-#   2. realtime 1 kHz for 60 s: odometry-publish -> thruster-command-arrival latency p50/p99 and
-#      the share of steps whose six commands were not all in before the next tick;
-#   3. the peak resident memory of the fourteen nodes (both runs).
-# Prints one JSON object per run.
+# Benchmarks of the whole node suite in every layout side by side, in one run, inside a
+# loopback-only network namespace (paper light vehicle, ideal thrusters, surge step):
+#   1. lockstep real-time factor at 1 kHz with no reader outside the suite (--no-observe);
+#   2. the same while the suite's recorder takes every topic;
+#   3. realtime 1 kHz for REALTIME_SECONDS (default 60) with the recorder: missed steps (the six
+#      commands of a step not all in before the next tick), feedback publish -> thruster command
+#      arrival p50/p99, recorded of published, the suite's CPU (share of one core), peak resident
+#      memory of the suite's processes.
+# Prints a Markdown table (and the raw JSON into out/bench/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --quiet
-run() { launch-scripts/netns.sh target/release/uvss launch --json --thrusters ideal --step surge=-1@0.5 "$@"; }
-echo "lockstep:"; run --mode lockstep --duration "${LOCKSTEP_SECONDS:-20}" --logs out/bench/lockstep
-echo "realtime:"; run --mode realtime --duration "${REALTIME_SECONDS:-60}" --logs out/bench/realtime
+mkdir -p out/bench
+layouts=${LAYOUTS:-"composed split isolated"}
+run() {
+  local name=$1; shift
+  rm -rf "out/bench/bag_$name"
+  launch-scripts/netns.sh target/release/uvss launch --json --no-observe --thrusters ideal \
+    --step surge=-1@0.5 --logs "out/bench/logs_$name" "$@" > "out/bench/$name.json"
+}
+for l in $layouts; do
+  run "${l}_lockstep" --layout "$l" --mode lockstep --duration "${LOCKSTEP_SECONDS:-20}"
+  run "${l}_lockstep_rec" --layout "$l" --mode lockstep --duration "${LOCKSTEP_SECONDS:-20}" --record "out/bench/bag_${l}_lockstep_rec"
+  run "${l}_realtime" --layout "$l" --mode realtime --duration "${REALTIME_SECONDS:-60}" --record "out/bench/bag_${l}_realtime"
+done
+python3 - $layouts <<'PY'
+import json, sys
+def load(n):
+    return json.load(open(f"out/bench/{n}.json"))
+print("| layout | lockstep RTF | lockstep RTF, recording | realtime missed steps | latency p50 / p99 | recorded of published | CPU (one core) | peak RSS |")
+print("|---|---|---|---|---|---|---|---|")
+for l in sys.argv[1:]:
+    a, b, r = load(f"{l}_lockstep"), load(f"{l}_lockstep_rec"), load(f"{l}_realtime")
+    p = r["plant"]
+    rec = r["recording"]
+    print(f"| {l} | {a['plant']['real_time_factor']:.1f}× | {b['plant']['real_time_factor']:.1f}× "
+          f"| {100*p['missed_steps']/max(p['steps'],1):.3f} % ({p['missed_steps']} of {p['steps']}) "
+          f"| {p['latency_us_p50']:.0f} µs / {p['latency_us_p99']:.0f} µs "
+          f"| {rec['recorded']} of {rec['published']} | {100*r['cpu_share']:.0f} % "
+          f"| {max(a['peak_rss_bytes'], b['peak_rss_bytes'], r['peak_rss_bytes'])/1e6:.0f} MB |")
+PY

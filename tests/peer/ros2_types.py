@@ -110,6 +110,7 @@ class ControlSignal(IdlStruct, typename="uvss_msgs::msg::dds_::ControlSignal_"):
     u: float64
 
 
+@dataclass
 class Gid(IdlStruct, typename="rmw_dds_common::msg::dds_::Gid_"):
     data: array[uint8, 16] = field(default_factory=lambda: [0] * 16)
 

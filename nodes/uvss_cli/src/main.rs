@@ -498,11 +498,13 @@ fn launch_and_report(args: LaunchArgs) -> Result<()> {
                 Some(serde_json::json!({ "dof": DOF_NAMES[i], "c_frozen": frozen.c, "c_end": last.c }))
             })
             .collect();
-        let all = serde_json::json!({ "steps": rows, "plant": stats, "peak_rss_bytes": report.peak_rss_bytes, "memory": memory, "c_drift": c_drift, "recording": recording, "events": report.events });
+        let all = serde_json::json!({ "steps": rows, "plant": stats, "peak_rss_bytes": report.peak_rss_bytes, "cpu_share": report.cpu_share, "memory": memory, "c_drift": c_drift, "recording": recording, "events": report.events });
         println!("{}", serde_json::to_string_pretty(&all)?);
     } else {
-        println!("| dof | C final | μ final | overshoot | static error | 2 % settling | cycles | steps |");
-        println!("|---|---|---|---|---|---|---|---|");
+        if !rows.is_empty() {
+            println!("| dof | C final | μ final | overshoot | static error | 2 % settling | cycles | steps |");
+            println!("|---|---|---|---|---|---|---|---|");
+        }
         for r in &rows {
             println!(
                 "| {} | {:.2} | {:.3} | {:.2} % | {:.3} % | {:.3} s | {} | {} |",
@@ -530,8 +532,9 @@ fn launch_and_report(args: LaunchArgs) -> Result<()> {
             println!("plant: {}", stats.trim());
         }
         println!(
-            "resident memory of the fourteen nodes, peak: {:.1} MB",
-            report.peak_rss_bytes as f64 / 1e6
+            "resident memory of the fourteen nodes, peak: {:.1} MB; their CPU {:.1} % of one core",
+            report.peak_rss_bytes as f64 / 1e6,
+            100.0 * report.cpu_share.unwrap_or(f64::NAN)
         );
     }
     Ok(())

@@ -202,7 +202,7 @@ fn recover_of_a_cut_reference_bag_keeps_the_whole_chunks() {
 }
 
 #[test]
-fn demo_records_a_bag_whose_analysis_is_the_live_run() {
+fn demo_records_every_message_and_its_analysis_meets_the_paper_bounds() {
     // DDS: the test command runs inside a loopback-only network namespace.
     let dir = temp_dir("demo");
     let out = ok(&[
@@ -217,24 +217,26 @@ fn demo_records_a_bag_whose_analysis_is_the_live_run() {
         .lines()
         .find_map(|l| l.strip_prefix("bag: "))
         .unwrap_or_else(|| panic!("no bag path in: {text}"));
-    // The live run's surge row, from the launcher's own observation.
-    let live: Vec<&str> = text
+    // Every message the nodes published is in the bag (the demo runs composed: the recorder
+    // takes its container's topics in-process). Step for step equality of the recorded tuning
+    // with the in-process core is `lockstep_reproduces_core`'s.
+    let recording = text
         .lines()
-        .find(|l| l.starts_with("| surge | ") && l.split('|').count() == 10)
-        .unwrap()
-        .split('|')
-        .map(str::trim)
+        .find_map(|l| l.strip_prefix("recording: "))
+        .unwrap_or_else(|| panic!("no recording line in: {text}"));
+    let counts: Vec<u64> = recording
+        .split_whitespace()
+        .filter_map(|w| w.parse().ok())
+        .take(2)
         .collect();
+    assert!(
+        counts.len() == 2 && counts[0] == counts[1] && counts[0] > 100_000,
+        "{recording}"
+    );
     let out = ok(&["bag", "analyze", path, "--json"]);
     let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let r = &r[0];
     assert_eq!(r["dof"], "surge");
-    assert_eq!(format!("{:.2}", r["c_frozen"].as_f64().unwrap()), live[2]);
-    assert_eq!(format!("{:.3}", r["mu_final"].as_f64().unwrap()), live[3]);
-    assert_eq!(
-        format!("{:.2} %", 100.0 * r["overshoot"].as_f64().unwrap()),
-        live[4]
-    );
     assert!((r["mu_final"].as_f64().unwrap() - 0.9).abs() <= 0.05);
     assert!((7.5..9.5).contains(&r["c_frozen"].as_f64().unwrap()));
     assert!(r["overshoot"].as_f64().unwrap() < 0.01);

@@ -130,3 +130,57 @@ fn every_params_file_validates_and_matches_its_preset() {
         );
     }
 }
+
+/// `uvss launch` without `--duration` runs until SIGINT, as `ros2 launch` does, shows its
+/// progress, and then stops every node cleanly (exit 0, no child left).
+#[test]
+fn launch_without_a_duration_runs_until_sigint_and_stops_cleanly() {
+    // DDS: the test command runs inside a loopback-only network namespace.
+    let dir = temp_dir("until-stopped");
+    let log = dir.join("launcher.log");
+    let mut child = uvss()
+        .args(["launch", "--mode", "realtime", "--thrusters", "ideal"])
+        .args(["--step", "surge=-1@0.5", "--logs"])
+        .arg(dir.join("logs"))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::fs::File::create(&log).unwrap())
+        .spawn()
+        .unwrap();
+    // Running: the first progress line (from the plant's /diagnostics) came.
+    let start = std::time::Instant::now();
+    while !std::fs::read_to_string(&log)
+        .unwrap_or_default()
+        .contains("real-time factor")
+    {
+        assert!(
+            start.elapsed() < std::time::Duration::from_secs(60),
+            "no progress line: {}",
+            std::fs::read_to_string(&log).unwrap_or_default()
+        );
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the launcher ended by itself"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let pid = child.id().to_string();
+    assert!(Command::new("kill")
+        .args(["-INT", &pid])
+        .status()
+        .unwrap()
+        .success());
+    let status = child.wait().unwrap();
+    let text = std::fs::read_to_string(&log).unwrap_or_default();
+    assert!(status.success(), "{status}: {text}");
+    // The parameter file of this run names its children.
+    let params = format!("uvss-paper-light-{pid}.yaml");
+    let left = Command::new("pgrep")
+        .args(["-f", &params])
+        .output()
+        .unwrap();
+    assert!(
+        left.stdout.is_empty(),
+        "children left running: {}",
+        String::from_utf8_lossy(&left.stdout)
+    );
+}

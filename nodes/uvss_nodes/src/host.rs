@@ -101,9 +101,12 @@ pub fn parse_container_args(args: &[String]) -> Result<Vec<ComponentSpec>> {
     let mut it = args.iter();
     while let Some(a) = it.next() {
         if a == "--component" {
-            let kind = it
-                .next()
-                .ok_or_else(|| anyhow!("--component needs a kind (one of {})", components::KINDS.join(", ")))?;
+            let kind = it.next().ok_or_else(|| {
+                anyhow!(
+                    "--component needs a kind (one of {})",
+                    components::KINDS.join(", ")
+                )
+            })?;
             if !components::KINDS.contains(&kind.as_str()) {
                 bail!(
                     "--component {kind}: unknown (one of {})",

@@ -193,8 +193,19 @@ impl<M: 'static> TopicHandle<M> {
 
     /// Subscribers in this process, typed and raw.
     pub fn local_subscribers(&self) -> usize {
-        let typed = self.typed.borrow().iter().filter(|q| q.strong_count() > 0).count();
-        typed + self.raw.borrow().iter().filter(|q| q.strong_count() > 0).count()
+        let typed = self
+            .typed
+            .borrow()
+            .iter()
+            .filter(|q| q.strong_count() > 0)
+            .count();
+        typed
+            + self
+                .raw
+                .borrow()
+                .iter()
+                .filter(|q| q.strong_count() > 0)
+                .count()
     }
 
     /// DDS readers of this process on the topic.

@@ -309,7 +309,12 @@ fn observed_dofs(opts: &LaunchOptions) -> [bool; 6] {
 }
 
 /// The suite's nodes with their arguments, recorder first and plant last.
-fn members(opts: &LaunchOptions, observed: &[bool; 6], stats: &Path, state_dir: Option<&Path>) -> Vec<Member> {
+fn members(
+    opts: &LaunchOptions,
+    observed: &[bool; 6],
+    stats: &Path,
+    state_dir: Option<&Path>,
+) -> Vec<Member> {
     let mut common: Vec<String> = Vec::new();
     if let Some(mode) = opts.run_mode {
         common.push(format!(
@@ -396,7 +401,12 @@ fn members(opts: &LaunchOptions, observed: &[bool; 6], stats: &Path, state_dir: 
     if opts.duration_s.is_finite() {
         plant_own.extend(["--duration".to_string(), format!("{}", opts.duration_s)]);
     }
-    out.push(member("plant_simulator", "plant_simulator", wait_recorders(plant_own), &plant_params));
+    out.push(member(
+        "plant_simulator",
+        "plant_simulator",
+        wait_recorders(plant_own),
+        &plant_params,
+    ));
     out
 }
 
@@ -407,7 +417,10 @@ fn respawn_plan(plan: &ProcessPlan, duration_s: f64, at: f64) -> ProcessPlan {
     for m in &mut plan.members {
         let (flag, value) = match m.kind.as_str() {
             "recorder" => ("-o", None),
-            "plant_simulator" => ("--duration", Some(format!("{}", (duration_s - at).max(1.0)))),
+            "plant_simulator" => (
+                "--duration",
+                Some(format!("{}", (duration_s - at).max(1.0))),
+            ),
             _ => continue,
         };
         if let Some(i) = m.own.iter().position(|a| a == flag) {
@@ -520,7 +533,11 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
         .map(|p| spawn(opts, p))
         .collect::<Result<_>>()?;
     let suite_started = tokio::time::Instant::now();
-    let cpu_at_start: f64 = processes.iter().filter_map(|p| p.child.id()).filter_map(cpu_seconds).sum();
+    let cpu_at_start: f64 = processes
+        .iter()
+        .filter_map(|p| p.child.id())
+        .filter_map(cpu_seconds)
+        .sum();
 
     let mut report = LaunchReport::default();
     let mut streams = pin!(select_all(subs.iter().map(|(i, s)| {
@@ -658,7 +675,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                     supervision.died(&mut report.events, at, &p.plan.name, status);
                     if !realtime {
                         // Lockstep cannot go on without it.
-                        failure.get_or_insert(format!("{} exited with {status}", p.plan.name));
+                        failure.get_or_insert(format!("{} died: {status}", p.plan.name));
                     } else if opts.respawn {
                         match spawn(opts, &respawn_plan(&p.plan, opts.duration_s, at)) {
                             Ok(again) => {
@@ -691,7 +708,11 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
         .publish_pending(&launch_diagnostics, &observer)
         .await;
     let wall = suite_started.elapsed().as_secs_f64();
-    let cpu: f64 = processes.iter().filter_map(|p| p.child.id()).filter_map(cpu_seconds).sum();
+    let cpu: f64 = processes
+        .iter()
+        .filter_map(|p| p.child.id())
+        .filter_map(cpu_seconds)
+        .sum();
     report.cpu_share = Some((cpu - cpu_at_start) / wall);
     report.recorder_cpu_share = processes
         .iter()
@@ -739,7 +760,9 @@ async fn stop(processes: &mut [Process], failure: &mut Option<String>) {
         let patience = Duration::from_secs(if recorders { 20 } else { 5 });
         for p in processes.iter_mut().filter(|p| group(p)) {
             match tokio::time::timeout(patience, p.child.wait()).await {
-                Ok(Ok(status)) if !status.success() && failure.is_none() && status.code().is_some() => {
+                Ok(Ok(status))
+                    if !status.success() && failure.is_none() && status.code().is_some() =>
+                {
                     *failure = Some(format!("{} exited with {status}", p.plan.name));
                 }
                 Ok(_) => {}
@@ -783,16 +806,28 @@ impl Progress {
     }
 
     fn show(&mut self, wall_s: f64) {
-        let Some((step, missed)) = self.plant else { return };
+        let Some((step, missed)) = self.plant else {
+            return;
+        };
         let (t0, k0) = *self.first.get_or_insert((wall_s, step));
         self.shown += 1;
         if !self.enabled || (!self.terminal && self.shown % 10 != 1) {
             return;
         }
         let sim = step as f64 / self.rate_hz;
-        let rtf = if wall_s > t0 { (step - k0) as f64 / self.rate_hz / (wall_s - t0) } else { f64::NAN };
-        let share = if step > 0 { 100.0 * missed as f64 / step as f64 } else { 0.0 };
-        let line = format!("sim {sim:.1} s | real-time factor {rtf:.2} | missed steps {missed} ({share:.2} %)");
+        let rtf = if wall_s > t0 {
+            (step - k0) as f64 / self.rate_hz / (wall_s - t0)
+        } else {
+            f64::NAN
+        };
+        let share = if step > 0 {
+            100.0 * missed as f64 / step as f64
+        } else {
+            0.0
+        };
+        let line = format!(
+            "sim {sim:.1} s | real-time factor {rtf:.2} | missed steps {missed} ({share:.2} %)"
+        );
         if self.terminal {
             eprint!("\r{line}   ");
         } else {

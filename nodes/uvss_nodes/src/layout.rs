@@ -58,7 +58,11 @@ impl ProcessPlan {
 
     /// A node alone runs its own executable; several run in `component_container`.
     /// `ros_args` are the arguments every node gets after `--ros-args` before its own `-p`s.
-    pub fn command(&self, bin_dir: &Path, ros_args: &[String]) -> (std::path::PathBuf, Vec<String>) {
+    pub fn command(
+        &self,
+        bin_dir: &Path,
+        ros_args: &[String],
+    ) -> (std::path::PathBuf, Vec<String>) {
         let args_of = |m: &Member| {
             let mut a = m.own.clone();
             a.push("--ros-args".into());
@@ -101,8 +105,9 @@ pub fn plan(layout: Layout, members: Vec<Member>) -> Vec<ProcessPlan> {
             members,
         }],
         Layout::Split => {
-            let (plant, rest): (Vec<Member>, Vec<Member>) =
-                members.into_iter().partition(|m| m.kind == "plant_simulator");
+            let (plant, rest): (Vec<Member>, Vec<Member>) = members
+                .into_iter()
+                .partition(|m| m.kind == "plant_simulator");
             vec![
                 ProcessPlan {
                     name: "controllers".into(),
@@ -137,7 +142,11 @@ mod tests {
             m("velocity_controller", "velocity_controller_surge"),
             m("plant_simulator", "plant_simulator"),
         ];
-        for (layout, processes) in [(Layout::Isolated, 3), (Layout::Composed, 1), (Layout::Split, 2)] {
+        for (layout, processes) in [
+            (Layout::Isolated, 3),
+            (Layout::Composed, 1),
+            (Layout::Split, 2),
+        ] {
             let plan = plan(layout, members.clone());
             assert_eq!(plan.len(), processes, "{layout:?}");
             let mut names: Vec<&str> = plan
@@ -145,7 +154,10 @@ mod tests {
                 .flat_map(|p| p.members.iter().map(|m| m.name.as_str()))
                 .collect();
             names.sort_unstable();
-            assert_eq!(names, ["plant_simulator", "recorder", "velocity_controller_surge"]);
+            assert_eq!(
+                names,
+                ["plant_simulator", "recorder", "velocity_controller_surge"]
+            );
         }
         let split = plan(Layout::Split, members);
         assert!(split[1].has("plant_simulator") && split[1].members.len() == 1);
@@ -159,14 +171,31 @@ mod tests {
         assert_eq!(exe, bin.join("velocity_controller"));
         assert_eq!(
             args,
-            ["--dof", "surge", "--ros-args", "--params-file", "f.yaml", "-p", "run_mode:=lockstep"]
+            [
+                "--dof",
+                "surge",
+                "--ros-args",
+                "--params-file",
+                "f.yaml",
+                "-p",
+                "run_mode:=lockstep"
+            ]
         );
-        let both = &plan(Layout::Composed, vec![m("velocity_controller", "vc"), m("thruster_controller", "tc")])[0];
+        let both = &plan(
+            Layout::Composed,
+            vec![
+                m("velocity_controller", "vc"),
+                m("thruster_controller", "tc"),
+            ],
+        )[0];
         let (exe, args) = both.command(bin, &[]);
         assert_eq!(exe, bin.join("component_container"));
         let specs = crate::host::parse_container_args(&args).unwrap_or_default();
         assert_eq!(specs.len(), 2);
         assert_eq!(specs[1].kind, "thruster_controller");
-        assert_eq!(specs[1].args, ["--dof", "surge", "--ros-args", "-p", "run_mode:=lockstep"]);
+        assert_eq!(
+            specs[1].args,
+            ["--dof", "surge", "--ros-args", "-p", "run_mode:=lockstep"]
+        );
     }
 }

@@ -7,12 +7,12 @@ use std::rc::Rc;
 use std::sync::{Arc, Mutex};
 
 use anyhow::{anyhow, bail, Context as _, Result};
+use futures::{Stream, StreamExt};
 use ros2_client::{
     qos::{Durability, History, Reliability, WhenFull},
     Context, MessageTypeName, Name, Node, NodeName, NodeOptions, ParameterValue, Publisher,
     QosProfile, Subscription,
 };
-use futures::{Stream, StreamExt};
 use rustdds::DomainParticipantBuilder;
 use uvss_core::param_file::{ParamFile, SuiteParams};
 use uvss_msgs::RosMessage;
@@ -278,8 +278,7 @@ impl<M: RosMessage + Clone + 'static> Counted<M> {
         if outside > 0 {
             outside = outside.saturating_sub(self.foreign_typed_readers());
         }
-        self.outside
-            .set((std::time::Instant::now(), outside > 0));
+        self.outside.set((std::time::Instant::now(), outside > 0));
         outside
     }
 
@@ -640,10 +639,7 @@ impl Shell {
     }
 
     /// The recorders that record `publisher`'s topic.
-    pub fn recorders_of<M: RosMessage + Clone + 'static>(
-        &self,
-        publisher: &Counted<M>,
-    ) -> usize {
+    pub fn recorders_of<M: RosMessage + Clone + 'static>(&self, publisher: &Counted<M>) -> usize {
         match &self.recorded {
             Some(re) if !re.is_match(&publisher.name) => 0,
             _ => self.recorders,
@@ -707,17 +703,29 @@ impl Shell {
 
     pub fn info(&self, msg: &str) {
         eprintln!("[INFO] [{}]: {msg}", self.name);
-        ros2_client::rosout!(*self.node.borrow(), ros2_client::ros2::LogLevel::Info, "{msg}");
+        ros2_client::rosout!(
+            *self.node.borrow(),
+            ros2_client::ros2::LogLevel::Info,
+            "{msg}"
+        );
     }
 
     pub fn warn(&self, msg: &str) {
         eprintln!("[WARN] [{}]: {msg}", self.name);
-        ros2_client::rosout!(*self.node.borrow(), ros2_client::ros2::LogLevel::Warn, "{msg}");
+        ros2_client::rosout!(
+            *self.node.borrow(),
+            ros2_client::ros2::LogLevel::Warn,
+            "{msg}"
+        );
     }
 
     pub fn error(&self, msg: &str) {
         eprintln!("[ERROR] [{}]: {msg}", self.name);
-        ros2_client::rosout!(*self.node.borrow(), ros2_client::ros2::LogLevel::Error, "{msg}");
+        ros2_client::rosout!(
+            *self.node.borrow(),
+            ros2_client::ros2::LogLevel::Error,
+            "{msg}"
+        );
     }
 }
 

@@ -309,3 +309,50 @@ fn a_killed_plant_leaves_the_rest_running_and_with_respawn_the_suite_recovers() 
     ));
     back_at_setpoint(&report);
 }
+
+/// Composed, the container is the process: killing one of its nodes kills them all; the
+/// launcher reports the container, respawns it with all its nodes, and the surge velocity
+/// controller resumes with the C it had tuned.
+#[test]
+fn a_killed_container_is_respawned_with_all_its_nodes() {
+    let faults = vec![fault(4.0, "velocity_controller_surge", FaultSignal::Kill)];
+    let report = realtime_run("respawn-container", 8.0, &["surge=-1@0.3"], faults, |o| {
+        o.layout = uvss_nodes::layout::Layout::Composed;
+        o.respawn = true;
+    });
+    for event in ["container died", "container respawned"] {
+        assert!(
+            report.events.iter().any(|e| e.contains(event)),
+            "{:?}",
+            report.events
+        );
+    }
+    // The C the surge controller had frozen before the kill (stamps restart with the new plant:
+    // the states before the gap are the first run's).
+    let resumed: f64 = report
+        .rosout
+        .iter()
+        .find(|(n, _, m)| {
+            n.contains("velocity_controller_surge") && m.contains("resuming with C =")
+        })
+        .and_then(|(_, _, m)| {
+            m.split("C = ")
+                .nth(1)?
+                .split_whitespace()
+                .next()?
+                .parse()
+                .ok()
+        })
+        .unwrap_or_else(|| panic!("no resume: {:?}", report.rosout));
+    let frozen: Vec<f64> = report.tuning[0]
+        .iter()
+        .filter(|s| !s.tuning && s.cycles > 0)
+        .map(|s| s.c)
+        .collect();
+    assert!(
+        frozen.contains(&resumed) && (7.0..=9.5).contains(&resumed),
+        "resumed with C = {resumed}, frozen: {:?}",
+        frozen.first()
+    );
+    back_at_setpoint(&report);
+}

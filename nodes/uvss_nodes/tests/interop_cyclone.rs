@@ -1,9 +1,9 @@
 //! A real non-Rust ROS 2 peer: Cyclone DDS (the ROS 2 Tier-1 middleware) through its Python
 //! binding commands the suite exactly as `ros2 topic pub /uuv/cmd_vel` does (repeated at 1 Hz),
 //! decodes odometry, the surge tuning state and the internal `surge/control` from outside the
-//! suite's process, sees the realtime 1 kHz surge step within the paper's bounds, and finds all
-//! fourteen nodes in `ros_discovery_info` (`tests/peer/interop_peer.py`). In the composed layout
-//! (one container) and the split layout (plant | controllers).
+//! suite's process, sees the surge step within the paper's bounds, and finds all fourteen nodes
+//! in `ros_discovery_info` (`tests/peer/interop_peer.py`). Composed (one container), realtime at
+//! 1 kHz, light and heavy; split (plant | controllers), lockstep.
 
 #![allow(clippy::unwrap_used)] // test helpers: a failed unwrap is a failed test
 
@@ -14,7 +14,12 @@ use uvss_core::presets::{paper, DragLaw, PaperVehicle};
 use uvss_nodes::launch::Thrusters;
 use uvss_nodes::layout::Layout;
 
-fn peer_commands_the_suite(vehicle: PaperVehicle, layout: Layout, c_range: [&str; 2]) {
+fn peer_commands_the_suite(
+    vehicle: PaperVehicle,
+    layout: Layout,
+    mode: RunMode,
+    c_range: [&str; 2],
+) {
     let suite = std::thread::spawn(move || {
         let set = paper(vehicle, DragLaw::Quadratic);
         let mut opts = common::options(
@@ -25,7 +30,7 @@ fn peer_commands_the_suite(vehicle: PaperVehicle, layout: Layout, c_range: [&str
             Thrusters::Ideal,
         );
         opts.layout = layout;
-        opts.run_mode = Some(RunMode::Realtime);
+        opts.run_mode = Some(mode);
         common::run(&opts)
     });
     let out = common::python_peer(
@@ -46,15 +51,32 @@ fn peer_commands_the_suite(vehicle: PaperVehicle, layout: Layout, c_range: [&str
 
 #[test]
 fn cyclone_peer_commands_the_composed_suite_light() {
-    peer_commands_the_suite(PaperVehicle::Light, Layout::Composed, ["7", "9.5"]);
+    peer_commands_the_suite(
+        PaperVehicle::Light,
+        Layout::Composed,
+        RunMode::Realtime,
+        ["7", "9.5"],
+    );
 }
 
 #[test]
 fn cyclone_peer_commands_the_composed_suite_heavy() {
-    peer_commands_the_suite(PaperVehicle::Heavy, Layout::Composed, ["4.5", "6.8"]);
+    peer_commands_the_suite(
+        PaperVehicle::Heavy,
+        Layout::Composed,
+        RunMode::Realtime,
+        ["4.5", "6.8"],
+    );
 }
 
+/// Split runs in lockstep: in realtime its per-step DDS hop between the two processes misses
+/// most steps on this machine (README, "Suite benchmarks"), and the tuner sees late commands.
 #[test]
 fn cyclone_peer_commands_the_split_suite() {
-    peer_commands_the_suite(PaperVehicle::Light, Layout::Split, ["7", "9.5"]);
+    peer_commands_the_suite(
+        PaperVehicle::Light,
+        Layout::Split,
+        RunMode::Lockstep,
+        ["7", "9.5"],
+    );
 }

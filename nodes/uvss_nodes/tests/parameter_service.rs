@@ -1,6 +1,7 @@
 //! The ROS 2 parameter services of a node: every parameter is declared, a change is checked
 //! like a parameter file (range, type, unknown name) and refused with the reason, a valid one
-//! is taken at run time. The client is ros2-client's own (the layout of its built-in services).
+//! is taken at run time, whether the node runs alone or composed in a container. The client is
+//! ros2-client's own (the layout of its built-in services).
 
 #![allow(clippy::unwrap_used)] // test helpers: a failed unwrap is a failed test
 
@@ -16,12 +17,30 @@ use ros2_client::{
 
 #[test]
 fn parameter_service_refuses_invalid_values_and_takes_valid_ones() {
+    let mut alone = std::process::Command::new(env!("CARGO_BIN_EXE_velocity_controller"));
+    alone.args(["--dof", "surge"]);
+    refuses_invalid_and_takes_valid(alone);
+}
+
+#[test]
+fn a_composed_velocity_controller_serves_its_parameters() {
+    let mut container = std::process::Command::new(env!("CARGO_BIN_EXE_component_container"));
+    container.args([
+        "--component",
+        "velocity_controller",
+        "--dof",
+        "surge",
+        "--component",
+        "thruster_controller",
+        "--dof",
+        "surge",
+    ]);
+    refuses_invalid_and_takes_valid(container);
+}
+
+fn refuses_invalid_and_takes_valid(mut command: std::process::Command) {
     std::env::set_var("ROS_LOCALHOST_ONLY", "1");
-    let mut node_process = std::process::Command::new(env!("CARGO_BIN_EXE_velocity_controller"))
-        .args(["--dof", "surge"])
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut node_process = command.stderr(std::process::Stdio::null()).spawn().unwrap();
     let rt = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()

@@ -397,6 +397,10 @@ fn a_replayed_cmd_vel_sequence_reproduces_a_lockstep_run() {
         .join("bag");
     second.record = Some(bag_b.clone());
     second.record_args = vec!["/uuv/surge/tuning_state".into()];
+    // The player keeps wall-clock time; a composed lockstep suite runs many times faster than
+    // that and would have run its 3 s before the recorded commands came. One process per node
+    // runs slower than real time, so the played step lands early in the run.
+    second.layout = uvss_nodes::layout::Layout::Isolated;
     let play_opts = PlayOptions {
         rate: 1.0,
         topics: vec!["/uuv/cmd_vel".into()],

@@ -15,6 +15,11 @@
 use std::pin::pin;
 use std::time::{Duration, Instant};
 
+use crate::frames::{self, BODY_SIGN};
+use crate::node_util::Staleness;
+use crate::node_util::{array_twist, flag_value};
+use crate::shell::{internal_qos, shutdown_signal, Counted, Shell};
+use crate::stamp;
 use anyhow::{anyhow, Result};
 use futures::stream::{select_all, StreamExt};
 use uvss_core::param_file::RunMode;
@@ -25,11 +30,6 @@ use uvss_msgs::{
     Clock, DofFeedback, Odometry, Point, Pose, PoseWithCovariance, Quaternion, TfMessage,
     ThrusterCommand, Transform, TransformStamped, TwistWithCovariance, Vector3,
 };
-use crate::frames::{self, BODY_SIGN};
-use crate::node_util::Staleness;
-use crate::node_util::{array_twist, flag_value};
-use crate::shell::{internal_qos, shutdown_signal, Counted, Shell};
-use crate::stamp;
 
 /// Lockstep: how long to wait for a step's commands before sending the step again.
 const RESEND: Duration = Duration::from_millis(10);
@@ -380,4 +380,3 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     }
     Ok(())
 }
-

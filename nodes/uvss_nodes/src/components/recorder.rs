@@ -17,14 +17,14 @@ use std::path::PathBuf;
 use std::pin::pin;
 use std::time::{Duration, SystemTime};
 
+use crate::raw;
+use crate::shell::{best_effort_qos, Shell};
+use crate::topics::{rosout, schema, suite_topics};
 use anyhow::{anyhow, bail, Result};
 use futures::stream::StreamExt;
 use futures::FutureExt;
 use uvss_bag::{BagWriter, Qos, TopicId, TopicInfo};
 use uvss_msgs::Clock;
-use crate::raw;
-use crate::shell::{best_effort_qos, Shell};
-use crate::topics::{rosout, schema, suite_topics};
 
 /// Which topics to record.
 struct Selection {
@@ -166,7 +166,9 @@ impl Recording {
     fn take_all(&mut self) -> Result<usize> {
         let log_ns = self.now_ns();
         let mut taken = 0;
-        for ((reader, local), (_, topic)) in self.readers.iter_mut().zip(&self.local).zip(&self.topics) {
+        for ((reader, local), (_, topic)) in
+            self.readers.iter_mut().zip(&self.local).zip(&self.topics)
+        {
             for m in local.drain() {
                 taken += 1;
                 self.writer.write(*topic, log_ns, m.published_ns, &m.cdr)?;
@@ -341,7 +343,6 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     std::mem::forget(shell);
     Ok(())
 }
-
 
 #[cfg(test)]
 mod tests {

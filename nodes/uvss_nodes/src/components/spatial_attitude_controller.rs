@@ -7,6 +7,9 @@
 
 use std::pin::pin;
 
+use crate::node_util::{array_twist, twist_array};
+use crate::shell::{best_effort_qos, shutdown_signal, Shell};
+use crate::stamp;
 use anyhow::Result;
 use futures::StreamExt;
 use uvss_core::control::spatial::{
@@ -14,9 +17,6 @@ use uvss_core::control::spatial::{
 };
 use uvss_core::nalgebra::{Quaternion, UnitQuaternion};
 use uvss_msgs::{Clock, DiagnosticStatus, Odometry, PoseStamped, Twist, TwistStamped};
-use crate::node_util::{array_twist, twist_array};
-use crate::shell::{best_effort_qos, shutdown_signal, Shell};
-use crate::stamp;
 
 fn yaw_of(q: &uvss_msgs::Quaternion) -> Option<f64> {
     let v = [q.x, q.y, q.z, q.w];
@@ -184,4 +184,3 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     shell.info("shutting down");
     Ok(())
 }
-

@@ -8,16 +8,16 @@
 
 use std::pin::pin;
 
+use crate::join::StepJoin;
+use crate::node_util::dof_arg;
+use crate::shell::{internal_qos, shutdown_signal, Shell};
+use crate::stamp;
 use anyhow::Result;
 use futures::StreamExt;
 use uvss_core::control::thruster::{ThrusterControlParams, ThrusterController, ThrusterFeedback};
 use uvss_core::plant::DOF_NAMES;
 use uvss_core::presets::{paper, DragLaw, PaperVehicle};
 use uvss_msgs::{ControlSignal, DiagnosticStatus, DofFeedback, ThrusterCommand, ThrusterState};
-use crate::join::StepJoin;
-use crate::node_util::dof_arg;
-use crate::shell::{internal_qos, shutdown_signal, Shell};
-use crate::stamp;
 
 #[derive(Default)]
 struct Inputs {
@@ -158,4 +158,3 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     shell.info("shutting down");
     Ok(())
 }
-

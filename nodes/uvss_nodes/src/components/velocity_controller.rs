@@ -7,16 +7,16 @@
 
 use std::pin::pin;
 
+use crate::join::StepJoin;
+use crate::node_util::{dof_arg, twist_array, TWIST_FIELDS};
+use crate::shell::{internal_qos, shutdown_signal, Shell};
+use crate::stamp;
 use anyhow::Result;
 use futures::StreamExt;
 use uvss_core::control::{VssController, VssInput, VssParams};
 use uvss_core::plant::DOF_NAMES;
 use uvss_core::presets::{paper, DragLaw, PaperVehicle};
 use uvss_msgs::{ControlSignal, DiagnosticStatus, DofFeedback, TuningState, TwistStamped};
-use crate::join::StepJoin;
-use crate::node_util::{dof_arg, twist_array, TWIST_FIELDS};
-use crate::shell::{internal_qos, shutdown_signal, Shell};
-use crate::stamp;
 
 #[derive(Default)]
 struct Inputs {
@@ -259,4 +259,3 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     shell.info("shutting down");
     Ok(())
 }
-
