@@ -1,7 +1,8 @@
 """Read a uvss bag the way users do: Python `mcap` with `mcap-ros2-support` (bare .mcap file)
 and `rosbags` (bag directory and bare .mcap file), decoding every message from the schemas in
-the file. Prints JSON: per reader, the count of every topic and the decoded TuningState
-messages of one topic (stamp ns, c, mu, velocity, setpoint, cycles, tuning, relay, dof).
+the file. Every message of every type is deserialized; a topic's count is of the messages that
+decoded (one that does not fails the script). Prints JSON: per reader, the count of every topic
+and the decoded TuningState messages of one topic (stamp ns, c, mu, velocity, setpoint, cycles, tuning, relay, dof).
 
 Usage: read_bag.py BAG_DIR MCAP_FILE TUNING_TOPIC
 """
@@ -24,9 +25,10 @@ def tuning_row(m):
 def with_mcap(path, topic):
     counts, rows = Counter(), []
     for m in read_ros2_messages(str(path)):
+        msg = m.ros_msg
         counts[m.channel.topic] += 1
         if m.channel.topic == topic:
-            rows.append(tuning_row(m.ros_msg))
+            rows.append(tuning_row(msg))
     return {"counts": counts, "tuning": rows}
 
 
@@ -34,9 +36,10 @@ def with_rosbags(path, topic):
     counts, rows = Counter(), []
     with AnyReader([Path(path)]) as reader:
         for conn, _, raw in reader.messages():
+            msg = reader.deserialize(raw, conn.msgtype)
             counts[conn.topic] += 1
             if conn.topic == topic:
-                rows.append(tuning_row(reader.deserialize(raw, conn.msgtype)))
+                rows.append(tuning_row(msg))
     return {"counts": counts, "tuning": rows}
 
 

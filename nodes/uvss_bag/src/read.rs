@@ -203,9 +203,25 @@ impl Bag {
         Ok(())
     }
 
-    /// Every message of `topic` decoded from its schema: `(log time ns, value)`.
+    /// Every message of `topic` decoded from its schema: `(log time ns, value)`; the first
+    /// message that does not decode is an error.
     pub fn decoded(&self, topic: &str) -> Result<Vec<(u64, Value)>, BagError> {
+        Ok(self.decode_topic(topic, true)?.0)
+    }
+
+    /// Every message of `topic` that decodes, and how many did not (a hostile peer's junk is
+    /// recorded as received).
+    pub fn decoded_lenient(&self, topic: &str) -> Result<(Vec<(u64, Value)>, u64), BagError> {
+        self.decode_topic(topic, false)
+    }
+
+    fn decode_topic(
+        &self,
+        topic: &str,
+        strict: bool,
+    ) -> Result<(Vec<(u64, Value)>, u64), BagError> {
         self.check_topics(&[topic.to_string()])?;
+        let mut undecodable = 0;
         let mut decoder: Option<Decoder> = None;
         let mut out = Vec::new();
         for m in self.messages()? {
@@ -221,15 +237,18 @@ impl Bag {
                 );
             }
             let Some(d) = decoder.as_ref() else { continue };
-            let v = d.decode(&m.data).map_err(|e| {
-                BagError::Invalid(
-                    self.file.clone(),
-                    format!("{topic} at {} ns: {e}", m.log_ns),
-                )
-            })?;
-            out.push((m.log_ns, v));
+            match d.decode(&m.data) {
+                Ok(v) => out.push((m.log_ns, v)),
+                Err(e) if strict => {
+                    return Err(BagError::Invalid(
+                        self.file.clone(),
+                        format!("{topic} at {} ns: {e}", m.log_ns),
+                    ))
+                }
+                Err(_) => undecodable += 1,
+            }
         }
-        Ok(out)
+        Ok((out, undecodable))
     }
 }
 

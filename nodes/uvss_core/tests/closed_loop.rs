@@ -288,7 +288,8 @@ fn halving_the_plant_step_changes_the_paper_metrics_by_less_than_half_a_percent(
             .zip(&sb)
             .map(|(x, y)| (x.c - y.c).abs())
             .fold(0.0, f64::max);
-        assert!(dc < 1e-6, "{vehicle:?}: C series differ by {dc:e}");
+        eprintln!("{vehicle:?}: C series differ by at most {dc:e}");
+        assert!(dc < 1e-9, "{vehicle:?}: C series differ by {dc:e}");
         let ma = step_metrics(&sa, 2.0).unwrap();
         let mb = step_metrics(&sb, 2.0).unwrap();
         let rel = |x: f64, y: f64| ((x - y) / x).abs();

@@ -12,7 +12,13 @@ impl Log for Stderr {
     }
 
     fn log(&self, record: &Record) {
-        if self.enabled(record.metadata()) {
+        // A node that shares its participant is asked about endpoints of its neighbours too
+        // (see shell::matched): not knowing them is expected.
+        if !self.enabled(record.metadata()) {
+            return;
+        }
+        let text = record.args().to_string();
+        if !text.contains("not known to node") {
             let level = match record.level() {
                 Level::Error => "ERROR",
                 Level::Warn => "WARN",
@@ -20,7 +26,7 @@ impl Log for Stderr {
                 Level::Debug => "DEBUG",
                 Level::Trace => "TRACE",
             };
-            eprintln!("[{level}] [{}]: {}", record.target(), record.args());
+            eprintln!("[{level}] [{}]: {text}", record.target());
         }
     }
 

@@ -236,6 +236,22 @@ impl<M: 'static> TopicHandle<M> {
     }
 }
 
+impl<M> TopicHandle<M> {
+    /// A publisher of this process is gone.
+    pub fn remove_publisher(&self, gid: Gid) {
+        self.publishers.set(self.publishers.get().saturating_sub(1));
+        self.dds_writers
+            .set(self.dds_writers.get().saturating_sub(1));
+        BUS.with(|bus| bus.borrow_mut().own_writers.remove(&gid));
+    }
+
+    /// A DDS reader of this process on the topic is gone.
+    pub fn remove_dds_reader(&self) {
+        self.dds_readers
+            .set(self.dds_readers.get().saturating_sub(1));
+    }
+}
+
 /// A raw subscriber of topic `name` (any type): the CDR bytes, 4-byte header included, of
 /// every message published on it in this process.
 pub fn subscribe_raw(name: &str, type_name: &str, depth: usize) -> Result<Rc<Queue<RawSample>>> {

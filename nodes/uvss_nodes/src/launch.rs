@@ -580,7 +580,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
             _ = summary_tick.tick() => {
                 let (level, message) = supervision.summary(node_count);
                 launch_diagnostics.publish(&observer, crate::stamp::wall(), level, &message, &supervision.values()).await;
-                progress.show(suite_started.elapsed().as_secs_f64());
+                progress.show();
             }
             _ = &mut shutdown => {
                 if !until_stopped {
@@ -598,8 +598,8 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
             }
             Some(Ok((m, _))) = diagnostics.next() => {
                 for s in &m.status {
-                    if let Some(p) = plant_progress(s) {
-                        progress.plant = Some(p);
+                    if let Some((step, missed)) = plant_progress(s) {
+                        progress.plant = Some((step, missed, suite_started.elapsed().as_secs_f64()));
                     }
                 }
                 report.diagnostics.extend(m.status);
@@ -785,8 +785,8 @@ struct Progress {
     enabled: bool,
     terminal: bool,
     rate_hz: f64,
-    /// The plant's newest (step, missed steps).
-    plant: Option<(u64, u64)>,
+    /// The plant's newest (step, missed steps, wall seconds when it came).
+    plant: Option<(u64, u64, f64)>,
     /// Wall seconds and step of the first report, for the real-time factor.
     first: Option<(f64, u64)>,
     shown: u64,
@@ -805,8 +805,8 @@ impl Progress {
         }
     }
 
-    fn show(&mut self, wall_s: f64) {
-        let Some((step, missed)) = self.plant else {
+    fn show(&mut self) {
+        let Some((step, missed, wall_s)) = self.plant else {
             return;
         };
         let (t0, k0) = *self.first.get_or_insert((wall_s, step));

@@ -14,6 +14,7 @@ pub mod launch;
 pub mod layout;
 pub mod names;
 pub mod node_util;
+pub mod pacer;
 pub mod play;
 pub mod raw;
 pub mod ros_args;

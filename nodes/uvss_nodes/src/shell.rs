@@ -32,6 +32,19 @@ pub fn reliable_qos() -> QosProfile {
         .history(History::KeepLast { depth: 10 })
 }
 
+/// What a node's reliable subscriptions request: reliable and volatile, matching every ROS 2
+/// publisher that `ros2 topic pub` or a driver makes, and a history deep enough that a burst
+/// (a flood of bad commands, a backlog after a stall) is taken whole, each message checked and
+/// counted, instead of overwritten unseen in the reader's keep-last 10.
+pub fn reader_qos() -> QosProfile {
+    reliable_qos().history(History::KeepLast {
+        depth: READER_DEPTH,
+    })
+}
+
+/// Messages a node's reliable reader keeps until taken.
+pub const READER_DEPTH: usize = 5000;
+
 /// The QoS of the suite's internal per-step topics (acceleration, thruster telemetry, control
 /// signals, thruster commands): best-effort, keep-last 10. On loopback nothing is lost but to
 /// overload, and lockstep covers a loss with its timeout; reliability would double the packets
@@ -121,9 +134,43 @@ fn secure(_: DomainParticipantBuilder, _: &std::path::Path) -> Result<DomainPart
     bail!("ROS_SECURITY_ENABLE=true, but this build has no DDS Security: build with `--features security`")
 }
 
+thread_local! {
+    /// The process's ROS 2 context: one DDS participant for every node its host runs (a
+    /// container's nodes share it, as rclcpp's do).
+    static CONTEXT: RefCell<Option<Context>> = const { RefCell::new(None) };
+    /// The nodes on that context. ros2-client gives each node's spinner a share of the
+    /// participant's match events, not the events of its own endpoints, so a publisher's matched
+    /// readers are the sum over all the nodes.
+    static NODES: RefCell<Vec<std::rc::Weak<RefCell<Node>>>> = const { RefCell::new(Vec::new()) };
+}
+
+/// The process's ROS 2 context (see [`new_context`]), made at the first call on this thread.
+pub fn context() -> Result<Context> {
+    if let Some(c) = CONTEXT.with(|c| c.borrow().clone()) {
+        return Ok(c);
+    }
+    let c = new_context()?;
+    CONTEXT.with(|slot| *slot.borrow_mut() = Some(c.clone()));
+    Ok(c)
+}
+
+/// Matched DDS endpoints of one endpoint over every node of this process's context, `count`
+/// asking one node.
+fn matched(count: impl Fn(&Node) -> usize) -> usize {
+    NODES.with(|nodes| {
+        let mut nodes = nodes.borrow_mut();
+        nodes.retain(|n| n.strong_count() > 0);
+        nodes
+            .iter()
+            .filter_map(std::rc::Weak::upgrade)
+            .map(|n| count(&n.borrow()))
+            .sum()
+    })
+}
+
 /// A ROS 2 context on a fresh participant, restricted to 127.0.0.1 when the environment says so,
 /// with DDS Security when it is enabled.
-pub fn context() -> Result<Context> {
+pub fn new_context() -> Result<Context> {
     // RustDDS's event loops must survive a stop and continue of this process.
     let _ = uvss_poll_retry::linked();
     crate::dds_log::install_from_env();
@@ -238,7 +285,6 @@ pub struct Counted<M: serde::Serialize> {
     inner: Publisher<M>,
     count: Rc<Cell<u64>>,
     topic: TopicHandle<M>,
-    node: Rc<RefCell<Node>>,
     context: Context,
     /// When the readers outside were last counted, and whether there were any.
     outside: Cell<(std::time::Instant, bool)>,
@@ -273,7 +319,7 @@ impl<M: RosMessage + Clone + 'static> Counted<M> {
 
     /// Matched DDS readers outside this process.
     pub fn outside_readers(&self) -> usize {
-        let matched = self.inner.get_subscription_count(&self.node.borrow());
+        let matched = matched(|n| self.inner.get_subscription_count(n));
         let mut outside = matched.saturating_sub(self.topic.local_dds_readers());
         if outside > 0 {
             outside = outside.saturating_sub(self.foreign_typed_readers());
@@ -322,6 +368,18 @@ impl<M: RosMessage + Clone + 'static> Counted<M> {
     }
 }
 
+impl<M: serde::Serialize> Drop for Counted<M> {
+    fn drop(&mut self) {
+        self.topic.remove_publisher(self.inner.gid());
+    }
+}
+
+impl<M: 'static> Drop for Sub<M> {
+    fn drop(&mut self) {
+        self.topic.remove_dds_reader();
+    }
+}
+
 /// A subscription: messages published in this process arrive through its in-process queue,
 /// messages from outside through DDS (a DDS sample of a writer in this process is dropped: its
 /// clone came in-process).
@@ -329,7 +387,6 @@ pub struct Sub<M: 'static> {
     inner: Subscription<M>,
     local: Rc<Queue<M>>,
     topic: TopicHandle<M>,
-    node: Rc<RefCell<Node>>,
 }
 
 impl<M: 'static + serde::de::DeserializeOwned> Sub<M> {
@@ -353,7 +410,7 @@ impl<M: 'static + serde::de::DeserializeOwned> Sub<M> {
 
     /// Publishers of this topic: in this process, and matched DDS writers outside it.
     pub fn publishers(&self) -> usize {
-        let matched = self.inner.get_publisher_count(&self.node.borrow());
+        let matched = matched(|n| self.inner.get_publisher_count(n));
         self.topic.local_publishers() + matched.saturating_sub(self.topic.local_dds_writers())
     }
 
@@ -517,6 +574,7 @@ impl Shell {
             .new_node(node_name, node_options)
             .map_err(|e| anyhow!("cannot create node {name}: {e:?}"))?;
         let node = Rc::new(RefCell::new(node));
+        NODES.with(|n| n.borrow_mut().push(Rc::downgrade(&node)));
         Ok((
             Shell {
                 node,
@@ -575,7 +633,6 @@ impl Shell {
             inner,
             count,
             topic: handle,
-            node: Rc::clone(&self.node),
             context: self.context.clone(),
             // Counted at the first publish.
             outside: Cell::new((stale_by(OUTSIDE_CHECK), false)),
@@ -585,7 +642,7 @@ impl Shell {
 
     /// A reliable subscription on `name`.
     pub fn subscription<M: RosMessage + 'static>(&mut self, name: &str) -> Result<Sub<M>> {
-        self.subscription_with(name, reliable_qos())
+        self.subscription_with(name, reader_qos())
     }
 
     /// A subscription with its own QoS (e.g. [`best_effort_qos`] for `/clock`).
@@ -606,7 +663,6 @@ impl Shell {
             inner,
             local: handle.subscribe(INTRA_DEPTH),
             topic: handle,
-            node: Rc::clone(&self.node),
         })
     }
 

@@ -118,6 +118,18 @@ fn watchdogs_fire_and_recover() {
         "{:?}",
         report.rosout
     );
+    // The stalled thruster was reported as ERROR on /diagnostics: it stayed zeroed for longer
+    // than the diagnostics period (stopped 1.3 s, watchdog 0.1 s, reports every 1 s).
+    assert!(
+        diagnosed(
+            &report,
+            "plant_simulator",
+            DiagnosticStatus::ERROR,
+            "zeroed by the watchdog: surge"
+        ),
+        "{:?}",
+        report.diagnostics
+    );
     let reports = |node: &str| {
         let name = format!("/uuv/{node}");
         report.diagnostics.iter().filter(|s| s.name == name).count()

@@ -89,6 +89,7 @@ fn a_flood_of_ten_thousand_bad_messages_is_counted_harmless_and_recorded() {
     let mut opts = common::options(&set, "flood", 8.0, &["surge=-1.0@0.0"], Thrusters::Ideal);
     let bag = opts.log_dir.clone().unwrap().parent().unwrap().join("bag");
     opts.record = Some(bag.clone());
+    let started = std::time::Instant::now();
     let suite = std::thread::spawn(move || common::run(&opts));
     // Readers per topic: the suite's and the recorder's (odometry: also the launcher's).
     let expect = [
@@ -114,6 +115,7 @@ fn a_flood_of_ten_thousand_bad_messages_is_counted_harmless_and_recorded() {
         serde_json::from_slice(&peer.stdout).unwrap();
     assert_eq!(sent.values().sum::<u64>(), 10_000);
     let report = suite.join().unwrap();
+    let wall = started.elapsed();
 
     // Nothing non-finite reached the odometry or any thruster command.
     for m in &report.odometry {
@@ -131,43 +133,71 @@ fn a_flood_of_ten_thousand_bad_messages_is_counted_harmless_and_recorded() {
     }
     let b = uvss_bag::Bag::open(&bag).unwrap();
     for dof in ["surge", "sway", "heave", "roll", "pitch", "yaw"] {
-        for (_, v) in b
-            .decoded(&format!("/uuv/{dof}/thruster_command"))
-            .unwrap_or_default()
-        {
-            // The peer's undecodable samples are in the bag as received; they do not decode.
-            if let Some(c) = v.get("command").and_then(|c| c.as_f64()) {
-                assert!(c.is_finite(), "{dof} thruster command {c}");
-            }
+        let topic = format!("/uuv/{dof}/thruster_command");
+        // The peer's undecodable samples are in the bag as received: counted and skipped, each
+        // other message checked.
+        let (commands, undecodable) = b.decoded_lenient(&topic).unwrap();
+        let own = report.published.get(&topic).copied().unwrap_or(0);
+        assert!(
+            commands.len() as u64 == own && own > 0,
+            "{topic}: {} decoded of the suite's {own} ({undecodable} undecodable)",
+            commands.len()
+        );
+        for (_, v) in &commands {
+            let c = v.get("command").and_then(|c| c.as_f64());
+            assert!(c.is_some_and(f64::is_finite), "{topic}: command {c:?}");
         }
     }
-    // Every bad message a node took was counted, none twice. (A node's reader keeps the last
-    // 10 samples, as ROS's default QoS says: under a burst at full speed DDS may overwrite a
-    // few before the node takes them, so "taken" can be slightly fewer than "sent".)
+    // Every bad message a node was sent is counted, none twice. Reliable topics: exactly, since
+    // the peer starts once every reader has matched, DDS resends what is lost and a node's
+    // reliable reader keeps 5,000 (more than the burst on any topic) until taken. Best-effort
+    // topics: at most what was sent, since DDS does not resend what a burst loses in the socket.
     let to = |t: &str| sent.get(&format!("rt/uuv/{t}")).copied().unwrap_or(0);
-    let within = |counted: u64, sent: u64, who: &str| {
-        assert!(
-            counted <= sent && counted as f64 >= 0.9 * sent as f64,
-            "{who}: counted {counted} of {sent}"
-        );
-    };
-    within(
-        last_diagnostic(&report, "spatial_attitude_controller", "rejected_inputs"),
+    let rejected = |node: &str| last_diagnostic(&report, node, "rejected_inputs");
+    assert_eq!(
+        rejected("spatial_attitude_controller"),
         to("cmd_vel") + to("goal_pose") + to("odometry"),
-        "spatial_attitude_controller",
+        "spatial_attitude_controller"
     );
     for dof in ["sway", "heave", "roll", "pitch", "yaw"] {
         let node = format!("velocity_controller_{dof}");
-        within(
-            last_diagnostic(&report, &node, "rejected_inputs"),
-            to("velocity_setpoint"),
-            &node,
+        assert_eq!(rejected(&node), to("velocity_setpoint"), "{node}");
+    }
+    let surge = rejected("velocity_controller_surge");
+    assert!(
+        surge > to("velocity_setpoint") && surge <= to("velocity_setpoint") + to("surge/feedback"),
+        "velocity_controller_surge: {surge}"
+    );
+    for (node, topic) in [
+        ("thruster_controller_surge", "surge/control"),
+        ("plant_simulator", "surge/thruster_command"),
+    ] {
+        let n = rejected(node);
+        assert!(
+            n > 0 && n <= to(topic),
+            "{node}: counted {n} of {}",
+            to(topic)
         );
     }
-    assert!(last_diagnostic(&report, "plant_simulator", "rejected_inputs") > 0);
-    // The run's bag is complete: every reliable topic holds all the suite sent and all the
-    // peer sent on it. Best-effort internal topics may lose a sample to the burst (DDS does
-    // not resend those): at least 99.9 % of the suite's.
+    // A flood of one kind is warned about once a second, not once a message.
+    let mut warnings: std::collections::BTreeMap<(String, String), u64> = Default::default();
+    for (node, level, msg) in &report.rosout {
+        if let (true, Some(kind)) = (*level >= 30, msg.split(" (rejected inputs").next()) {
+            *warnings
+                .entry((node.clone(), kind.to_string()))
+                .or_insert(0) += 1;
+        }
+    }
+    let most = 2 + wall.as_secs();
+    for ((node, kind), n) in &warnings {
+        assert!(
+            *n <= most,
+            "{node} warned {n} times in {wall:?} of `{kind}`"
+        );
+    }
+    // The run's bag is complete: every topic holds all the suite sent (its recorder takes the
+    // container's topics in-process) and, reliable ones, all the peer sent; best-effort ones at
+    // most what the peer sent.
     for t in b.topics().unwrap() {
         let own = report.published.get(&t.name).copied().unwrap_or(0);
         let peer = to(t.name.trim_start_matches("/uuv/"));
@@ -176,7 +206,7 @@ fn a_flood_of_ten_thousand_bad_messages_is_counted_harmless_and_recorded() {
             assert_eq!(t.count, own + peer, "{}", t.name);
         } else {
             assert!(
-                t.count <= own + peer && t.count as f64 >= 0.98 * own as f64,
+                t.count >= own && t.count <= own + peer,
                 "{}: {} of {own} + {peer}",
                 t.name,
                 t.count

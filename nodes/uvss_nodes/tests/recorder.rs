@@ -127,17 +127,28 @@ fn a_recorded_run_reads_in_python_with_every_message_and_the_published_bytes() {
     );
     let dir = opts.log_dir.clone().unwrap().parent().unwrap().join("bag");
     opts.record = Some(dir.clone());
+    // Every suite topic and /rosout, with a user's cmd_vel and goal pose from outside, so that
+    // every type the suite speaks is in the bag for the Python readers to decode.
+    opts.record_args = vec!["-a".into(), "/rosout".into()];
+    opts.cmd_vel = vec![(0.1, [-1.0, 0.0, 0.0, 0.0, 0.0, 0.0])];
+    opts.goal = Some([1.0, 0.0, 0.0, 0.0]);
     let report = run(&opts);
     let bag = Bag::open(&dir).unwrap();
     let topics = bag.topics().unwrap();
     assert_eq!(
         topics.len(),
-        37,
-        "every suite topic plus /clock, /tf and /diagnostics"
+        38,
+        "every suite topic plus /clock, /tf, /diagnostics and /rosout"
     );
-    // Every message every node published is in the bag.
+    // Every message every node published is in the bag (/rosout is ros2-client's own writer,
+    // which the nodes do not count).
     for t in &topics {
+        if t.name == "/rosout" {
+            assert!(t.count > 0, "/rosout recorded");
+            continue;
+        }
         let sent = report.published.get(&t.name).copied().unwrap_or(0);
+        assert!(sent > 0, "{}: nothing published", t.name);
         assert_eq!(t.count, sent, "{}: recorded {} of {sent}", t.name, t.count);
     }
     assert!(report.published["/uuv/odometry"] >= 1500);

@@ -124,6 +124,15 @@ async fn publish_step(
         .await;
 }
 
+/// When the current step ends: its lockstep deadline, or the pacer's next tick in realtime
+/// (after a stall the pacer goes on from now rather than replaying the missed ticks).
+async fn due(pacer: &mut Option<crate::pacer::Pacer>, deadline: tokio::time::Instant) {
+    match pacer {
+        Some(p) => p.tick().await,
+        None => tokio::time::sleep_until(deadline).await,
+    }
+}
+
 fn percentile(sorted: &[f64], q: f64) -> f64 {
     if sorted.is_empty() {
         return f64::NAN;
@@ -249,11 +258,15 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     let period = Duration::from_secs_f64(dt);
     let mut published_at = Instant::now();
     publish_step(&outputs, &plant, &applied, k, rate).await;
-    let mut deadline = tokio::time::Instant::now()
-        + match suite.run_mode {
-            RunMode::Lockstep => timeout,
-            RunMode::Realtime => period,
-        };
+    // Lockstep: the deadline of a step's commands. Realtime: paced by the wall clock.
+    let mut deadline = tokio::time::Instant::now() + timeout;
+    let mut pacer = match suite.run_mode {
+        RunMode::Lockstep => None,
+        RunMode::Realtime => Some(
+            crate::pacer::Pacer::start(period)
+                .map_err(|e| anyhow!("cannot start the realtime pacer: {e}"))?,
+        ),
+    };
     let mut arrived_this_step = [false; 6];
     // Realtime watchdog: when each DOF's last command came, and which thrusters it zeroed.
     let mut command_age: [Staleness; 6] = std::array::from_fn(|_| Staleness::new(&suite));
@@ -328,7 +341,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
                     ]).await;
                     continue;
                 }
-                _ = tokio::time::sleep_until(deadline) => {
+                _ = due(&mut pacer, deadline) => {
                     for i in 0..6 {
                         if !zeroed[i] && command_age[i].is_stale() {
                             zeroed[i] = true;
@@ -354,12 +367,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
         published_at = Instant::now();
         publish_step(&outputs, &plant, &applied, k, rate).await;
         resend_at = tokio::time::Instant::now() + RESEND;
-        deadline = match suite.run_mode {
-            RunMode::Lockstep => tokio::time::Instant::now() + timeout,
-            // Paced by the wall clock: after a stall (the plant was stopped, or starved) go on
-            // from now rather than replaying the missed ticks at once.
-            RunMode::Realtime => (deadline + period).max(tokio::time::Instant::now()),
-        };
+        deadline = tokio::time::Instant::now() + timeout;
         if k as f64 * dt >= duration_s - 1e-9 {
             break;
         }
