@@ -7,7 +7,9 @@
 #      commands of a step not all in before the next tick), feedback publish -> thruster command
 #      arrival p50/p99, recorded of published, the suite's CPU (share of one core), peak resident
 #      memory of the suite's processes.
-# Prints a Markdown table (and the raw JSON into out/bench/).
+#   4. under load: a composed realtime surge step while two CPU-bound processes compete for the
+#      two cores (a stand-in for the rest of a vehicle's software): overshoot, C, μ, missed steps.
+# Prints Markdown tables (and the raw JSON into out/bench/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --quiet
@@ -24,6 +26,12 @@ for l in $layouts; do
   run "${l}_lockstep_rec" --layout "$l" --mode lockstep --duration "${LOCKSTEP_SECONDS:-20}" --record "out/bench/bag_${l}_lockstep_rec"
   run "${l}_realtime" --layout "$l" --mode realtime --duration "${REALTIME_SECONDS:-60}" --record "out/bench/bag_${l}_realtime"
 done
+# Under load: two busy loops for the length of the run.
+for i in 1 2; do (timeout $(( ${REALTIME_SECONDS:-60} + 30 )) sh -c 'while :; do :; done' &) ; done
+launch-scripts/netns.sh target/release/uvss launch --json --layout composed --mode realtime \
+  --thrusters ideal --step surge=-1@0.5 --duration "${LOAD_SECONDS:-10}" --logs out/bench/logs_load \
+  > out/bench/composed_realtime_load.json
+pkill -f "while :; do :; done" || true
 python3 - $layouts <<'PY'
 import json, sys
 def load(n):
@@ -39,4 +47,11 @@ for l in sys.argv[1:]:
           f"| {p['latency_us_p50']:.0f} µs / {p['latency_us_p99']:.0f} µs "
           f"| {rec['recorded']} of {rec['published']} | {100*r['cpu_share']:.0f} % "
           f"| {max(a['peak_rss_bytes'], b['peak_rss_bytes'], r['peak_rss_bytes'])/1e6:.0f} MB |")
+d = load("composed_realtime_load")
+step, p = d["steps"][0], d["plant"]
+print()
+print("| under load (composed, realtime, two busy loops) | overshoot | static error | C final | μ final | missed steps |")
+print("|---|---|---|---|---|---|")
+print(f"| surge step −1 m/s | {100*step['overshoot']:.2f} % | {100*step['static_error']:.3f} % | {step['c_final']:.2f} "
+      f"| {step['mu_final']:.3f} | {100*p['missed_steps']/max(p['steps'],1):.2f} % ({p['missed_steps']} of {p['steps']}) |")
 PY

@@ -300,3 +300,69 @@ pub fn add_raw_dds_reader(name: &str) {
 pub fn is_own_writer(gid: &Gid) -> bool {
     BUS.with(|bus| bus.borrow().own_writers.contains(gid))
 }
+
+/// One delivery per DDS sample. RustDDS keeps one cache per topic for all the readers of a
+/// participant, and a sample sent to several of them (one datagram for the participant's
+/// locator) lands in it once per reader, so that every reader of a shared participant saw a
+/// best-effort sample as often as the participant had readers of its topic (a flood test counted
+/// 1428 of 714). A reader keeps the newest sequence number of each writer and drops the rest.
+#[derive(Default)]
+pub struct Dedup(RefCell<HashMap<Gid, i64>>);
+
+impl Dedup {
+    /// True the first time `writer`'s sample `sequence_number` is seen (older ones are dropped
+    /// too: a writer's samples arrive in order, and a late best-effort one may go).
+    pub fn fresh(&self, writer: Gid, sequence_number: i64) -> bool {
+        let mut newest = self.0.borrow_mut();
+        match newest.get_mut(&writer) {
+            Some(n) if sequence_number <= *n => false,
+            Some(n) => {
+                *n = sequence_number;
+                true
+            }
+            None => {
+                newest.insert(writer, sequence_number);
+                true
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_sample_is_delivered_once() {
+        let d = Dedup::default();
+        let (a, b) = (
+            Gid::from(rustdds::GUID::GUID_UNKNOWN),
+            Gid::from(rustdds::GUID::new_participant_guid()),
+        );
+        assert!(d.fresh(a, 1) && !d.fresh(a, 1) && d.fresh(a, 2));
+        assert!(d.fresh(b, 1), "another writer's numbers are its own");
+        assert!(
+            !d.fresh(a, 1),
+            "an older sample after a newer one is dropped"
+        );
+    }
+
+    #[test]
+    fn in_process_delivery_keeps_publish_order_and_the_last_depth() {
+        let topic = TopicHandle::<u32>::open("/t", "pkg/msg/T").unwrap_or_else(|e| panic!("{e}"));
+        let q = topic.subscribe(3);
+        for m in 0..5 {
+            topic.deliver(&m, |_| None);
+        }
+        assert_eq!(q.drain(), [2, 3, 4]);
+        assert_eq!(q.overwritten(), 2);
+        assert!(
+            TopicHandle::<f64>::open("/t", "pkg/msg/T").is_err(),
+            "one Rust type per topic"
+        );
+        assert!(
+            TopicHandle::<u32>::open("/t", "pkg/msg/U").is_err(),
+            "one ROS type per topic"
+        );
+    }
+}

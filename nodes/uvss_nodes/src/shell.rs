@@ -135,22 +135,24 @@ fn secure(_: DomainParticipantBuilder, _: &std::path::Path) -> Result<DomainPart
 }
 
 thread_local! {
-    /// The process's ROS 2 context: one DDS participant for every node its host runs (a
-    /// container's nodes share it, as rclcpp's do).
-    static CONTEXT: RefCell<Option<Context>> = const { RefCell::new(None) };
+    /// The process's ROS 2 context per DDS domain: one participant for every node its host
+    /// runs (a container's nodes share it, as rclcpp's do).
+    static CONTEXTS: RefCell<std::collections::HashMap<u16, Context>> = RefCell::default();
     /// The nodes on that context. ros2-client gives each node's spinner a share of the
     /// participant's match events, not the events of its own endpoints, so a publisher's matched
     /// readers are the sum over all the nodes.
     static NODES: RefCell<Vec<std::rc::Weak<RefCell<Node>>>> = const { RefCell::new(Vec::new()) };
 }
 
-/// The process's ROS 2 context (see [`new_context`]), made at the first call on this thread.
+/// The process's ROS 2 context on `ROS_DOMAIN_ID` (see [`new_context`]), made at the first
+/// call on this thread for that domain.
 pub fn context() -> Result<Context> {
-    if let Some(c) = CONTEXT.with(|c| c.borrow().clone()) {
+    let domain = domain_id()?;
+    if let Some(c) = CONTEXTS.with(|c| c.borrow().get(&domain).cloned()) {
         return Ok(c);
     }
     let c = new_context()?;
-    CONTEXT.with(|slot| *slot.borrow_mut() = Some(c.clone()));
+    CONTEXTS.with(|slot| slot.borrow_mut().insert(domain, c.clone()));
     Ok(c)
 }
 
@@ -387,6 +389,7 @@ pub struct Sub<M: 'static> {
     inner: Subscription<M>,
     local: Rc<Queue<M>>,
     topic: TopicHandle<M>,
+    seen: intra::Dedup,
 }
 
 impl<M: 'static + serde::de::DeserializeOwned> Sub<M> {
@@ -398,6 +401,13 @@ impl<M: 'static + serde::de::DeserializeOwned> Sub<M> {
         let dds = self.inner.async_stream().filter_map(|r| {
             futures::future::ready(match r {
                 Ok((_, info)) if intra::is_own_writer(&info.publisher_gid()) => None,
+                Ok((_, info))
+                    if !self
+                        .seen
+                        .fresh(info.publisher_gid(), info.sequence_number()) =>
+                {
+                    None
+                }
                 Ok((m, _)) => Some(Ok((m, ()))),
                 Err(e) => Some(Err(e)),
             })
@@ -663,6 +673,7 @@ impl Shell {
             inner,
             local: handle.subscribe(INTRA_DEPTH),
             topic: handle,
+            seen: intra::Dedup::default(),
         })
     }
 

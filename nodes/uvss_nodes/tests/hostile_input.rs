@@ -165,16 +165,22 @@ fn a_flood_of_ten_thousand_bad_messages_is_counted_harmless_and_recorded() {
     }
     let surge = rejected("velocity_controller_surge");
     assert!(
-        surge > to("velocity_setpoint") && surge <= to("velocity_setpoint") + to("surge/feedback"),
+        surge > to("velocity_setpoint")
+            && surge <= to("velocity_setpoint") + 3 * to("surge/feedback"),
         "velocity_controller_surge: {surge}"
     );
+    // Undecodable best-effort samples on a topic with two readers in one participant (the
+    // node's and the recorder's) come twice: RustDDS keeps one cache per topic for a
+    // participant's readers and files a best-effort sample once per reader. A decodable
+    // duplicate is dropped by its writer and sequence number (`intra::Dedup`); an undecodable
+    // one carries neither, so it is counted as often as it came.
     for (node, topic) in [
         ("thruster_controller_surge", "surge/control"),
         ("plant_simulator", "surge/thruster_command"),
     ] {
         let n = rejected(node);
         assert!(
-            n > 0 && n <= to(topic),
+            n > 0 && n <= 2 * to(topic),
             "{node}: counted {n} of {}",
             to(topic)
         );

@@ -132,6 +132,9 @@ fn a_recorded_run_reads_in_python_with_every_message_and_the_published_bytes() {
     opts.record_args = vec!["-a".into(), "/rosout".into()];
     opts.cmd_vel = vec![(0.1, [-1.0, 0.0, 0.0, 0.0, 0.0, 0.0])];
     opts.goal = Some([1.0, 0.0, 0.0, 0.0]);
+    // In real time, so that the nodes' once-a-second /diagnostics are in the bag too.
+    opts.run_mode = Some(uvss_core::param_file::RunMode::Realtime);
+    opts.duration_s = 2.5;
     let report = run(&opts);
     let bag = Bag::open(&dir).unwrap();
     let topics = bag.topics().unwrap();

@@ -118,6 +118,8 @@ struct Recording {
     /// Recorded topics and their readers, by index.
     topics: Vec<(String, TopicId)>,
     readers: Vec<raw::RawReader>,
+    /// One copy of each DDS sample per reader (see [`crate::intra::Dedup`]).
+    seen: Vec<crate::intra::Dedup>,
     /// What the nodes of this process publish on each topic, delivered in-process.
     local: Vec<std::rc::Rc<crate::intra::Queue<crate::intra::RawSample>>>,
     use_sim_time: bool,
@@ -150,6 +152,7 @@ impl Recording {
         self.topics.push((name.to_string(), id));
         self.readers.push(reader);
         self.local.push(local);
+        self.seen.push(crate::intra::Dedup::default());
         Ok(true)
     }
 
@@ -166,8 +169,12 @@ impl Recording {
     fn take_all(&mut self) -> Result<usize> {
         let log_ns = self.now_ns();
         let mut taken = 0;
-        for ((reader, local), (_, topic)) in
-            self.readers.iter_mut().zip(&self.local).zip(&self.topics)
+        for (((reader, local), seen), (_, topic)) in self
+            .readers
+            .iter_mut()
+            .zip(&self.local)
+            .zip(&self.seen)
+            .zip(&self.topics)
         {
             for m in local.drain() {
                 taken += 1;
@@ -182,7 +189,11 @@ impl Recording {
             };
             for s in batch {
                 // Published in this process: its copy came in-process.
-                if crate::intra::is_own_writer(&s.sample_info().writer_guid().into()) {
+                let id = s.sample_info().sample_identity();
+                let writer = id.writer_guid.into();
+                if crate::intra::is_own_writer(&writer)
+                    || !seen.fresh(writer, id.sequence_number.into())
+                {
                     continue;
                 }
                 taken += 1;
@@ -245,6 +256,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
         topics: Vec::new(),
         readers: Vec::new(),
         local: Vec::new(),
+        seen: Vec::new(),
         use_sim_time,
         clock_ns: 0,
         unreadable: 0,
