@@ -98,6 +98,9 @@ struct LaunchArgs {
     /// or split (the plant in one process, the controllers in another).
     #[arg(long, default_value = "composed")]
     layout: String,
+    /// The suite's namespace (default /uuv): several suites, one per namespace, share a domain.
+    #[arg(long)]
+    namespace: Option<String>,
     /// Do not subscribe to the tuning states and odometry from the launcher (no step table;
     /// nothing read from outside the suite's processes, for benchmarks).
     #[arg(long)]
@@ -272,6 +275,7 @@ fn run(cli: Cli) -> Result<()> {
                 layout: "composed".into(),
                 // The table comes from the bag.
                 no_observe: true,
+                namespace: None,
                 steps: vec!["surge=-1.0@0.0".into()],
                 cmd_vel: vec![],
                 thrusters: Some("ideal".into()),
@@ -371,6 +375,7 @@ fn launch_and_report(args: LaunchArgs) -> Result<()> {
         duration,
         layout,
         no_observe,
+        namespace,
         steps,
         cmd_vel,
         thrusters,
@@ -413,6 +418,7 @@ fn launch_and_report(args: LaunchArgs) -> Result<()> {
         thrusters,
         log_dir: Some(logs),
         extra_params: vec![],
+        namespace,
         goal: None,
         cmd_vel,
         record,

@@ -52,6 +52,8 @@ pub struct LaunchOptions {
     pub log_dir: Option<PathBuf>,
     /// Extra `-p name:=value` for every node.
     pub extra_params: Vec<String>,
+    /// The suite's namespace (`-r __ns:=` for every node and the launcher's own); `None`: /uuv.
+    pub namespace: Option<String>,
     /// A goal pose (x, y, z in `odom`, ENU; yaw) for the launcher to send once the suite runs.
     pub goal: Option<[f64; 4]>,
     /// Twists (linear xyz, angular xyz) the launcher publishes on `cmd_vel` once the odometry
@@ -258,6 +260,7 @@ fn spawn(opts: &LaunchOptions, plan: &ProcessPlan) -> Result<Process> {
         ros_args.push("-p".to_string());
         ros_args.push(p.clone());
     }
+    ros_args.extend(namespace_args(opts));
     let (path, args) = plan.command(&opts.bin_dir, &ros_args);
     let mut cmd = Command::new(&path);
     cmd.args(&args);
@@ -285,6 +288,14 @@ fn spawn(opts: &LaunchOptions, plan: &ProcessPlan) -> Result<Process> {
         plan: plan.clone(),
         child,
     })
+}
+
+/// `-r __ns:=NS` when the suite has a namespace of its own.
+fn namespace_args(opts: &LaunchOptions) -> Vec<String> {
+    opts.namespace
+        .iter()
+        .flat_map(|ns| ["-r".to_string(), format!("__ns:={ns}")])
+        .collect()
 }
 
 fn signal(process: &Process, signal: rustix::process::Signal) {
@@ -433,8 +444,8 @@ fn respawn_plan(plan: &ProcessPlan, duration_s: f64, at: f64) -> ProcessPlan {
 }
 
 /// The plant's progress from its `/diagnostics`: step and missed steps.
-fn plant_progress(status: &uvss_msgs::DiagnosticStatus) -> Option<(u64, u64)> {
-    if !status.name.ends_with("/plant_simulator") {
+fn plant_progress(status: &uvss_msgs::DiagnosticStatus, namespace: &str) -> Option<(u64, u64)> {
+    if status.name != format!("{}/plant_simulator", namespace.trim_end_matches('/')) {
         return None;
     }
     let value = |k: &str| {
@@ -477,7 +488,9 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
         // Only this process and its children read it; set before any thread starts DDS.
         std::env::set_var("ROS_LOCALHOST_ONLY", "1");
     }
-    let (mut observer, _) = Shell::start("uvss_launcher", vec![])?;
+    let mut own_args = vec!["--ros-args".to_string()];
+    own_args.extend(namespace_args(opts));
+    let (mut observer, _) = Shell::start("uvss_launcher", own_args)?;
     // Each observed tuning state is one more delivery out of the suite's process per step.
     let observed = observed_dofs(opts);
     let subs: Vec<(usize, shell::Sub<TuningState>)> = DOF_NAMES
@@ -598,7 +611,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
             }
             Some(Ok((m, _))) = diagnostics.next() => {
                 for s in &m.status {
-                    if let Some((step, missed)) = plant_progress(s) {
+                    if let Some((step, missed)) = plant_progress(s, observer.resolver.namespace()) {
                         progress.plant = Some((step, missed, suite_started.elapsed().as_secs_f64()));
                     }
                 }

@@ -4,6 +4,7 @@
 //! reach DDS only while someone outside listens. The control and physics live in `uvss_core`;
 //! this crate only moves their inputs and outputs.
 
+pub mod bag_thread;
 pub mod components;
 pub mod dds_log;
 pub mod frames;

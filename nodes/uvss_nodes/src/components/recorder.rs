@@ -23,7 +23,9 @@ use crate::topics::{rosout, schema, suite_topics};
 use anyhow::{anyhow, bail, Result};
 use futures::stream::StreamExt;
 use futures::FutureExt;
-use uvss_bag::{BagWriter, Qos, TopicId, TopicInfo};
+use uvss_bag::{Qos, TopicId, TopicInfo};
+
+use crate::bag_thread::BagThread;
 use uvss_msgs::Clock;
 
 /// Which topics to record.
@@ -114,7 +116,7 @@ const POLL_PERIOD: Duration = Duration::from_millis(1);
 
 /// The bag being written and the readers feeding it.
 struct Recording {
-    writer: BagWriter,
+    writer: BagThread,
     /// Recorded topics and their readers, by index.
     topics: Vec<(String, TopicId)>,
     readers: Vec<raw::RawReader>,
@@ -169,16 +171,18 @@ impl Recording {
     fn take_all(&mut self) -> Result<usize> {
         let log_ns = self.now_ns();
         let mut taken = 0;
-        for (((reader, local), seen), (_, topic)) in self
+        for (index, (((reader, local), seen), (_, topic))) in self
             .readers
             .iter_mut()
             .zip(&self.local)
             .zip(&self.seen)
             .zip(&self.topics)
+            .enumerate()
         {
             for m in local.drain() {
                 taken += 1;
-                self.writer.write(*topic, log_ns, m.published_ns, &m.cdr)?;
+                self.writer
+                    .write(index, *topic, log_ns, m.published_ns, m.cdr)?;
             }
             let batch = match reader.take(raw::READER_DEPTH, rustdds::ReadCondition::not_read()) {
                 Ok(b) => b,
@@ -202,7 +206,7 @@ impl Recording {
                     .source_timestamp()
                     .map_or(log_ns, raw::timestamp_ns);
                 self.writer
-                    .write(*topic, log_ns, publish_ns, &s.value().0)?;
+                    .write(index, *topic, log_ns, publish_ns, s.value().0.clone())?;
             }
         }
         Ok(taken)
@@ -252,7 +256,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     let r = rosout();
     known.push((r.name, r.type_name.to_string(), r.qos));
     let mut rec = Recording {
-        writer: BagWriter::create(&options.output)?,
+        writer: BagThread::create(&options.output)?,
         topics: Vec::new(),
         readers: Vec::new(),
         local: Vec::new(),
@@ -336,7 +340,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
         }
         poll.tick().await;
     }
-    let counts = rec.writer.counts();
+    let counts = rec.writer.counts().to_vec();
     if rec.unreadable > 0 {
         shell.warn(&format!("{} samples could not be read", rec.unreadable));
     }

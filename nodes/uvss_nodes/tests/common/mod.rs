@@ -50,6 +50,7 @@ pub fn options(
         thrusters: Some(thrusters),
         log_dir: Some(dir.join("logs")),
         extra_params: vec![],
+        namespace: None,
         goal: None,
         cmd_vel: vec![],
         record: None,
