@@ -24,6 +24,7 @@ shares = []
 for i in range(1, n + 1):
     p = json.load(open(f"out/fleet/{n}_{i}.json"))["plant"]
     shares.append(100 * p["missed_steps"] / max(p["steps"], 1))
-print(f"| {n} | " + ", ".join(f"{s:.3f} %" for s in shares) + f" | {max(shares):.3f} % | {\"yes\" if max(shares) < 0.1 else \"no\"} |")
+holds = "yes" if max(shares) < 0.1 else "no"
+print(f"| {n} | " + ", ".join(f"{s:.3f} %" for s in shares) + f" | {max(shares):.3f} % | {holds} |")
 PY
   done'
