@@ -79,7 +79,7 @@ def main() -> int:
             if isinstance(s, ParticipantEntitiesInfo):
                 for n in s.node_entities_info_seq:
                     nodes[f"{n.node_namespace}/{n.node_name}"] = True
-        if time.time() - graph_since > 5 and not all(f"/uuv/{n}" in nodes for n in EXPECTED_NODES):
+        if time.time() - graph_since > 1 and not all(f"/uuv/{n}" in nodes for n in EXPECTED_NODES):
             # As a late joiner a fresh reader receives every participant's last graph sample
             # (transient-local), covering one that went by while the graph was forming.
             graph = DataReader(dp, graph_topic, qos=graph_qos)
