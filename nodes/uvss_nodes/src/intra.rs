@@ -301,9 +301,11 @@ pub fn is_own_writer(gid: &Gid) -> bool {
     BUS.with(|bus| bus.borrow().own_writers.contains(gid))
 }
 
-/// One delivery per DDS sample. A best-effort sample can reach a RustDDS reader more than once
-/// (its best-effort readers keep no sequence numbers; a Cyclone peer's samples were counted
-/// twice), so a reader keeps the newest sequence number of each writer and drops the rest.
+/// One delivery per DDS sample. RustDDS keeps one cache per topic for all the readers of a
+/// participant, and a sample sent to several of them (one datagram for the participant's
+/// locator) lands in it once per reader, so that every reader of a shared participant saw a
+/// best-effort sample as often as the participant had readers of its topic (a flood test counted
+/// 1428 of 714). A reader keeps the newest sequence number of each writer and drops the rest.
 #[derive(Default)]
 pub struct Dedup(RefCell<HashMap<Gid, i64>>);
 

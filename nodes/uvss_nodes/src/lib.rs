@@ -13,6 +13,7 @@ pub mod intra;
 pub mod join;
 pub mod launch;
 pub mod layout;
+pub mod merge;
 pub mod names;
 pub mod node_util;
 pub mod pacer;

@@ -134,14 +134,40 @@ fn secure(_: DomainParticipantBuilder, _: &std::path::Path) -> Result<DomainPart
     bail!("ROS_SECURITY_ENABLE=true, but this build has no DDS Security: build with `--features security`")
 }
 
-/// A ROS 2 context for one node (see [`new_context`]). Every node has a DDS participant of its
-/// own, in a container too: RustDDS deadlocks a participant with many endpoints (its discovery
-/// thread blocks on a full 32-slot notification channel while holding the discovery database,
-/// which the event loop that empties the channel waits for; seen with a container's fourteen
-/// nodes on one participant), and ros2-client splits one participant's match events between
-/// its nodes' spinners.
+thread_local! {
+    /// The process's ROS 2 context per DDS domain: one participant for every node its host
+    /// runs (a container's nodes share it, as rclcpp's do).
+    static CONTEXTS: RefCell<std::collections::HashMap<u16, Context>> = RefCell::default();
+    /// The nodes on that context. ros2-client gives each node's spinner a share of the
+    /// participant's match events, not the events of its own endpoints, so a publisher's matched
+    /// readers are the sum over all the nodes.
+    static NODES: RefCell<Vec<std::rc::Weak<RefCell<Node>>>> = const { RefCell::new(Vec::new()) };
+}
+
+/// The process's ROS 2 context on `ROS_DOMAIN_ID` (see [`new_context`]), made at the first
+/// call on this thread for that domain.
 pub fn context() -> Result<Context> {
-    new_context()
+    let domain = domain_id()?;
+    if let Some(c) = CONTEXTS.with(|c| c.borrow().get(&domain).cloned()) {
+        return Ok(c);
+    }
+    let c = new_context()?;
+    CONTEXTS.with(|slot| slot.borrow_mut().insert(domain, c.clone()));
+    Ok(c)
+}
+
+/// Matched DDS endpoints of one endpoint over every node of this process's context, `count`
+/// asking one node.
+fn matched(count: impl Fn(&Node) -> usize) -> usize {
+    NODES.with(|nodes| {
+        let mut nodes = nodes.borrow_mut();
+        nodes.retain(|n| n.strong_count() > 0);
+        nodes
+            .iter()
+            .filter_map(std::rc::Weak::upgrade)
+            .map(|n| count(&n.borrow()))
+            .sum()
+    })
 }
 
 /// A ROS 2 context on a fresh participant, restricted to 127.0.0.1 when the environment says so,
@@ -261,7 +287,6 @@ pub struct Counted<M: serde::Serialize> {
     inner: Publisher<M>,
     count: Rc<Cell<u64>>,
     topic: TopicHandle<M>,
-    node: Rc<RefCell<Node>>,
     context: Context,
     /// When the readers outside were last counted, and whether there were any.
     outside: Cell<(std::time::Instant, bool)>,
@@ -296,7 +321,7 @@ impl<M: RosMessage + Clone + 'static> Counted<M> {
 
     /// Matched DDS readers outside this process.
     pub fn outside_readers(&self) -> usize {
-        let matched = self.inner.get_subscription_count(&self.node.borrow());
+        let matched = matched(|n| self.inner.get_subscription_count(n));
         let mut outside = matched.saturating_sub(self.topic.local_dds_readers());
         if outside > 0 {
             outside = outside.saturating_sub(self.foreign_typed_readers());
@@ -364,7 +389,6 @@ pub struct Sub<M: 'static> {
     inner: Subscription<M>,
     local: Rc<Queue<M>>,
     topic: TopicHandle<M>,
-    node: Rc<RefCell<Node>>,
     seen: intra::Dedup,
 }
 
@@ -391,12 +415,12 @@ impl<M: 'static + serde::de::DeserializeOwned> Sub<M> {
         // Each side polled only when it was woken: polling RustDDS's reader takes its cache
         // lock and the time of day, a cost every in-process message would pay otherwise.
         let local = QueueStream(Rc::clone(&self.local)).map(|m| Ok((m, ())));
-        futures::stream::select_all([local.boxed_local(), dds.boxed_local()])
+        crate::merge::merge([local.boxed_local(), dds.boxed_local()])
     }
 
     /// Publishers of this topic: in this process, and matched DDS writers outside it.
     pub fn publishers(&self) -> usize {
-        let matched = self.inner.get_publisher_count(&self.node.borrow());
+        let matched = matched(|n| self.inner.get_publisher_count(n));
         self.topic.local_publishers() + matched.saturating_sub(self.topic.local_dds_writers())
     }
 
@@ -560,6 +584,7 @@ impl Shell {
             .new_node(node_name, node_options)
             .map_err(|e| anyhow!("cannot create node {name}: {e:?}"))?;
         let node = Rc::new(RefCell::new(node));
+        NODES.with(|n| n.borrow_mut().push(Rc::downgrade(&node)));
         Ok((
             Shell {
                 node,
@@ -618,7 +643,6 @@ impl Shell {
             inner,
             count,
             topic: handle,
-            node: Rc::clone(&self.node),
             context: self.context.clone(),
             // Counted at the first publish.
             outside: Cell::new((stale_by(OUTSIDE_CHECK), false)),
@@ -649,7 +673,6 @@ impl Shell {
             inner,
             local: handle.subscribe(INTRA_DEPTH),
             topic: handle,
-            node: Rc::clone(&self.node),
             seen: intra::Dedup::default(),
         })
     }

@@ -21,7 +21,7 @@ use crate::node_util::{array_twist, flag_value};
 use crate::shell::{internal_qos, shutdown_signal, Counted, Shell};
 use crate::stamp;
 use anyhow::{anyhow, Result};
-use futures::stream::{select_all, StreamExt};
+use futures::stream::StreamExt;
 use uvss_core::param_file::RunMode;
 use uvss_core::plant::{SixDofPlant, Thruster, DOF_NAMES};
 use uvss_core::presets::{paper, DragLaw, PaperVehicle};
@@ -133,12 +133,20 @@ async fn due(pacer: &mut Option<crate::pacer::Pacer>, deadline: tokio::time::Ins
     }
 }
 
-fn percentile(sorted: &[f64], q: f64) -> f64 {
-    if sorted.is_empty() {
+/// Feedback publish → command arrival, in nanoseconds (three significant digits): a histogram,
+/// so that an unbounded run keeps constant memory (a list of every latency grew by 173 MB an hour
+/// at 1 kHz).
+fn latency_histogram() -> Result<hdrhistogram::Histogram<u64>> {
+    hdrhistogram::Histogram::new_with_bounds(1, 3_600_000_000_000, 3)
+        .map_err(|e| anyhow!("latency histogram: {e}"))
+}
+
+/// The `q` quantile of `h` in microseconds; NaN when nothing was recorded.
+fn quantile_us(h: &hdrhistogram::Histogram<u64>, q: f64) -> f64 {
+    if h.is_empty() {
         return f64::NAN;
     }
-    let idx = ((sorted.len() - 1) as f64 * q).round() as usize;
-    sorted[idx]
+    h.value_at_quantile(q) as f64 / 1e3
 }
 
 /// Run the node with its command line `args` (program name left out) until shut down.
@@ -245,14 +253,14 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     ));
 
     let mut commands =
-        pin!(select_all(command_subs.iter().enumerate().map(|(i, s)| {
-            s.async_stream().map(move |r| (i, r)).boxed_local()
-        })));
+        pin!(crate::merge::merge(command_subs.iter().enumerate().map(
+            |(i, s)| { s.async_stream().map(move |r| (i, r)).boxed_local() }
+        )));
     let mut k: u64 = 0;
     let mut applied = [0.0f64; 6]; // FRD
     let mut received: [Option<u64>; 6] = [None; 6];
     let mut missed: u64 = 0;
-    let mut latencies_us: Vec<f64> = Vec::new();
+    let mut latencies = latency_histogram()?;
     let timeout = Duration::from_secs_f64(suite.step_timeout_s);
     let started = Instant::now();
     let period = Duration::from_secs_f64(dt);
@@ -296,7 +304,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
                         Ok((m, _)) => {
                             if m.step == k && !arrived_this_step[i] {
                                 arrived_this_step[i] = true;
-                                latencies_us.push(published_at.elapsed().as_secs_f64() * 1e6);
+                                latencies.saturating_record(published_at.elapsed().as_nanos() as u64);
                             }
                             if received[i].is_none_or(|r| m.step >= r) && m.step <= k {
                                 received[i] = Some(m.step);
@@ -373,14 +381,13 @@ pub async fn run(args: Vec<String>) -> Result<()> {
         }
     }
     let wall = started.elapsed().as_secs_f64();
-    latencies_us.sort_by(f64::total_cmp);
     let summary = format!(
         "{{\"steps\": {k}, \"sim_seconds\": {:.6}, \"wall_seconds\": {wall:.6}, \"real_time_factor\": {:.4}, \"missed_steps\": {missed}, \"resent_steps\": {resends}, \"watchdog_trips\": {watchdog_trips}, \"rejected_inputs\": {}, \"latency_us_p50\": {:.1}, \"latency_us_p99\": {:.1}}}",
         k as f64 * dt,
         k as f64 * dt / wall,
         shell.rejected(),
-        percentile(&latencies_us, 0.5),
-        percentile(&latencies_us, 0.99),
+        quantile_us(&latencies, 0.5),
+        quantile_us(&latencies, 0.99),
     );
     shell.info(&format!("done: {summary}"));
     if let Some(f) = stats_file {
