@@ -1,7 +1,8 @@
 //! The recorder's bag writer on a thread of its own. Compressing a 1 MiB chunk takes a few
 //! milliseconds; on a container's one thread that stalled every node with it (a composed
 //! realtime run at 1 kHz missed about one step per chunk, 157 in 60 s). The node hands each
-//! message over and goes on.
+//! message over and goes on, a batch at a time: a send per message woke the writer thread
+//! 34,000 times a second, and the futex calls were most of the recorder's CPU (`perf record`).
 
 use std::path::Path;
 use std::sync::mpsc;
@@ -10,14 +11,17 @@ use std::thread::JoinHandle;
 use anyhow::{anyhow, Result};
 use uvss_bag::write::{BagSummary, BagWriter, TopicId, TopicInfo};
 
+/// One message to write.
+struct Message {
+    topic: TopicId,
+    log_ns: u64,
+    publish_ns: u64,
+    data: Vec<u8>,
+}
+
 enum Command {
     Add(TopicInfo, mpsc::Sender<Result<TopicId>>),
-    Write {
-        topic: TopicId,
-        log_ns: u64,
-        publish_ns: u64,
-        data: Vec<u8>,
-    },
+    Write(Vec<Message>),
     Flush,
 }
 
@@ -27,6 +31,8 @@ pub struct BagThread {
     thread: JoinHandle<Result<BagSummary>>,
     /// Messages handed over per topic, by topic index.
     counts: Vec<(String, u64)>,
+    /// Messages given to [`BagThread::write`] since the last [`BagThread::hand_over`].
+    pending: Vec<Message>,
 }
 
 impl BagThread {
@@ -36,12 +42,16 @@ impl BagThread {
         let (commands, rx) = mpsc::channel();
         let thread = std::thread::Builder::new()
             .name("uvss bag writer".into())
-            .spawn(move || write_all(writer, rx))
+            .spawn(move || {
+                yield_to_the_nodes();
+                write_all(writer, rx)
+            })
             .map_err(|e| anyhow!("cannot start the bag writer thread: {e}"))?;
         Ok(Self {
             commands,
             thread,
             counts: Vec::new(),
+            pending: Vec::new(),
         })
     }
 
@@ -60,8 +70,8 @@ impl BagThread {
         Ok(id)
     }
 
-    /// Hand one message over (see [`BagWriter::write`]); `index` is the topic's position in
-    /// the order topics were added.
+    /// Queue one message (see [`BagWriter::write`]) for the next [`BagThread::hand_over`];
+    /// `index` is the topic's position in the order topics were added.
     pub fn write(
         &mut self,
         index: usize,
@@ -69,22 +79,32 @@ impl BagThread {
         log_ns: u64,
         publish_ns: u64,
         data: Vec<u8>,
-    ) -> Result<()> {
-        self.commands
-            .send(Command::Write {
-                topic,
-                log_ns,
-                publish_ns,
-                data,
-            })
-            .map_err(|_| self.gone())?;
+    ) {
+        self.pending.push(Message {
+            topic,
+            log_ns,
+            publish_ns,
+            data,
+        });
         if let Some(c) = self.counts.get_mut(index) {
             c.1 += 1;
         }
-        Ok(())
     }
 
-    pub fn flush(&self) -> Result<()> {
+    /// Give the queued messages to the writer thread.
+    pub fn hand_over(&mut self) -> Result<()> {
+        if self.pending.is_empty() {
+            return Ok(());
+        }
+        let batch = std::mem::take(&mut self.pending);
+        self.commands
+            .send(Command::Write(batch))
+            .map_err(|_| self.gone())
+    }
+
+    /// Hand over what is queued and have the writer flush it to the file.
+    pub fn flush(&mut self) -> Result<()> {
+        self.hand_over()?;
         self.commands.send(Command::Flush).map_err(|_| self.gone())
     }
 
@@ -94,12 +114,21 @@ impl BagThread {
     }
 
     /// Write everything handed over, then the summary and `metadata.yaml`.
-    pub fn finish(self) -> Result<BagSummary> {
+    pub fn finish(mut self) -> Result<BagSummary> {
+        self.hand_over()?;
         drop(self.commands);
         self.thread
             .join()
             .map_err(|_| anyhow!("the bag writer thread panicked"))?
     }
+}
+
+/// Lower this thread's scheduling priority (nice 10; Linux's nice is per thread, and zstd's
+/// compression workers, started from this thread, inherit it), so that on a loaded machine the
+/// container's nodes run before the bag's compression, which can wait. A failure changes only
+/// the timing, so it is ignored.
+fn yield_to_the_nodes() {
+    let _ = rustix::process::setpriority_process(None, 10);
 }
 
 fn write_all(mut writer: BagWriter, commands: mpsc::Receiver<Command>) -> Result<BagSummary> {
@@ -108,12 +137,11 @@ fn write_all(mut writer: BagWriter, commands: mpsc::Receiver<Command>) -> Result
             Command::Add(info, reply) => {
                 let _ = reply.send(writer.add_topic(&info).map_err(Into::into));
             }
-            Command::Write {
-                topic,
-                log_ns,
-                publish_ns,
-                data,
-            } => writer.write(topic, log_ns, publish_ns, &data)?,
+            Command::Write(batch) => {
+                for m in batch {
+                    writer.write(m.topic, m.log_ns, m.publish_ns, &m.data)?;
+                }
+            }
             Command::Flush => writer.flush()?,
         }
     }

@@ -1,9 +1,8 @@
 //! The split layout across two hosts: the test makes two network namespaces joined by a veth pair
 //! with addresses of its own (no other interface, nothing else reachable), runs the plant
 //! simulator in one and the thirteen controllers with the recorder in a container in the other,
-//! DDS discovery over that link, and checks the lockstep 1 kHz surge step from the bag the
-//! controllers' host recorded against the paper's bounds. (In realtime the split layout misses
-//! most steps on this 2-core machine, one host or two: README, "Suite benchmarks".)
+//! DDS discovery over that link, and checks the realtime 1 kHz surge step from the bag the
+//! controllers' host recorded against the paper's bounds.
 
 #![allow(clippy::unwrap_used)] // test helpers: a failed unwrap is a failed test
 
@@ -81,7 +80,7 @@ impl Drop for Hosts {
 }
 
 #[test]
-fn split_across_two_hosts_meets_the_paper_bounds() {
+fn split_across_two_hosts_meets_the_paper_bounds_in_realtime() {
     let set = paper(PaperVehicle::Light, DragLaw::Quadratic);
     let (params, dir) = common::params_file(&set, "two-hosts");
     let hosts = Hosts::new(&format!("uvss{}", std::process::id()));
@@ -91,7 +90,7 @@ fn split_across_two_hosts_meets_the_paper_bounds() {
             "--params-file".into(),
             params.display().to_string(),
             "-p".into(),
-            "run_mode:=lockstep".into(),
+            "run_mode:=realtime".into(),
         ];
         for e in extra {
             a.extend(["-p".to_string(), (*e).to_string()]);

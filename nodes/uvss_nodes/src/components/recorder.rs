@@ -182,7 +182,7 @@ impl Recording {
             for m in local.drain() {
                 taken += 1;
                 self.writer
-                    .write(index, *topic, log_ns, m.published_ns, m.cdr)?;
+                    .write(index, *topic, log_ns, m.published_ns, m.cdr);
             }
             let batch = match reader.take(raw::READER_DEPTH, rustdds::ReadCondition::not_read()) {
                 Ok(b) => b,
@@ -206,9 +206,10 @@ impl Recording {
                     .source_timestamp()
                     .map_or(log_ns, raw::timestamp_ns);
                 self.writer
-                    .write(index, *topic, log_ns, publish_ns, s.value().0.clone())?;
+                    .write(index, *topic, log_ns, publish_ns, s.value().0.clone());
             }
         }
+        self.writer.hand_over()?;
         Ok(taken)
     }
 }
