@@ -296,6 +296,16 @@ pub fn add_raw_dds_reader(name: &str) {
     });
 }
 
+/// DDS writers of this process on `name`, of any type.
+pub fn local_dds_writers_of(name: &str) -> usize {
+    BUS.with(|bus| {
+        bus.borrow()
+            .slots
+            .get(name)
+            .map_or(0, |s| s.dds_writers.get())
+    })
+}
+
 /// True if `gid` is the DDS writer of a publisher in this process.
 pub fn is_own_writer(gid: &Gid) -> bool {
     BUS.with(|bus| bus.borrow().own_writers.contains(gid))

@@ -584,7 +584,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
     let mut supervision = Supervision::default();
     let mut summary_tick = Diagnostics::interval();
     // An unbounded run keeps a window of what it observed, not all of it.
-    let cap = if until_stopped { WINDOW } else { usize::MAX };
+    let caps = Caps::new(until_stopped, observer.suite.control_rate_hz, node_count);
     loop {
         supervision
             .publish_pending(&launch_diagnostics, &observer)
@@ -606,7 +606,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                 if let Ok((m, _)) = r {
                     report.tuning[i].push(m);
                     report.tuning_received[i] += 1;
-                    keep_newest(&mut report.tuning[i], cap);
+                    keep_newest(&mut report.tuning[i], caps.tuning);
                 }
             }
             Some(Ok((m, _))) = diagnostics.next() => {
@@ -616,7 +616,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                     }
                 }
                 report.diagnostics.extend(m.status);
-                keep_newest(&mut report.diagnostics, cap);
+                keep_newest(&mut report.diagnostics, caps.diagnostics);
             }
             _ = tokio::time::sleep_until(stepping_since.unwrap_or(suite_started) + Duration::from_secs_f64(faults.front().map_or(0.0, |f| f.at_s))), if !faults.is_empty() && stepping_since.is_some() => {
                 if let Some(f) = faults.pop_front() {
@@ -636,7 +636,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
             Some(r) = rosout.next() => {
                 if let Ok((m, _)) = r {
                     report.rosout.push((m.name, m.level, m.msg));
-                    keep_newest(&mut report.rosout, cap);
+                    keep_newest(&mut report.rosout, caps.rosout);
                 }
             }
             Some(r) = odometry.next() => {
@@ -661,7 +661,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                     }
                     if opts.observe && stamp_ms(&m).is_multiple_of(10) {
                         report.odometry.push(m);
-                        keep_newest(&mut report.odometry, cap);
+                        keep_newest(&mut report.odometry, caps.odometry);
                     }
                 }
             }
@@ -669,7 +669,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                 let rss: u64 = processes.iter().filter_map(|p| p.child.id()).map(rss_bytes).sum();
                 report.peak_rss_bytes = report.peak_rss_bytes.max(rss);
                 report.rss_samples.push((suite_started.elapsed().as_secs_f64(), rss));
-                keep_newest(&mut report.rss_samples, cap);
+                keep_newest(&mut report.rss_samples, caps.rss);
                 // The plant writes its summary when it has run its duration.
                 plant_done |= stats.exists();
                 for p in processes.iter_mut() {
@@ -759,8 +759,44 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
     Ok(report)
 }
 
-/// How much an unbounded run keeps of each observed series: two minutes at 1 kHz.
-const WINDOW: usize = 120_000;
+/// How much of each observed series an unbounded run keeps: its last two minutes.
+const WINDOW_S: f64 = 120.0;
+
+/// The most entries of each observed series the launcher keeps (a window of [`WINDOW_S`] at
+/// each series' rate, in an unbounded run; everything otherwise). One count for all series
+/// kept twenty minutes of odometry (stored every 10 ms) and hours of diagnostics: the launcher
+/// grew by 5 MB a minute after its first two.
+struct Caps {
+    tuning: usize,
+    odometry: usize,
+    diagnostics: usize,
+    rosout: usize,
+    rss: usize,
+}
+
+impl Caps {
+    fn new(until_stopped: bool, control_rate_hz: f64, nodes: usize) -> Self {
+        let window = |hz: f64| (WINDOW_S * hz).ceil() as usize;
+        if !until_stopped {
+            return Self {
+                tuning: usize::MAX,
+                odometry: usize::MAX,
+                diagnostics: usize::MAX,
+                rosout: usize::MAX,
+                rss: usize::MAX,
+            };
+        }
+        let diagnostics_hz = 1.0 / shell::DIAGNOSTICS_PERIOD.as_secs_f64();
+        Self {
+            tuning: window(control_rate_hz),
+            odometry: window(100.0), // every 10 ms of sim time
+            // A status per node and the launcher's summary per period.
+            diagnostics: window(diagnostics_hz * (nodes + 1) as f64),
+            rosout: 10_000,   // log lines: no rate; the newest ten thousand
+            rss: window(5.0), // the 200 ms housekeeping tick
+        }
+    }
+}
 
 /// SIGTERM to every process: those without a recorder first, then those with one, once every
 /// publisher outside them is gone, so that it drains what they sent and finishes the bag.

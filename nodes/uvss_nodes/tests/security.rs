@@ -54,7 +54,7 @@ fn sniffed(mut child: Child) -> serde_json::Value {
 // see the README). Run it with
 // `cargo test -p uvss_nodes --features security --test security -- --ignored` inside netns.sh.
 #[test]
-#[ignore = "RustDDS secure discovery of 16 participants is unreliable here; see the comment"]
+#[ignore = "RustDDS secure participants lose the samples sent before their endpoint keys arrive (0 of 10 composed runs passed; README, DDS Security)"]
 fn the_suite_runs_encrypted_and_keeps_out_a_participant_without_credentials() {
     let set = paper(PaperVehicle::Light, DragLaw::Quadratic);
     // Control: without security the capture finds the frame id every message carries.

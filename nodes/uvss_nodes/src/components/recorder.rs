@@ -114,12 +114,48 @@ fn ros_topic(dds_name: &str, dds_type: &str) -> Option<(String, String)> {
 /// kept 2.9 % of the messages. A batch take per poll scans once for all that has arrived.
 const POLL_PERIOD: Duration = Duration::from_millis(1);
 
+/// Whether a recorder's DDS reader is worth a take. A take locks the reader's cache and scans
+/// it, and the recorder polls every reader each millisecond: in a composed suite, where every
+/// publisher is in the process and nothing arrives over DDS, those takes were a share of the
+/// container's thread between two control steps. So a reader is taken from while a writer
+/// outside the process is matched, and once more after anything changed, until a take finds it
+/// empty (samples of a writer that has gone stay in the cache).
+#[derive(Default)]
+struct DdsReaderState {
+    matched: i32,
+    maybe_holding: bool,
+    /// Not yet taken from: everything is unknown.
+    started: bool,
+}
+
+impl DdsReaderState {
+    fn worth_taking(&mut self, reader: &raw::RawReader, topic: &str) -> bool {
+        use rustdds::{DataReaderStatus, StatusEvented};
+        while let Some(status) = reader.try_recv_status() {
+            if let DataReaderStatus::SubscriptionMatched { current, .. } = status {
+                self.matched = current.count();
+                self.maybe_holding = true;
+            }
+        }
+        if !self.started {
+            self.started = true;
+            return true;
+        }
+        let outside = (self.matched.max(0) as usize)
+            .saturating_sub(crate::intra::local_dds_writers_of(topic));
+        outside > 0 || self.maybe_holding
+    }
+}
+
 /// The bag being written and the readers feeding it.
 struct Recording {
     writer: BagThread,
     /// Recorded topics and their readers, by index.
     topics: Vec<(String, TopicId)>,
     readers: Vec<raw::RawReader>,
+    /// Per reader: its matched DDS writers, and whether it might hold samples (see
+    /// [`DdsReaderState`]).
+    dds_state: Vec<DdsReaderState>,
     /// One copy of each DDS sample per reader (see [`crate::intra::Dedup`]).
     seen: Vec<crate::intra::Dedup>,
     /// What the nodes of this process publish on each topic, delivered in-process.
@@ -153,6 +189,7 @@ impl Recording {
         })?;
         self.topics.push((name.to_string(), id));
         self.readers.push(reader);
+        self.dds_state.push(DdsReaderState::default());
         self.local.push(local);
         self.seen.push(crate::intra::Dedup::default());
         Ok(true)
@@ -171,9 +208,10 @@ impl Recording {
     fn take_all(&mut self) -> Result<usize> {
         let log_ns = self.now_ns();
         let mut taken = 0;
-        for (index, (((reader, local), seen), (_, topic))) in self
+        for (index, ((((reader, dds_state), local), seen), (name, topic))) in self
             .readers
             .iter_mut()
+            .zip(&mut self.dds_state)
             .zip(&self.local)
             .zip(&self.seen)
             .zip(&self.topics)
@@ -184,6 +222,9 @@ impl Recording {
                 self.writer
                     .write(index, *topic, log_ns, m.published_ns, m.cdr);
             }
+            if !dds_state.worth_taking(reader, name) {
+                continue;
+            }
             let batch = match reader.take(raw::READER_DEPTH, rustdds::ReadCondition::not_read()) {
                 Ok(b) => b,
                 Err(_) => {
@@ -191,6 +232,7 @@ impl Recording {
                     continue;
                 }
             };
+            dds_state.maybe_holding = !batch.is_empty();
             for s in batch {
                 // Published in this process: its copy came in-process.
                 let id = s.sample_info().sample_identity();
@@ -260,6 +302,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
         writer: BagThread::create(&options.output)?,
         topics: Vec::new(),
         readers: Vec::new(),
+        dds_state: Vec::new(),
         local: Vec::new(),
         seen: Vec::new(),
         use_sim_time,
