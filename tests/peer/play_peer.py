@@ -1,5 +1,6 @@
 """A ROS 2 subscriber on Cyclone DDS for `uvss bag play`: reads geometry_msgs/Twist on a topic
-(reliable, as `ros2 topic echo`), and prints JSON [[arrival seconds, linear.x], ...] once it has
+(reliable, as `ros2 topic echo`), and prints JSON [[source timestamp in seconds, linear.x], ...]
+(the time the player wrote each sample, which DDS carries; not when this poll loop saw it) once it has
 COUNT messages or TIMEOUT passed. Prints `ready` on stderr once its reader exists.
 
 Usage: play_peer.py TOPIC COUNT TIMEOUT   (domain from ROS_DOMAIN_ID, default 0)
@@ -33,7 +34,7 @@ def main() -> int:
         for s in reader.take(N=100):
             # A writer that leaves delivers an invalid sample (no data).
             if hasattr(s, "linear"):
-                got.append([time.monotonic(), s.linear.x])
+                got.append([s.sample_info.source_timestamp * 1e-9, s.linear.x])
         time.sleep(0.0005)
     print(json.dumps(got))
     return 0 if len(got) == count else 1

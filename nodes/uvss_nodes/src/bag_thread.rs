@@ -5,7 +5,8 @@
 //! 34,000 times a second, and the futex calls were most of the recorder's CPU (`perf record`).
 
 use std::path::Path;
-use std::sync::mpsc;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{mpsc, Arc};
 use std::thread::JoinHandle;
 
 use anyhow::{anyhow, Result};
@@ -22,7 +23,8 @@ struct Message {
 enum Command {
     Add(TopicInfo, mpsc::Sender<Result<TopicId>>),
     Write(Vec<Message>),
-    Flush,
+    /// Flush; the messages handed over before it.
+    Flush(u64),
 }
 
 /// A bag being written by a thread of its own.
@@ -33,6 +35,10 @@ pub struct BagThread {
     counts: Vec<(String, u64)>,
     /// Messages given to [`BagThread::write`] since the last [`BagThread::hand_over`].
     pending: Vec<Message>,
+    /// Messages handed over in all.
+    handed: u64,
+    /// Messages in the file as of the writer's last completed flush: what a SIGKILL spares.
+    flushed: Arc<AtomicU64>,
 }
 
 impl BagThread {
@@ -40,11 +46,13 @@ impl BagThread {
     pub fn create(dir: &Path) -> Result<Self> {
         let writer = BagWriter::create(dir)?;
         let (commands, rx) = mpsc::channel();
+        let flushed = Arc::new(AtomicU64::new(0));
+        let flushed_by_writer = flushed.clone();
         let thread = std::thread::Builder::new()
             .name("uvss bag writer".into())
             .spawn(move || {
                 yield_to_the_nodes();
-                write_all(writer, rx)
+                write_all(writer, rx, &flushed_by_writer)
             })
             .map_err(|e| anyhow!("cannot start the bag writer thread: {e}"))?;
         Ok(Self {
@@ -52,6 +60,8 @@ impl BagThread {
             thread,
             counts: Vec::new(),
             pending: Vec::new(),
+            handed: 0,
+            flushed,
         })
     }
 
@@ -97,6 +107,7 @@ impl BagThread {
             return Ok(());
         }
         let batch = std::mem::take(&mut self.pending);
+        self.handed += batch.len() as u64;
         self.commands
             .send(Command::Write(batch))
             .map_err(|_| self.gone())
@@ -105,7 +116,14 @@ impl BagThread {
     /// Hand over what is queued and have the writer flush it to the file.
     pub fn flush(&mut self) -> Result<()> {
         self.hand_over()?;
-        self.commands.send(Command::Flush).map_err(|_| self.gone())
+        self.commands
+            .send(Command::Flush(self.handed))
+            .map_err(|_| self.gone())
+    }
+
+    /// Messages in the file as of the last flush the writer completed.
+    pub fn flushed(&self) -> u64 {
+        self.flushed.load(Ordering::Relaxed)
     }
 
     /// Messages handed over so far per topic.
@@ -131,7 +149,11 @@ fn yield_to_the_nodes() {
     let _ = rustix::process::setpriority_process(None, 10);
 }
 
-fn write_all(mut writer: BagWriter, commands: mpsc::Receiver<Command>) -> Result<BagSummary> {
+fn write_all(
+    mut writer: BagWriter,
+    commands: mpsc::Receiver<Command>,
+    flushed: &AtomicU64,
+) -> Result<BagSummary> {
     for c in commands {
         match c {
             Command::Add(info, reply) => {
@@ -142,7 +164,10 @@ fn write_all(mut writer: BagWriter, commands: mpsc::Receiver<Command>) -> Result
                     writer.write(m.topic, m.log_ns, m.publish_ns, &m.data)?;
                 }
             }
-            Command::Flush => writer.flush()?,
+            Command::Flush(handed) => {
+                writer.flush()?;
+                flushed.store(handed, Ordering::Relaxed);
+            }
         }
     }
     Ok(writer.finish()?)

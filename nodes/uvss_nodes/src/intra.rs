@@ -104,7 +104,8 @@ struct Slot {
 #[derive(Default)]
 struct Bus {
     slots: HashMap<String, Slot>,
-    /// The DDS writers of this process's publishers: their samples arrive intra-process.
+    /// The DDS writers of this process's publishers, live or gone: their samples arrived
+    /// intra-process.
     own_writers: HashSet<Gid>,
 }
 
@@ -237,12 +238,13 @@ impl<M: 'static> TopicHandle<M> {
 }
 
 impl<M> TopicHandle<M> {
-    /// A publisher of this process is gone.
-    pub fn remove_publisher(&self, gid: Gid) {
+    /// A publisher of this process is gone. Its GUID stays known as this process's: a sample it
+    /// sent over DDS can still be in a reader's cache here (a recorder draining at shutdown took
+    /// the last step of every thruster twice), and GUIDs are never reused.
+    pub fn remove_publisher(&self) {
         self.publishers.set(self.publishers.get().saturating_sub(1));
         self.dds_writers
             .set(self.dds_writers.get().saturating_sub(1));
-        BUS.with(|bus| bus.borrow_mut().own_writers.remove(&gid));
     }
 
     /// A DDS reader of this process on the topic is gone.

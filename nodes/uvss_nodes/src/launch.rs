@@ -6,6 +6,7 @@ use std::pin::pin;
 use std::process::Stdio;
 use std::time::Duration;
 
+use crate::fault_schedule::FaultSchedule;
 use anyhow::{anyhow, bail, Context as _, Result};
 use futures::stream::{select_all, StreamExt};
 use tokio::process::{Child, Command};
@@ -71,24 +72,7 @@ pub struct LaunchOptions {
     pub faults: Vec<Fault>,
 }
 
-/// A signal for a node, `at_s` wall seconds after the plant began to step (its first odometry).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Fault {
-    pub at_s: f64,
-    /// Node name, e.g. `velocity_controller_surge`.
-    pub node: String,
-    pub signal: FaultSignal,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum FaultSignal {
-    /// SIGSTOP: the node stalls, its links go stale.
-    Stop,
-    /// SIGCONT after a stop.
-    Continue,
-    /// SIGKILL.
-    Kill,
-}
+pub use crate::fault_schedule::{Fault, FaultSignal, FaultWhen};
 
 /// What a launch observed.
 #[derive(Debug, Clone, Default)]
@@ -298,6 +282,27 @@ fn namespace_args(opts: &LaunchOptions) -> Vec<String> {
         .collect()
 }
 
+/// Sends a fault's signal to the process its node runs in, and reports it.
+fn inject(
+    fault: &Fault,
+    processes: &[Process],
+    supervision: &mut Supervision,
+    events: &mut Vec<String>,
+    failure: &mut Option<String>,
+) {
+    match processes
+        .iter()
+        .find(|p| p.plan.members.iter().any(|m| m.name == fault.node))
+    {
+        Some(p) => {
+            signal(p, fault.signal.signal());
+            let text = format!("{}: {:?} {}", fault.when, fault.signal, fault.node);
+            supervision.event(events, DiagnosticStatus::WARN, text);
+        }
+        None => *failure = Some(format!("fault for {}: no such running node", fault.node)),
+    }
+}
+
 fn signal(process: &Process, signal: rustix::process::Signal) {
     if let Some(pid) = process.pid() {
         let _ = rustix::process::kill_process(pid, signal);
@@ -421,16 +426,17 @@ fn members(
     out
 }
 
-/// The plan of a process to start again after it died at `at` s: a new bag beside the one a
-/// dead recorder left, and a new plant (at rest, step 0) for what is left of the run.
-fn respawn_plan(plan: &ProcessPlan, duration_s: f64, at: f64) -> ProcessPlan {
+/// The plan of a process to start again after it died at `at` s of wall time, when the plant
+/// had reached `sim_s` of sim time: a new bag beside the one a dead recorder left, and a new
+/// plant (at rest, step 0) for what is left of the run.
+fn respawn_plan(plan: &ProcessPlan, duration_s: f64, at: f64, sim_s: f64) -> ProcessPlan {
     let mut plan = plan.clone();
     for m in &mut plan.members {
         let (flag, value) = match m.kind.as_str() {
             "recorder" => ("-o", None),
             "plant_simulator" => (
                 "--duration",
-                Some(format!("{}", (duration_s - at).max(1.0))),
+                Some(format!("{}", (duration_s - sim_s).max(1.0))),
             ),
             _ => continue,
         };
@@ -490,7 +496,11 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
     }
     let mut own_args = vec!["--ros-args".to_string()];
     own_args.extend(namespace_args(opts));
+    // A participant of this launch's own, closed with the observer: what an earlier launch in
+    // this process observed stays with that one's (see `release_context`).
+    shell::release_context();
     let (mut observer, _) = Shell::start("uvss_launcher", own_args)?;
+    shell::release_context();
     // Each observed tuning state is one more delivery out of the suite's process per step.
     let observed = observed_dofs(opts);
     let subs: Vec<(usize, shell::Sub<TuningState>)> = DOF_NAMES
@@ -563,10 +573,8 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
         None => Box::pin(futures::stream::pending()),
     };
     let mut diagnostics = pin!(diagnostics_sub.async_stream());
-    let mut faults: std::collections::VecDeque<Fault> = opts.faults.iter().cloned().collect();
+    let mut faults = FaultSchedule::new(&opts.faults);
     let realtime = opts.run_mode == Some(RunMode::Realtime);
-    // Faults are timed from the first odometry: the plant is stepping.
-    let mut stepping_since: Option<tokio::time::Instant> = None;
     // Realtime, no respawn: when the plant died, the run still lasts until then.
     let mut plant_dead_until: Option<tokio::time::Instant> = None;
     let mut goal_pending = opts.goal;
@@ -575,6 +583,8 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
     let mut shutdown = pin!(shell::shutdown_signal());
     let mut failure: Option<String> = None;
     let mut plant_done = false;
+    // The newest sim time the odometry showed (when the launcher reads it).
+    let mut sim_s: Option<f64> = None;
     let mut drained_ticks = 0;
     let mut progress = Progress::new(opts.progress, opts.run_mode, observer.suite.control_rate_hz);
     // One timer for the whole run: a sleep made anew in every turn of the loop would never
@@ -615,33 +625,29 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                         progress.plant = Some((step, missed, suite_started.elapsed().as_secs_f64()));
                     }
                 }
+                for s in &m.status {
+                    for f in faults.diagnosed(&s.name, &s.message) {
+                        inject(&f, &processes, &mut supervision, &mut report.events, &mut failure);
+                    }
+                }
                 report.diagnostics.extend(m.status);
                 keep_newest(&mut report.diagnostics, caps.diagnostics);
             }
-            _ = tokio::time::sleep_until(stepping_since.unwrap_or(suite_started) + Duration::from_secs_f64(faults.front().map_or(0.0, |f| f.at_s))), if !faults.is_empty() && stepping_since.is_some() => {
-                if let Some(f) = faults.pop_front() {
-                    match processes.iter().find(|p| p.plan.members.iter().any(|m| m.name == f.node)) {
-                        Some(p) => {
-                            signal(p, match f.signal {
-                                FaultSignal::Stop => rustix::process::Signal::STOP,
-                                FaultSignal::Continue => rustix::process::Signal::CONT,
-                                FaultSignal::Kill => rustix::process::Signal::KILL,
-                            });
-                            supervision.event(&mut report.events, DiagnosticStatus::WARN, format!("{:.3} s: {:?} {}", f.at_s, f.signal, f.node));
-                        }
-                        None => failure = Some(format!("fault for {}: no such running node", f.node)),
-                    }
-                }
-            }
             Some(r) = rosout.next() => {
                 if let Ok((m, _)) = r {
+                    for f in faults.logged(&m.name, &m.msg) {
+                        inject(&f, &processes, &mut supervision, &mut report.events, &mut failure);
+                    }
                     report.rosout.push((m.name, m.level, m.msg));
                     keep_newest(&mut report.rosout, caps.rosout);
                 }
             }
             Some(r) = odometry.next() => {
                 if let Ok((m, _)) = r {
-                    stepping_since.get_or_insert_with(tokio::time::Instant::now);
+                    sim_s = Some(m.header.stamp.seconds());
+                    for f in faults.at_sim_time(m.header.stamp.seconds()) {
+                        inject(&f, &processes, &mut supervision, &mut report.events, &mut failure);
+                    }
                     let ready = stamp_ms(&m) >= 100 && goal_pub.readers() > 0;
                     if let Some(g) = goal_pending.filter(|_| ready) {
                         goal_pending = None;
@@ -690,7 +696,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                         // Lockstep cannot go on without it.
                         failure.get_or_insert(format!("{} died: {status}", p.plan.name));
                     } else if opts.respawn {
-                        match spawn(opts, &respawn_plan(&p.plan, opts.duration_s, at)) {
+                        match spawn(opts, &respawn_plan(&p.plan, opts.duration_s, at, sim_s.unwrap_or(at))) {
                             Ok(again) => {
                                 *p = again;
                                 supervision.respawned(&mut report.events, at, &p.plan.name);
@@ -733,6 +739,12 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
         .and_then(|p| p.child.id())
         .and_then(cpu_seconds)
         .map(|c| c / wall);
+    if let Some(f) = faults.unfired().next() {
+        failure.get_or_insert(format!(
+            "fault never fired ({}): {:?} {}",
+            f.when, f.signal, f.node
+        ));
+    }
     stop(&mut processes, &mut failure).await;
     if let Some(dir) = &opts.log_dir {
         report.published = published_counts(dir);
@@ -805,6 +817,8 @@ async fn stop(processes: &mut [Process], failure: &mut Option<String>) {
         let group = |p: &Process| p.plan.has("recorder") == recorders;
         for p in processes.iter().filter(|p| group(p)) {
             signal(p, rustix::process::Signal::TERM);
+            // A process a fault left stopped handles its SIGTERM only once continued.
+            signal(p, rustix::process::Signal::CONT);
         }
         let patience = Duration::from_secs(if recorders { 20 } else { 5 });
         for p in processes.iter_mut().filter(|p| group(p)) {

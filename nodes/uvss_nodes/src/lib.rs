@@ -7,6 +7,7 @@
 pub mod bag_thread;
 pub mod components;
 pub mod dds_log;
+pub mod fault_schedule;
 pub mod frames;
 pub mod host;
 pub mod intra;

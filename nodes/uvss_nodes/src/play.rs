@@ -135,8 +135,10 @@ pub async fn play(bag_path: &Path, opts: &PlayOptions) -> Result<PlayReport> {
             _ = &mut shutdown => return Ok(report),
             _ = tokio::time::sleep_until(at(m.log_ns)) => {}
         }
+        // Stamped with the moment it is played, as an rmw publisher stamps each sample: a reader
+        // sees the played spacing in the source timestamps, whenever it gets to the samples.
         writer
-            .async_write(RawCdr(m.data.clone()), None)
+            .async_write(RawCdr(m.data.clone()), Some(rustdds::Timestamp::now()))
             .await
             .map_err(|e| anyhow!("{}: {e:?}", m.topic()))?;
         report.messages += 1;

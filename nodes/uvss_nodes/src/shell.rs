@@ -156,6 +156,17 @@ pub fn context() -> Result<Context> {
     Ok(c)
 }
 
+/// Let go of this thread's context on `ROS_DOMAIN_ID`: the next [`context`] makes a fresh
+/// participant, and this one closes with its last user. RustDDS keeps one sample cache per
+/// topic and participant, so a reader made later on the same participant was handed what an
+/// earlier one had received: a second launch in one process saw the first's last odometry (sim
+/// time 3 s) at once, and fired its 3 s fault at the start.
+pub fn release_context() {
+    if let Ok(domain) = domain_id() {
+        CONTEXTS.with(|c| c.borrow_mut().remove(&domain));
+    }
+}
+
 /// Matched DDS endpoints of one endpoint over every node of this process's context, `count`
 /// asking one node.
 fn matched(count: impl Fn(&Node) -> usize) -> usize {
@@ -372,7 +383,7 @@ impl<M: RosMessage + Clone + 'static> Counted<M> {
 
 impl<M: serde::Serialize> Drop for Counted<M> {
     fn drop(&mut self) {
-        self.topic.remove_publisher(self.inner.gid());
+        self.topic.remove_publisher();
     }
 }
 

@@ -9,11 +9,36 @@ use common::{options, run};
 use uvss_core::param_file::RunMode;
 use uvss_core::presets::{paper, DragLaw, PaperVehicle};
 use uvss_msgs::DiagnosticStatus;
-use uvss_nodes::launch::{Fault, FaultSignal, LaunchOptions, LaunchReport, Thrusters};
+use uvss_nodes::launch::{Fault, FaultSignal, FaultWhen, LaunchOptions, LaunchReport, Thrusters};
 
-fn fault(at_s: f64, node: &str, signal: FaultSignal) -> Fault {
+/// A fault at `sim_s` seconds of sim time.
+fn fault(sim_s: f64, node: &str, signal: FaultSignal) -> Fault {
     Fault {
-        at_s,
+        when: FaultWhen::SimTime(sim_s),
+        node: node.into(),
+        signal,
+    }
+}
+
+fn pairs(said: &[(&str, &str)]) -> Vec<(String, String)> {
+    said.iter()
+        .map(|(n, t)| (n.to_string(), t.to_string()))
+        .collect()
+}
+
+/// A fault sent once each `(node, text)` pair has been logged on /rosout.
+fn fault_after_logged(said: &[(&str, &str)], node: &str, signal: FaultSignal) -> Fault {
+    Fault {
+        when: FaultWhen::Logged(pairs(said)),
+        node: node.into(),
+        signal,
+    }
+}
+
+/// A fault sent once each `(node, text)` pair has been a /diagnostics status message.
+fn fault_after_diagnosed(said: &[(&str, &str)], node: &str, signal: FaultSignal) -> Fault {
+    Fault {
+        when: FaultWhen::Diagnosed(pairs(said)),
         node: node.into(),
         signal,
     }
@@ -87,14 +112,32 @@ fn back_at_setpoint(report: &LaunchReport) {
 
 #[test]
 fn watchdogs_fire_and_recover() {
+    // Each stall lasts until the suite has reported it, however long that takes on a loaded
+    // machine; a stall the watchdogs miss leaves its continue unfired, and the run fails.
+    let mut stale: Vec<(String, &str)> = ["surge", "sway", "heave", "roll", "pitch", "yaw"]
+        .iter()
+        .map(|dof| (format!("velocity_controller_{dof}"), "feedback stale"))
+        .collect();
+    stale.push(("spatial_attitude_controller".into(), "odometry stale"));
+    let stale: Vec<(&str, &str)> = stale.iter().map(|(n, t)| (n.as_str(), *t)).collect();
     let faults = vec![
-        // A stalled thruster controller: the plant zeroes that thruster, then takes it back.
+        // A stalled thruster controller: the plant zeroes that thruster, reports it as ERROR on
+        // /diagnostics, then takes it back.
         fault(2.0, "thruster_controller_surge", FaultSignal::Stop),
-        fault(3.3, "thruster_controller_surge", FaultSignal::Continue),
+        fault_after_diagnosed(
+            &[("plant_simulator", "zeroed by the watchdog: surge")],
+            "thruster_controller_surge",
+            FaultSignal::Continue,
+        ),
         // A stalled plant: every velocity controller sees stale feedback, the spatial-attitude
         // controller stale odometry and aborts the goal.
-        fault(4.5, "plant_simulator", FaultSignal::Stop),
-        fault(5.8, "plant_simulator", FaultSignal::Continue),
+        fault_after_logged(
+            &[("plant_simulator", "surge thruster: commands again")],
+            "plant_simulator",
+            FaultSignal::Stop,
+        ),
+        // (Each logs the stall when it sees it, and reports it on /diagnostics after.)
+        fault_after_diagnosed(&stale, "plant_simulator", FaultSignal::Continue),
     ];
     let report = realtime_run("watchdogs", 7.0, &[], faults, |o| {
         o.goal = Some([3.0, 0.0, 0.0, 0.0])
@@ -118,8 +161,7 @@ fn watchdogs_fire_and_recover() {
         "{:?}",
         report.rosout
     );
-    // The stalled thruster was reported as ERROR on /diagnostics: it stayed zeroed for longer
-    // than the diagnostics period (stopped 1.3 s, watchdog 0.1 s, reports every 1 s).
+    // The stalled thruster was reported as ERROR on /diagnostics (the stall lasted until then).
     assert!(
         diagnosed(
             &report,
@@ -242,7 +284,6 @@ fn killed_nodes_are_respawned_and_a_velocity_controller_keeps_its_c() {
     }
     // The surge controller's states: a gap where it was dead, then the C it had.
     let states = &report.tuning[0];
-    // (Faults are timed from the plant's start, before the graph has formed: sim time lags.)
     let gaps: Vec<u64> = states
         .windows(2)
         .map(|w| w[1].header.stamp.nanos() - w[0].header.stamp.nanos())

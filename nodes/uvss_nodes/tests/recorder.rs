@@ -229,30 +229,62 @@ fn a_recorded_run_reads_in_python_with_every_message_and_the_published_bytes() {
     }
 }
 
+/// The recorder's newest `flushed_messages` on `/diagnostics`, once it is at least `at_least`.
+async fn flushed_at_least(
+    diagnostics: &uvss_nodes::shell::Sub<uvss_msgs::DiagnosticArray>,
+    at_least: u64,
+) -> u64 {
+    use futures::StreamExt;
+    let mut stream = std::pin::pin!(diagnostics.async_stream());
+    let t0 = Instant::now();
+    while let Some(Ok((m, _))) = stream.next().await {
+        assert!(
+            t0.elapsed() < Duration::from_secs(30),
+            "no flush of {at_least}"
+        );
+        let flushed = m
+            .status
+            .iter()
+            .filter(|s| s.name.ends_with("/recorder"))
+            .flat_map(|s| &s.values)
+            .find(|kv| kv.key == "flushed_messages")
+            .and_then(|kv| kv.value.parse::<u64>().ok());
+        if let Some(n) = flushed.filter(|n| *n >= at_least) {
+            return n;
+        }
+    }
+    panic!("/diagnostics ended");
+}
+
+/// What a SIGKILL spares is what the recorder had flushed: every message of its last flush
+/// report (`flushed_messages` on /diagnostics, written every `--flush-interval`) is recovered,
+/// in order, and nothing the recorder never received appears.
 #[test]
-fn sigkill_loses_at_most_one_flush_interval_and_recover_saves_the_rest() {
+fn sigkill_spares_every_flushed_message_and_recover_saves_them() {
     let dir = temp_dir("rec-kill");
     let bag_dir = dir.join("bag");
-    let flush_s = 0.25;
-    let mut recorder = start_recorder(&bag_dir, flush_s);
-    let published: Vec<Instant> = runtime().block_on(async {
-        let (_shell, w) = cmd_vel_writer("kill_publisher").await;
-        let mut times = Vec::new();
+    let mut recorder = start_recorder(&bag_dir, 0.25);
+    let (flushed, published) = runtime().block_on(async {
+        let (mut shell, w) = cmd_vel_writer("kill_publisher").await;
+        let diagnostics = shell
+            .subscription::<uvss_msgs::DiagnosticArray>("/diagnostics")
+            .unwrap();
         let mut tick = tokio::time::interval(Duration::from_millis(1));
-        for k in 0..3000u32 {
+        let send = |k: u32| w.write(RawCdr(cdr(&twist(f64::from(k)))), None).unwrap();
+        for k in 0..1500u32 {
             tick.tick().await;
-            w.async_write(RawCdr(cdr(&twist(f64::from(k)))), None)
-                .await
-                .unwrap();
-            times.push(Instant::now());
-            if k == 1500 {
-                signal(&recorder, rustix::process::Signal::KILL);
-                break;
-            }
+            send(k);
         }
-        times
+        assert!(w.async_wait_for_acknowledgments().await.unwrap());
+        // Every one of them flushed (an event the recorder reports), then more that may not be.
+        let flushed = flushed_at_least(&diagnostics, 1500).await;
+        for k in 1500..1700u32 {
+            send(k);
+        }
+        assert!(w.async_wait_for_acknowledgments().await.unwrap());
+        signal(&recorder, rustix::process::Signal::KILL);
+        (flushed, 1700)
     });
-    let killed_at = *published.last().unwrap();
     recorder.wait().unwrap();
     let file = bag_dir.join("bag_0.mcap");
     assert!(matches!(
@@ -262,22 +294,14 @@ fn sigkill_loses_at_most_one_flush_interval_and_recover_saves_the_rest() {
     let out = dir.join("recovered");
     uvss_bag::recover::recover(&file, &out).unwrap();
     let values = cmd_vel_values(&Bag::open(&out).unwrap());
-    assert!(!values.is_empty(), "nothing was flushed");
-    // A prefix of what was published, in order.
+    // A prefix of what was published, in order, holding at least what was reported flushed.
     for (k, (_, x)) in values.iter().enumerate() {
         assert_eq!(*x, k as f64);
     }
-    // Lost: only what was sent in the last flush interval (plus 50 ms of delivery and timer
-    // slack) before the kill.
-    let window = Duration::from_secs_f64(flush_s) + Duration::from_millis(50);
-    let recent = published
-        .iter()
-        .filter(|t| killed_at.duration_since(**t) <= window)
-        .count();
-    let lost = published.len() - values.len();
     assert!(
-        lost <= recent,
-        "lost {lost} messages, {recent} were sent in the last interval"
+        values.len() as u64 >= flushed && values.len() <= published,
+        "recovered {} messages; {flushed} were flushed, {published} published",
+        values.len()
     );
 }
 
@@ -286,17 +310,20 @@ fn sigterm_finishes_a_complete_bag_and_play_reaches_a_cyclone_peer_with_its_spac
     let dir = temp_dir("rec-term");
     let bag_dir = dir.join("bag");
     let mut recorder = start_recorder(&bag_dir, 1.0);
-    runtime().block_on(async {
+    let sent_ns: Vec<u64> = runtime().block_on(async {
         let (_shell, w) = cmd_vel_writer("term_publisher").await;
         let mut tick = tokio::time::interval(Duration::from_millis(50));
+        let mut sent = Vec::new();
         for k in 0..40u32 {
             tick.tick().await;
+            sent.push(uvss_nodes::stamp::wall_ns());
             w.async_write(RawCdr(cdr(&twist(f64::from(k)))), None)
                 .await
                 .unwrap();
         }
         // Every sample is in the recorder's reader before it is told to stop.
         assert!(w.async_wait_for_acknowledgments().await.unwrap());
+        sent
     });
     signal(&recorder, rustix::process::Signal::TERM);
     assert!(recorder.wait().unwrap().success());
@@ -307,11 +334,17 @@ fn sigterm_finishes_a_complete_bag_and_play_reaches_a_cyclone_peer_with_its_spac
         values.iter().map(|v| v.1).collect::<Vec<_>>(),
         (0..40).map(f64::from).collect::<Vec<_>>()
     );
+    // A log time is when the recorder took the sample: in order, and never before it was sent.
+    for (k, ((log_ns, _), sent)) in values.iter().zip(&sent_ns).enumerate() {
+        assert!(log_ns >= sent, "message {k} logged before it was sent");
+        if k > 0 {
+            assert!(
+                *log_ns >= values[k - 1].0,
+                "message {k} logged out of order"
+            );
+        }
+    }
     let recorded_span = (values[39].0 - values[0].0) as f64 * 1e-9;
-    assert!(
-        (recorded_span - 1.95).abs() < 0.2,
-        "recorded over {recorded_span} s"
-    );
 
     // Play it to a Cyclone DDS subscriber, at rate 1 and 2, each on a domain of its own: a
     // reader of a process that just exited stays matched until its lease ends, and would

@@ -352,6 +352,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
                 diagnostics.publish(&shell, stamp, level, message, &[
                     ("topics", rec.topics.len().to_string()),
                     ("messages", recorded.to_string()),
+                    ("flushed_messages", rec.writer.flushed().to_string()),
                     ("unreadable_samples", rec.unreadable.to_string()),
                 ]).await;
             }
