@@ -51,13 +51,33 @@ fn hostile_input_is_rejected_reported_and_harmless() {
             "no warning from {node} containing {text:?}"
         );
     }
-    assert!(
-        report
+    // Rejections are counted: every rejection warning carries the node's count so far, which
+    // includes the rejection warned about, so a node's k-th warning says at least k and the
+    // counts only grow.
+    for node in [
+        "spatial_attitude_controller",
+        "velocity_controller_surge",
+        "thruster_controller_surge",
+        "plant_simulator",
+    ] {
+        let counts: Vec<u64> = report
             .rosout
             .iter()
-            .any(|(_, _, m)| m.contains("rejected inputs: ")),
-        "rejections are counted"
-    );
+            .filter(|(n, _, _)| n.ends_with(node))
+            .filter_map(|(_, _, m)| {
+                m.rsplit_once("(rejected inputs: ")?
+                    .1
+                    .strip_suffix(')')?
+                    .parse()
+                    .ok()
+            })
+            .collect();
+        assert!(!counts.is_empty(), "{node}: no counted rejection");
+        for (k, n) in counts.iter().enumerate() {
+            assert!(*n > k as u64, "{node}: warning {} says {n} rejected", k + 1);
+        }
+        assert!(counts.windows(2).all(|w| w[0] < w[1]), "{node}: {counts:?}");
+    }
     // Nothing non-finite reached the surge controller, and its step is unharmed.
     let surge = &report.tuning[0];
     assert!(surge
