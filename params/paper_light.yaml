@@ -8,6 +8,7 @@
     step_timeout_s: 0.5
     plant_substeps: 4
     input_timeout_s: 0.1
+    thread_priority: 50
 plant_simulator:
   ros__parameters:
     vehicle:

@@ -60,9 +60,9 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Start the node suite (every node its own process) and run it.
+    /// Start the node suite (composed in one container by default; see --layout) and run it.
     Launch(LaunchArgs),
-    /// The paper's light-vehicle step over DDS in lockstep, every node its own process,
+    /// The paper's light-vehicle step in lockstep, composed (every node in one container),
     /// loopback-only, recorded into a bag under `bags/`; prints the bag's path and its analysis.
     Demo {
         #[arg(long, default_value = "out/launch")]

@@ -17,13 +17,14 @@ use crate::presets::VehicleSet;
 
 /// Parameters every node of the suite has (usually set once in `/**`), read by
 /// [`ParamFile::suite`] and not part of the per-node typed parameters.
-const ROS_NODE_PARAMETERS: [&str; 6] = [
+const ROS_NODE_PARAMETERS: [&str; 7] = [
     "use_sim_time",
     "control_rate_hz",
     "run_mode",
     "step_timeout_s",
     "plant_substeps",
     "input_timeout_s",
+    "thread_priority",
 ];
 
 /// How the plant advances.
@@ -55,6 +56,11 @@ pub struct SuiteParams {
     /// tuning and commands u = 0; the spatial-attitude controller aborts a goal on stale
     /// odometry. All of it is warned about on `/rosout` and counted on `/diagnostics`.
     pub input_timeout_s: f64,
+    /// Realtime: the SCHED_FIFO priority (1–99) of the thread that runs a process's nodes and
+    /// of the plant's pacer, as ros2_control's loop runs (its default, 50); 0 leaves the
+    /// scheduling alone. Refused without CAP_SYS_NICE or an rtprio limit: warned, and the run
+    /// goes on at normal priority.
+    pub thread_priority: u32,
 }
 
 impl Default for SuiteParams {
@@ -66,6 +72,7 @@ impl Default for SuiteParams {
             step_timeout_s: 0.5,
             plant_substeps: 4,
             input_timeout_s: 0.1,
+            thread_priority: 50,
         }
     }
 }
@@ -76,6 +83,13 @@ impl SuiteParams {
         c.open("control_rate_hz", self.control_rate_hz, 1.0, 100_000.0)?;
         c.open("step_timeout_s", self.step_timeout_s, 0.0, 3600.0)?;
         c.open("input_timeout_s", self.input_timeout_s, 0.0, 3600.0)?;
+        if self.thread_priority > 99 {
+            return Err(ParamError::OutOfRange {
+                name: c.name("thread_priority"),
+                value: f64::from(self.thread_priority),
+                bound: "an integer from 0 to 99".into(),
+            });
+        }
         if !(1..=1000).contains(&self.plant_substeps) {
             return Err(ParamError::OutOfRange {
                 name: c.name("plant_substeps"),

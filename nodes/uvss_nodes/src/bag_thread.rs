@@ -141,11 +141,13 @@ impl BagThread {
     }
 }
 
-/// Lower this thread's scheduling priority (nice 10; Linux's nice is per thread, and zstd's
+/// Lower this thread's scheduling priority (normal scheduling if it inherited realtime from the
+/// container's thread, then nice 10; Linux's nice is per thread, and zstd's
 /// compression workers, started from this thread, inherit it), so that on a loaded machine the
 /// container's nodes run before the bag's compression, which can wait. A failure changes only
 /// the timing, so it is ignored.
 fn yield_to_the_nodes() {
+    crate::priority::make_this_thread_normal();
     let _ = rustix::process::setpriority_process(None, 10);
 }
 

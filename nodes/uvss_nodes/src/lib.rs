@@ -19,6 +19,7 @@ pub mod names;
 pub mod node_util;
 pub mod pacer;
 pub mod play;
+pub mod priority;
 pub mod raw;
 pub mod ros_args;
 pub mod shell;

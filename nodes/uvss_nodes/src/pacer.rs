@@ -20,13 +20,16 @@ pub struct Pacer {
 }
 
 impl Pacer {
-    pub fn start(period: Duration) -> std::io::Result<Self> {
+    /// Ticks every `period`, from a thread at realtime `priority` where the system allows it
+    /// (0: normal; see [`crate::priority`]; a refusal was reported by the node's own thread).
+    pub fn start(period: Duration, priority: u32) -> std::io::Result<Self> {
         let (tx, ticks) = watch::channel(0u64);
         let stop = Arc::new(AtomicBool::new(false));
         let stopped = Arc::clone(&stop);
         std::thread::Builder::new()
             .name("uvss pacer".into())
             .spawn(move || {
+                let _ = crate::priority::make_this_thread_realtime(priority);
                 let mut next = Instant::now();
                 let mut n = 0u64;
                 while !stopped.load(Ordering::Relaxed) {
@@ -72,7 +75,7 @@ mod tests {
             .build()
             .unwrap_or_else(|e| panic!("{e}"));
         let n = rt.block_on(async {
-            let mut p = Pacer::start(Duration::from_millis(1)).unwrap_or_else(|e| panic!("{e}"));
+            let mut p = Pacer::start(Duration::from_millis(1), 0).unwrap_or_else(|e| panic!("{e}"));
             let start = Instant::now();
             let mut n = 0;
             while start.elapsed() < Duration::from_millis(500) {

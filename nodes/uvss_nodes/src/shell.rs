@@ -590,29 +590,36 @@ impl Shell {
         let node_name = NodeName::new(resolver.namespace(), &name)
             .map_err(|e| anyhow!("node name `{namespace}/{name}`: {e:?}"))?;
         let node_options = options(&params, &name)?.enable_rosout(true);
+        // Before the participant exists: its DDS threads, started from this thread, inherit
+        // the realtime priority (a node's samples to readers outside go through them; at normal
+        // priority under load they held the loop up).
+        let refused = (suite.run_mode == uvss_core::param_file::RunMode::Realtime)
+            .then(|| crate::priority::make_this_thread_realtime(suite.thread_priority).err())
+            .flatten();
         let context = context()?;
         let node = context
             .new_node(node_name, node_options)
             .map_err(|e| anyhow!("cannot create node {name}: {e:?}"))?;
         let node = Rc::new(RefCell::new(node));
         NODES.with(|n| n.borrow_mut().push(Rc::downgrade(&node)));
-        Ok((
-            Shell {
-                node,
-                context,
-                name,
-                resolver,
-                params,
-                suite,
-                ros_args: ros,
-                recorders,
-                recorded,
-                published: Default::default(),
-                rejected: std::cell::Cell::new(0),
-                reject_warned: Default::default(),
-            },
-            own,
-        ))
+        let shell = Shell {
+            node,
+            context,
+            name,
+            resolver,
+            params,
+            suite,
+            ros_args: ros,
+            recorders,
+            recorded,
+            published: Default::default(),
+            rejected: std::cell::Cell::new(0),
+            reject_warned: Default::default(),
+        };
+        if let Some(e) = refused {
+            shell.warn(&e);
+        }
+        Ok((shell, own))
     }
 
     fn topic<M: RosMessage>(&self, name: &str, qos: &QosProfile) -> Result<rustdds::Topic> {

@@ -271,7 +271,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     let mut pacer = match suite.run_mode {
         RunMode::Lockstep => None,
         RunMode::Realtime => Some(
-            crate::pacer::Pacer::start(period)
+            crate::pacer::Pacer::start(period, suite.thread_priority)
                 .map_err(|e| anyhow!("cannot start the realtime pacer: {e}"))?,
         ),
     };
