@@ -341,6 +341,12 @@ fn members(
             }
         ));
     }
+    if opts.layout == layout::Layout::Isolated {
+        // Fifteen participants whose DDS traffic is most of two cores: at realtime priority
+        // they took the machine from everything else (a Cyclone peer listed no node within
+        // 5 s; under load the launcher saw a death 3 s late).
+        common.push("thread_priority:=0".into());
+    }
     let mut plant_params = common.clone();
     let mut thruster_params = common.clone();
     match opts.thrusters {

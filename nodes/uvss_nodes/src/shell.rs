@@ -590,9 +590,9 @@ impl Shell {
         let node_name = NodeName::new(resolver.namespace(), &name)
             .map_err(|e| anyhow!("node name `{namespace}/{name}`: {e:?}"))?;
         let node_options = options(&params, &name)?.enable_rosout(true);
-        // Before the participant exists: its DDS threads, started from this thread, inherit
-        // the realtime priority (a node's samples to readers outside go through them; at normal
-        // priority under load they held the loop up).
+        // Before the participant exists: its DDS threads, started from this thread, inherit the
+        // realtime priority. A process's samples to and from other processes go through them:
+        // at normal priority the split layout missed 79.6 % of its steps, 0.6 % with them at it.
         let refused = (suite.run_mode == uvss_core::param_file::RunMode::Realtime)
             .then(|| crate::priority::make_this_thread_realtime(suite.thread_priority).err())
             .flatten();

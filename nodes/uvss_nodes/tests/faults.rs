@@ -242,7 +242,9 @@ fn killed_nodes_are_respawned_and_a_velocity_controller_keeps_its_c() {
         fault(5.0, "spatial_attitude_controller", FaultSignal::Kill),
         fault(5.5, "recorder", FaultSignal::Kill),
     ];
-    let report = realtime_run("respawn", 8.0, &["surge=-1@0.3"], faults, |o| {
+    // Kills from 4 s to 5.5 s of sim time, then 4.5 s to settle (a respawn under load takes a
+    // second or two of wall time, while sim time goes on).
+    let report = realtime_run("respawn", 10.0, &["surge=-1@0.3"], faults, |o| {
         o.respawn = true;
         o.record = Some(o.log_dir.clone().unwrap().parent().unwrap().join("bag"));
     });
