@@ -16,7 +16,12 @@ use uvss_nodes::launch::Thrusters;
 fn hostile_input_is_rejected_reported_and_harmless() {
     let suite = std::thread::spawn(|| {
         let set = paper(PaperVehicle::Light, DragLaw::Quadratic);
-        common::run_suite(&set, "hostile", 6.0, &["surge=-1.0@0.0"], Thrusters::Ideal)
+        let mut opts = common::options(&set, "hostile", 6.0, &["surge=-1.0@0.0"], Thrusters::Ideal);
+        // In real time: a lockstep suite runs its 6 s of sim time in a fraction of a second
+        // and could end before the peer's 3 s of junk reached every node (a run saw no
+        // undecodable thruster command at the plant).
+        opts.run_mode = Some(uvss_core::param_file::RunMode::Realtime);
+        common::run(&opts)
     });
     let peer = common::python_peer("hostile_peer.py", &["--seconds", "3"]);
     assert!(
