@@ -49,12 +49,14 @@ impl Pacer {
         Ok(Self { ticks, stop })
     }
 
-    /// The next tick (at once if one came since the last call; ticks missed meanwhile are one).
-    pub async fn tick(&mut self) {
+    /// The next tick (at once if one came since the last call; ticks missed meanwhile are one):
+    /// the number of periods the pacer has counted since its start.
+    pub async fn tick(&mut self) -> u64 {
         if self.ticks.changed().await.is_err() {
             // The pacer thread is gone: nothing will tick again.
             std::future::pending::<()>().await;
         }
+        *self.ticks.borrow_and_update()
     }
 }
 
@@ -74,18 +76,23 @@ mod tests {
             .enable_all()
             .build()
             .unwrap_or_else(|e| panic!("{e}"));
-        let n = rt.block_on(async {
+        let (counted, elapsed) = rt.block_on(async {
             let mut p = Pacer::start(Duration::from_millis(1), 0).unwrap_or_else(|e| panic!("{e}"));
             let start = Instant::now();
-            let mut n = 0;
+            let mut counted = 0;
             while start.elapsed() < Duration::from_millis(500) {
-                p.tick().await;
-                n += 1;
+                counted = p.tick().await;
             }
-            n
+            (counted, start.elapsed())
         });
-        // A tokio interval of 1 ms gives about 2 ticks per 2 ms here (a stretched period shows
-        // as fewer); the pacer gives one per millisecond, a tick or two lost to scheduling.
-        assert!((480..=501).contains(&n), "{n} ticks in 500 ms");
+        // The pacer counts periods against absolute deadlines: a late wake-up of its thread or of
+        // the loop (a loaded machine) delays ticks but loses none, so the count follows the wall
+        // clock (a tokio interval of 1 ms stretched each period and counted about one per 2 ms
+        // here). Only a stall of more than 50 ms would restart the count from then.
+        let periods = elapsed.as_secs_f64() * 1000.0;
+        assert!(
+            (counted as f64 - periods).abs() <= 5.0,
+            "{counted} ticks counted in {periods:.1} ms"
+        );
     }
 }

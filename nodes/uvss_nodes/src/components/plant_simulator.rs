@@ -128,7 +128,9 @@ async fn publish_step(
 /// (after a stall the pacer goes on from now rather than replaying the missed ticks).
 async fn due(pacer: &mut Option<crate::pacer::Pacer>, deadline: tokio::time::Instant) {
     match pacer {
-        Some(p) => p.tick().await,
+        Some(p) => {
+            p.tick().await;
+        }
         None => tokio::time::sleep_until(deadline).await,
     }
 }
