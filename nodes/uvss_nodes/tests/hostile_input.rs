@@ -114,6 +114,9 @@ fn a_flood_of_ten_thousand_bad_messages_is_counted_harmless_and_recorded() {
     let mut opts = common::options(&set, "flood", 8.0, &["surge=-1.0@0.0"], Thrusters::Ideal);
     let bag = opts.log_dir.clone().unwrap().parent().unwrap().join("bag");
     opts.record = Some(bag.clone());
+    // In real time, as the hostile test above: a lockstep suite could end while the burst was
+    // still in its readers (under load a node counted 2584 of 7144).
+    opts.run_mode = Some(uvss_core::param_file::RunMode::Realtime);
     let started = std::time::Instant::now();
     let suite = std::thread::spawn(move || common::run(&opts));
     // Readers per topic: the suite's and the recorder's (odometry: also the launcher's).
