@@ -139,6 +139,7 @@ fn a_flood_of_ten_thousand_bad_messages_is_counted_harmless_and_recorded() {
         "{}",
         String::from_utf8_lossy(&peer.stderr)
     );
+    let peer_done = started.elapsed();
     let sent: std::collections::BTreeMap<String, u64> =
         serde_json::from_slice(&peer.stdout).unwrap();
     assert_eq!(sent.values().sum::<u64>(), 10_000);
@@ -176,49 +177,47 @@ fn a_flood_of_ten_thousand_bad_messages_is_counted_harmless_and_recorded() {
             assert!(c.is_some_and(f64::is_finite), "{topic}: command {c:?}");
         }
     }
-    // Every bad message a node takes is counted. The peer starts once every reader has matched,
-    // DDS resends what is lost on reliable topics and a node's reliable reader keeps 5,000 (more
-    // than the burst on any topic) until taken; best-effort topics may lose samples to the burst.
+    // Every bad message sent to a node is counted, exactly. Why nothing can be missing: the
+    // peer starts once every reader has matched (a volatile write before that is lost); its
+    // reliable keep-all writers resend what is lost and return from `wait_for_acks` only when
+    // every sample is in the readers' histories, which keep 5,000 (more than the burst on any
+    // topic); the best-effort bursts (about one sample per ms per topic) stay far below
+    // loopback's socket buffers; and the nodes, stepping every millisecond in real time, take
+    // all that is in their readers, which the check below shows happened before they stopped.
     let to = |t: &str| sent.get(&format!("rt/uuv/{t}")).copied().unwrap_or(0);
     let rejected = |node: &str| last_diagnostic(&report, node, "rejected_inputs");
-    // Not exact: in 2 of 5 runs a node counted about 8 % fewer than a reliable keep-all writer
-    // sent, its reader keeping 5,000, more than the burst; where RustDDS loses them is not found.
-    let most_of = |counted: u64, sent: u64, who: &str| {
-        assert!(
-            counted <= sent && counted as f64 >= 0.9 * sent as f64,
-            "{who}: counted {counted} of {sent}"
+    assert!(
+        peer_done + std::time::Duration::from_secs(1) < wall,
+        "the burst ended at {peer_done:?}, too near the suite's end at {wall:?} for every \
+         sample to have been taken"
+    );
+    let counted = |node: &str, topics: &[&str]| {
+        let sent: u64 = topics.iter().map(|t| to(t)).sum();
+        assert_eq!(
+            rejected(node),
+            sent,
+            "{node}: counted of the {sent} sent on {topics:?}"
         );
     };
-    most_of(
-        rejected("spatial_attitude_controller"),
-        to("cmd_vel") + to("goal_pose") + to("odometry"),
+    counted(
         "spatial_attitude_controller",
+        &["cmd_vel", "goal_pose", "odometry"],
     );
     for dof in ["sway", "heave", "roll", "pitch", "yaw"] {
-        let node = format!("velocity_controller_{dof}");
-        most_of(rejected(&node), to("velocity_setpoint"), &node);
-    }
-    let surge = rejected("velocity_controller_surge");
-    assert!(
-        surge > to("velocity_setpoint") && surge <= to("velocity_setpoint") + to("surge/feedback"),
-        "velocity_controller_surge: {surge}"
-    );
-    // The peer's best-effort samples reach a RustDDS reader twice (measured: the surge thruster
-    // controller counted 1428 undecodable samples of 714 sent, with a participant of its own;
-    // RustDDS's best-effort readers keep no sequence numbers). A decodable duplicate is dropped
-    // by its writer and sequence number (`intra::Dedup`); an undecodable one carries neither, so
-    // it is counted as often as it came: at most twice.
-    for (node, topic) in [
-        ("thruster_controller_surge", "surge/control"),
-        ("plant_simulator", "surge/thruster_command"),
-    ] {
-        let n = rejected(node);
-        assert!(
-            n > 0 && n <= 2 * to(topic),
-            "{node}: counted {n} of {}",
-            to(topic)
+        counted(
+            &format!("velocity_controller_{dof}"),
+            &["velocity_setpoint"],
         );
     }
+    counted(
+        "velocity_controller_surge",
+        &["velocity_setpoint", "surge/feedback"],
+    );
+    counted(
+        "thruster_controller_surge",
+        &["surge/control", "surge/feedback"],
+    );
+    counted("plant_simulator", &["surge/thruster_command"]);
     // A flood of one kind is warned about once a second, not once a message.
     let mut warnings: std::collections::BTreeMap<(String, String), u64> = Default::default();
     for (node, level, msg) in &report.rosout {
@@ -236,31 +235,15 @@ fn a_flood_of_ten_thousand_bad_messages_is_counted_harmless_and_recorded() {
         );
     }
     // The run's bag is complete: every topic holds all the suite sent (its recorder takes the
-    // container's topics in-process) and, reliable ones, all the peer sent; best-effort ones at
-    // most what the peer sent.
+    // container's topics in-process) and all the peer sent, by the reasoning above.
     for t in b.topics().unwrap() {
         let own = report.published.get(&t.name).copied().unwrap_or(0);
         let peer = to(t.name.trim_start_matches("/uuv/"));
-        let reliable = uvss_bag::Qos::from_yaml(&t.qos_yaml).unwrap().reliable;
-        if reliable {
-            // The suite's own messages come in-process: all of them. The peer's reliable burst
-            // loses some at RustDDS's readers as at the nodes' (88.6 % of /uuv/cmd_vel recorded
-            // in one run; the cause is not found), hence a bound, not equality.
-            assert!(
-                t.count >= own
-                    && t.count <= own + peer
-                    && (t.count - own) as f64 >= 0.85 * peer as f64,
-                "{}: {} of {own} + {peer}",
-                t.name,
-                t.count
-            );
-        } else {
-            assert!(
-                t.count >= own && t.count <= own + peer,
-                "{}: {} of {own} + {peer}",
-                t.name,
-                t.count
-            );
-        }
+        assert_eq!(
+            t.count,
+            own + peer,
+            "{}: recorded of {own} + {peer}",
+            t.name
+        );
     }
 }
