@@ -18,7 +18,7 @@ mutations=(
   "the recorder reports one message more flushed than it flushed @@ nodes/uvss_nodes/src/bag_thread.rs @@ flushed.store(handed, Ordering::Relaxed); @@ flushed.store(handed + 1, Ordering::Relaxed); @@ -p uvss_nodes --test recorder sigkill"
   "the Cyclone peer reads no odometry @@ tests/peer/interop_peer.py @@ Topic(dp, \"rt/uuv/odometry\", Odometry) @@ Topic(dp, \"rt/uuv/no_odometry\", Odometry) @@ -p uvss_nodes --test interop_cyclone composed_suite_light"
   "the plant stops reporting a zeroed thruster on /diagnostics @@ nodes/uvss_nodes/src/components/plant_simulator.rs @@ format!(\"thrusters zeroed by the watchdog: {}\" @@ format!(\"thrusters off: {}\" @@ -p uvss_nodes --test faults watchdogs"
-  "a node leaves every 1000th rejection uncounted @@ nodes/uvss_nodes/src/shell.rs @@ self.rejected.set(self.rejected.get() + 1); @@ self.rejected.set(self.rejected.get() + u64::from(self.rejected.get() % 1000 != 999)); @@ -p uvss_nodes --test hostile_input a_flood"
+  "a node leaves its rejections of linear.y uncounted @@ nodes/uvss_nodes/src/shell.rs @@ self.rejected.set(self.rejected.get() + 1); @@ self.rejected.set(self.rejected.get() + u64::from(!what.contains(\"linear.y\"))); @@ -p uvss_nodes --test hostile_input a_flood"
   "the recorder loses each DDS writer's 500th sample @@ nodes/uvss_nodes/src/components/recorder.rs @@ || !seen.fresh(writer, id.sequence_number.into()) @@ || !seen.fresh(writer, id.sequence_number.into()) || i64::from(id.sequence_number) == 500 @@ -p uvss_nodes --test hostile_input a_flood"
   "rejected inputs are not counted @@ nodes/uvss_nodes/src/shell.rs @@ self.rejected.set(self.rejected.get() + 1); @@ self.rejected.set(self.rejected.get()); @@ -p uvss_nodes --test hostile_input hostile_input_is_rejected"
 )
