@@ -479,6 +479,19 @@ fn keep_newest<T>(v: &mut Vec<T>, cap: usize) {
 
 /// Start the suite, run it for `opts.duration_s` sim seconds (or until SIGINT/SIGTERM when it is
 /// infinite), shut it down and report.
+/// After the plant is done, how long the observer waits at most for the controllers' last
+/// tuning states.
+const TUNING_DRAIN: Duration = Duration::from_secs(3);
+
+/// The sim time of the plant's last step, from the summary it writes when done, ns.
+fn plant_final_ns(stats: &std::path::Path) -> Option<u64> {
+    let text = std::fs::read_to_string(stats).ok()?;
+    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+    let s = v.get("sim_seconds")?.as_f64()?;
+    // Stamps are whole nanoseconds of k / rate; the summary prints six decimals.
+    Some((s * 1e9 - 1e3).max(0.0) as u64)
+}
+
 pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
     if let Some(dir) = &opts.log_dir {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
@@ -591,7 +604,9 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
     let mut plant_done = false;
     // The newest sim time the odometry showed (when the launcher reads it).
     let mut sim_s: Option<f64> = None;
-    let mut drained_ticks = 0;
+    // Once the plant is done: until when the observer waits for the last tuning states.
+    let mut drain_until: Option<tokio::time::Instant> = None;
+    let mut newest_tuning_ns: [Option<u64>; 6] = [None; 6];
     let mut progress = Progress::new(opts.progress, opts.run_mode, observer.suite.control_rate_hz);
     // One timer for the whole run: a sleep made anew in every turn of the loop would never
     // fire while messages keep arriving.
@@ -620,6 +635,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
             _ = tokio::time::sleep_until(plant_dead_until.unwrap_or_else(tokio::time::Instant::now)), if plant_dead_until.is_some() => break,
             Some((i, r)) = streams.next() => {
                 if let Ok((m, _)) = r {
+                    newest_tuning_ns[i] = newest_tuning_ns[i].max(Some(m.header.stamp.nanos()));
                     report.tuning[i].push(m);
                     report.tuning_received[i] += 1;
                     keep_newest(&mut report.tuning[i], caps.tuning);
@@ -719,9 +735,13 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                 }
                 if failure.is_some() { break; }
                 if plant_done {
-                    drained_ticks += 1;
-                    // Every step the plant finished has its tuning state after a tick or two.
-                    if drained_ticks >= 2 {
+                    // Done when every observed controller's tuning state of the plant's last
+                    // step is in (a reliable sample lost on the way waits for its writer's next
+                    // heartbeat), or after a bounded wait (a controller may be dead or stopped).
+                    let deadline = *drain_until.get_or_insert_with(|| tokio::time::Instant::now() + TUNING_DRAIN);
+                    let last_ns = plant_final_ns(&stats);
+                    let all_in = last_ns.is_some_and(|last| subs.iter().all(|(i, _)| newest_tuning_ns[*i].is_some_and(|n| n >= last)));
+                    if all_in || tokio::time::Instant::now() >= deadline {
                         break;
                     }
                 }

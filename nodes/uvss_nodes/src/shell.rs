@@ -337,6 +337,13 @@ impl<M: RosMessage + Clone + 'static> Counted<M> {
         if outside > 0 {
             outside = outside.saturating_sub(self.foreign_typed_readers());
         }
+        if outside == 0 && self.outside.get().1 {
+            // ros2-client keeps the matches per node, filled by whichever node's spinner took
+            // the participant's match event, so a node that ended (a plant done with its run)
+            // took its share with it: the last tuning state of a run never reached the
+            // launcher. A drop to none is checked in the discovery data.
+            outside = self.discovered_outside_readers();
+        }
         self.outside.set((std::time::Instant::now(), outside > 0));
         outside
     }
@@ -350,8 +357,7 @@ impl<M: RosMessage + Clone + 'static> Counted<M> {
         if at.elapsed() < FOREIGN_CHECK {
             return n;
         }
-        let dds_name = format!("rt{}", self.name);
-        let dds_type = format!("{}::msg::dds_::{}_", M::PACKAGE, M::NAME);
+        let (dds_name, dds_type) = self.dds_names();
         let n = self
             .context
             .domain_participant()
@@ -364,6 +370,31 @@ impl<M: RosMessage + Clone + 'static> Counted<M> {
             .count();
         self.foreign.set((std::time::Instant::now(), n));
         n
+    }
+
+    /// Readers of this topic and type in other participants, from the discovery data.
+    fn discovered_outside_readers(&self) -> usize {
+        let (dds_name, dds_type) = self.dds_names();
+        let participant = self.context.domain_participant();
+        let own = rustdds::RTPSEntity::guid(&participant).prefix;
+        participant
+            .discovered_readers()
+            .iter()
+            .filter(|r| {
+                let t = &r.subscription_topic_data;
+                r.reader_proxy.remote_reader_guid.prefix != own
+                    && *t.topic_name() == dds_name
+                    && *t.type_name() == dds_type
+            })
+            .count()
+    }
+
+    /// This topic's DDS name and type name.
+    fn dds_names(&self) -> (String, String) {
+        (
+            format!("rt{}", self.name),
+            format!("{}::msg::dds_::{}_", M::PACKAGE, M::NAME),
+        )
     }
 
     fn outside_listens(&self) -> bool {
