@@ -12,10 +12,12 @@ cd "$(dirname "$0")/.."
 # gets them here.
 # The DDS Security build needs OpenSSL's development files and pkg-config; the keystore script
 # the openssl command.
+# The bag report's test renders the page in Debian's headless Chromium.
 if ! command -v ip >/dev/null || ! command -v unshare >/dev/null || ! command -v pkill >/dev/null \
   || ! command -v openssl >/dev/null || ! command -v pkg-config >/dev/null \
-  || ! dpkg -s libssl-dev >/dev/null 2>&1; then
-  apt-get update -qq && apt-get install -y -qq iproute2 util-linux procps openssl pkg-config libssl-dev
+  || ! dpkg -s libssl-dev >/dev/null 2>&1 || ! command -v chromium >/dev/null; then
+  apt-get update -qq && apt-get install -y -qq iproute2 util-linux procps openssl pkg-config libssl-dev \
+    chromium
 fi
 python3 -m pip install --quiet --disable-pip-version-check cyclonedds==11.0.1 mcap-ros2-support==0.6.0 rosbags==0.11.9
 cargo fmt --all -- --check

@@ -96,11 +96,22 @@ pub struct StepReport {
     pub samples: usize,
 }
 
+/// The message type the velocity controllers publish their tuning in.
+pub const TUNING_STATE: &str = "uvss_msgs/msg/TuningState";
+
 /// The tuning series of each `TuningState` topic in `bag`: `(topic, states)`.
 pub fn tuning_series(bag: &Bag) -> Result<Vec<(String, Vec<TuningState>)>, BagError> {
+    tuning_series_with(bag, &mut |_| {})
+}
+
+/// [`tuning_series`], calling `read(n)` after each topic's `n` messages are decoded (progress).
+pub fn tuning_series_with(
+    bag: &Bag,
+    read: &mut dyn FnMut(u64),
+) -> Result<Vec<(String, Vec<TuningState>)>, BagError> {
     let mut out = Vec::new();
     for t in bag.topics()? {
-        if t.type_name != "uvss_msgs/msg/TuningState" {
+        if t.type_name != TUNING_STATE {
             continue;
         }
         let mut states = bag
@@ -115,6 +126,7 @@ pub fn tuning_series(bag: &Bag) -> Result<Vec<(String, Vec<TuningState>)>, BagEr
         // A lockstep step sent again is published again: one state per control step.
         states.sort_by_key(|m| m.header.stamp.nanos());
         states.dedup_by_key(|m| m.header.stamp.nanos());
+        read(t.count);
         out.push((t.name, states));
     }
     Ok(out)
@@ -122,9 +134,14 @@ pub fn tuning_series(bag: &Bag) -> Result<Vec<(String, Vec<TuningState>)>, BagEr
 
 /// Every step of every DOF in `bag`.
 pub fn analyze(bag: &Bag) -> Result<Vec<StepReport>, BagError> {
+    Ok(analyze_series(&tuning_series(bag)?))
+}
+
+/// Every step of every DOF in tuning series read by [`tuning_series`].
+pub fn analyze_series(series: &[(String, Vec<TuningState>)]) -> Vec<StepReport> {
     let mut reports = Vec::new();
-    for (topic, states) in tuning_series(bag)? {
-        let all = samples(&states);
+    for (topic, states) in series {
+        let all = samples(states);
         let steps = split_steps(&all);
         // The steps are contiguous and the last runs to the end: index of each one's start.
         let mut start = all.len() - steps.iter().map(|s| s.len()).sum::<usize>();
@@ -161,30 +178,50 @@ pub fn analyze(bag: &Bag) -> Result<Vec<StepReport>, BagError> {
             });
         }
     }
-    Ok(reports)
+    reports
+}
+
+/// Column heads of the step table.
+pub const TABLE_HEADER: [&str; 12] = [
+    "dof",
+    "t step",
+    "setpoint",
+    "rise",
+    "2 % settling",
+    "overshoot",
+    "static error",
+    "C frozen",
+    "μ final",
+    "μ_max",
+    "cycles",
+    "μ within 0.05",
+];
+
+/// One report as the step table's cells, formatted.
+pub fn table_row(r: &StepReport) -> [String; 12] {
+    [
+        r.dof.clone(),
+        format!("{:.3} s", r.t_step),
+        format!("{:.3}", r.setpoint),
+        format!("{:.3} s", r.rise_time),
+        format!("{:.3} s", r.settle_time),
+        format!("{:.2} %", 100.0 * r.overshoot),
+        format!("{:.3} %", 100.0 * r.static_error),
+        format!("{:.3}", r.c_frozen),
+        format!("{:.3}", r.mu_final),
+        format!("{:.2}", r.mu_max),
+        r.cycles.to_string(),
+        format!("{:.3} s", r.t_mu_within_005),
+    ]
 }
 
 /// The reports as a Markdown table.
 pub fn table(reports: &[StepReport]) -> String {
-    let mut s = String::from(
-        "| dof | t step | setpoint | rise | 2 % settling | overshoot | static error | C frozen | μ final | μ_max | cycles | μ within 0.05 |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
-    );
+    let row = |cells: &[String]| format!("| {} |\n", cells.join(" | "));
+    let mut s = row(&TABLE_HEADER.map(String::from));
+    s += &format!("|{}\n", "---|".repeat(TABLE_HEADER.len()));
     for r in reports {
-        s += &format!(
-            "| {} | {:.3} s | {:.3} | {:.3} s | {:.3} s | {:.2} % | {:.3} % | {:.3} | {:.3} | {:.2} | {} | {:.3} s |\n",
-            r.dof,
-            r.t_step,
-            r.setpoint,
-            r.rise_time,
-            r.settle_time,
-            100.0 * r.overshoot,
-            100.0 * r.static_error,
-            r.c_frozen,
-            r.mu_final,
-            r.mu_max,
-            r.cycles,
-            r.t_mu_within_005,
-        );
+        s += &row(&table_row(r));
     }
     s
 }

@@ -1,14 +1,19 @@
-//! `uvss bag`: info, analyze, plot, export and recover (pure, from `uvss_bag`), and play (DDS,
-//! from `uvss_nodes`).
+//! `uvss bag`: info, analyze, plot, report, export and recover (pure, from `uvss_bag`), and play
+//! (DDS, from `uvss_nodes`).
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
-use uvss_bag::analyze::{analyze, samples, table, tuning_series};
+use uvss_bag::analyze::{
+    analyze_series, samples, table, tuning_series_with, StepReport, TUNING_STATE,
+};
 use uvss_bag::info::BagInfo;
 use uvss_bag::Bag;
+use uvss_core::sim::metrics::Sample;
+use uvss_msgs::TuningState;
 
-use crate::plot;
+use crate::plot::{self, Figure};
+use crate::{figures, progress, report};
 
 /// Open `path`, saying so on stderr when the file is large enough to take a while.
 fn open(path: &Path) -> Result<Bag> {
@@ -34,7 +39,8 @@ pub fn info(path: &Path, json: bool) -> Result<()> {
 }
 
 pub fn analyze_cmd(path: &Path, json: bool) -> Result<()> {
-    let reports = analyze(&open(path)?)?;
+    let bag = open(path)?;
+    let reports = analyze_series(&read_series(&bag)?);
     if json {
         println!("{}", serde_json::to_string_pretty(&reports)?);
     } else {
@@ -43,60 +49,97 @@ pub fn analyze_cmd(path: &Path, json: bool) -> Result<()> {
     Ok(())
 }
 
-/// Figures per DOF like the paper's Fig. 1–3 (μ, C, e) and v against v_d, as PNG and SVG.
+/// Tuning series of every DOF in the bag, with progress on a terminal.
+fn read_series(bag: &Bag) -> Result<Vec<(String, Vec<TuningState>)>> {
+    let total = bag
+        .topics()?
+        .iter()
+        .filter(|t| t.type_name == TUNING_STATE)
+        .map(|t| t.count)
+        .sum();
+    let bar = progress::bar(total, "reading");
+    let series = tuning_series_with(bag, &mut |n| bar.inc(n))?;
+    bar.finish_and_clear();
+    Ok(series)
+}
+
+/// The bag's figures, `(file stem, figure)`: an overview of every DOF, then each stepped DOF's
+/// step response and tuning.
+fn bag_figures(
+    name: &str,
+    series: &[(String, Vec<TuningState>)],
+    reports: &[StepReport],
+) -> Vec<(String, Figure)> {
+    let dofs: Vec<(String, Vec<Sample>, f64)> = series
+        .iter()
+        .filter_map(|(topic, states)| {
+            let first = states.first()?;
+            let stepped = reports.iter().any(|r| &r.topic == topic);
+            stepped.then(|| (first.dof.clone(), samples(states), first.mu_max))
+        })
+        .collect();
+    let all: Vec<(String, Vec<Sample>)> = series
+        .iter()
+        .filter_map(|(_, states)| Some((states.first()?.dof.clone(), samples(states))))
+        .collect();
+    let mut out = vec![(
+        "overview".to_string(),
+        figures::bag_overview(&format!("{name}: velocity of every DOF"), &all),
+    )];
+    for (dof, samples, mu_max) in &dofs {
+        out.push((dof.clone(), figures::dof_figure(dof, samples, *mu_max)));
+    }
+    out
+}
+
+/// The bag's name as a title: its directory's or file's.
+fn bag_name(path: &Path) -> String {
+    path.file_name().map_or_else(
+        || path.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
+}
+
+/// Figures of the bag as PNG and SVG: an overview of every DOF, and per stepped DOF the
+/// stacked v against v_d, e, μ with μ_max, and C.
 pub fn plot_cmd(path: &Path, out: &Path) -> Result<Vec<PathBuf>> {
     let bag = open(path)?;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let series = read_series(&bag)?;
+    let reports = analyze_series(&series);
+    let figures = bag_figures(&bag_name(path), &series, &reports);
+    let bar = progress::bar(figures.len() as u64, "drawing");
     let mut written = Vec::new();
-    for (topic, states) in tuning_series(&bag)? {
-        let dof = states.first().map_or("dof".to_string(), |s| s.dof.clone());
-        eprintln!("plotting {topic} ({} samples)", states.len());
-        let s = samples(&states);
-        let series =
-            |label: &'static str,
-             color: [u8; 3],
-             get: fn(&uvss_core::sim::metrics::Sample) -> f64| plot::Series {
-                label,
-                color,
-                points: s.iter().map(|x| (x.t, get(x))).collect(),
-            };
-        let red = [200, 30, 30];
-        let blue = [30, 60, 200];
-        let figures: Vec<(&str, String, &str, Vec<plot::Series>)> = vec![
-            (
-                "mu",
-                format!("Fig. 1: mu during self-tuning ({dof})"),
-                "mu",
-                vec![series("mu", red, |x| x.mu)],
-            ),
-            (
-                "c",
-                format!("Fig. 2: slope C during self-tuning ({dof})"),
-                "C, 1/s",
-                vec![series("C", red, |x| x.c)],
-            ),
-            (
-                "e",
-                format!("Fig. 3: velocity error e ({dof})"),
-                "e",
-                vec![series("e", red, |x| x.e)],
-            ),
-            (
-                "velocity",
-                format!("velocity against setpoint ({dof})"),
-                "v",
-                vec![series("v", red, |x| x.v), series("v_d", blue, |x| x.v_d)],
-            ),
-        ];
-        for (stem, title, y_label, lines) in figures {
-            for ext in ["png", "svg"] {
-                let file = out.join(format!("{stem}_{dof}.{ext}"));
-                plot::line_plot(&file, &title, "t, s", y_label, &lines)?;
-                written.push(file);
-            }
-        }
+    for (stem, figure) in &figures {
+        written.extend(plot::write(figure, &out.join(stem))?);
+        bar.inc(1);
     }
+    bar.finish_and_clear();
     Ok(written)
+}
+
+/// One self-contained HTML page of the bag: info, step table, figures. Returns the file written.
+pub fn report_cmd(path: &Path, out: Option<&Path>) -> Result<PathBuf> {
+    let bag = open(path)?;
+    let info = BagInfo::of(&bag)?.to_string();
+    let series = read_series(&bag)?;
+    let reports = analyze_series(&series);
+    let name = bag_name(path);
+    let figures = bag_figures(&name, &series, &reports);
+    let bar = progress::bar(figures.len() as u64, "drawing");
+    let mut svgs = Vec::new();
+    for (_, figure) in &figures {
+        svgs.push(plot::svg(figure)?);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let page = report::html(&format!("uvss bag report: {name}"), &info, &reports, &svgs);
+    let file = match out {
+        Some(f) => f.to_path_buf(),
+        None => path.with_file_name(format!("{name}_report.html")),
+    };
+    std::fs::write(&file, page).with_context(|| format!("cannot write {}", file.display()))?;
+    Ok(file)
 }
 
 pub fn export(path: &Path, topic: &str, out: Option<&Path>) -> Result<()> {

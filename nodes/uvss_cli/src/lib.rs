@@ -2,7 +2,10 @@
 //! work is in public functions so that tests call them without a process boundary.
 
 pub mod bag_cmd;
+pub mod figures;
 pub mod plot;
+pub mod progress;
+pub mod report;
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -78,8 +81,12 @@ pub fn paper_sets(light: Option<&Path>, heavy: Option<&Path>) -> Result<[Vehicle
     ])
 }
 
-/// Run every case of the paper table at `rate_hz`.
-pub fn run_paper(sets: &[VehicleSet; 2], rate_hz: f64) -> Result<Vec<PaperRun>> {
+/// Run every case of the paper table at `rate_hz`, calling `done` after each (progress).
+pub fn run_paper(
+    sets: &[VehicleSet; 2],
+    rate_hz: f64,
+    done: &mut dyn FnMut(),
+) -> Result<Vec<PaperRun>> {
     let mut runs = Vec::new();
     for case in PaperCase::all() {
         let base = &sets[match case.vehicle {
@@ -91,6 +98,7 @@ pub fn run_paper(sets: &[VehicleSet; 2], rate_hz: f64) -> Result<Vec<PaperRun>> 
             DragLaw::Linear => with_linear_drag(base),
         };
         runs.push(run_case(case, &set, rate_hz)?);
+        done();
     }
     Ok(runs)
 }
@@ -134,8 +142,14 @@ pub fn write_csv(path: &Path, run: &PaperRun) -> Result<()> {
     std::fs::write(path, s).with_context(|| format!("cannot write {}", path.display()))
 }
 
-/// The paper's Fig. 1–3 for each drag law and thruster kind: μ(t), C(t), e(t), light and heavy.
-pub fn write_figures(dir: &Path, runs: &[PaperRun]) -> Result<Vec<std::path::PathBuf>> {
+/// The paper's Fig. 1–3 for each drag law and thruster kind (μ(t), C(t), e(t), light and
+/// heavy) and one overview of the table per drag law, as PNG and SVG. `mu_max` of the light and
+/// the heavy vehicle's surge controller.
+pub fn write_figures(
+    dir: &Path,
+    runs: &[PaperRun],
+    mu_max: [f64; 2],
+) -> Result<Vec<std::path::PathBuf>> {
     let mut written = Vec::new();
     for drag in [DragLaw::Quadratic, DragLaw::Linear] {
         for thruster in ThrusterCase::ALL {
@@ -143,33 +157,12 @@ pub fn write_figures(dir: &Path, runs: &[PaperRun]) -> Result<Vec<std::path::Pat
                 .iter()
                 .filter(|r| r.case.drag == drag && r.case.thruster == thruster)
                 .collect();
-            type Getter = fn(&uvss_core::sim::metrics::Sample) -> f64;
-            let figures: [(&str, &str, &str, Getter); 3] = [
-                ("mu", "Fig. 1: mu during self-tuning", "mu", |x| x.mu),
-                ("c", "Fig. 2: slope C during self-tuning", "C, 1/s", |x| x.c),
-                ("e", "Fig. 3: velocity error e", "e, m/s", |x| x.e),
-            ];
-            for (stem, title, y_label, get) in figures {
-                let series: Vec<plot::Series> = pick
-                    .iter()
-                    .map(|r| plot::Series {
-                        label: match r.case.vehicle {
-                            PaperVehicle::Light => "1: light",
-                            PaperVehicle::Heavy => "2: heavy",
-                        },
-                        color: match r.case.vehicle {
-                            PaperVehicle::Light => [200, 30, 30],
-                            PaperVehicle::Heavy => [30, 60, 200],
-                        },
-                        points: r.samples.iter().map(|x| (x.t, get(x))).collect(),
-                    })
-                    .collect();
-                let path = dir.join(format!("{stem}_{}_{}.png", drag.name(), thruster.name()));
-                let full_title = format!("{title} ({}, {})", drag.name(), thruster.name());
-                plot::line_plot(&path, &full_title, "t, s", y_label, &series)?;
-                written.push(path);
+            for (stem, figure) in figures::paper_figures(&pick, drag, thruster, mu_max) {
+                written.extend(plot::write(&figure, &dir.join(stem))?);
             }
         }
+        let (stem, figure) = figures::paper_overview(runs, drag);
+        written.extend(plot::write(&figure, &dir.join(stem))?);
     }
     Ok(written)
 }

@@ -13,6 +13,7 @@ use uvss_core::param_file::{render_vehicle_set, RunMode};
 use uvss_core::plant::DOF_NAMES;
 use uvss_core::presets::{by_name, PRESET_NAMES};
 use uvss_core::sim::metrics::{split_steps, step_metrics};
+use uvss_core::sim::paper::PaperCase;
 use uvss_nodes::launch::{launch, sibling_bin_dir, LaunchOptions, Thrusters};
 
 #[derive(Parser)]
@@ -146,11 +147,20 @@ enum BagCommand {
         #[arg(long)]
         json: bool,
     },
-    /// PNG and SVG figures per DOF (μ, C, e like the paper's Fig. 1–3; v against v_d).
+    /// PNG and SVG figures: every DOF's velocity, and per stepped DOF v against v_d, e, μ with
+    /// μ_max and C on one time axis.
     Plot {
         bag: PathBuf,
         #[arg(long, default_value = "out/plot")]
         out: PathBuf,
+    },
+    /// One self-contained HTML page (info, step table, figures as inline SVG), for any browser
+    /// offline.
+    Report {
+        bag: PathBuf,
+        /// HTML file to write (default: `<bag>_report.html` beside the bag).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// One topic as a flat CSV (fields flattened), to a file or stdout.
     Export {
@@ -220,20 +230,26 @@ fn run(cli: Cli) -> Result<()> {
             }
             let sets = paper_sets(light.as_deref(), heavy.as_deref())?;
             let start = std::time::Instant::now();
-            let runs = run_paper(&sets, rate)?;
+            let bar = uvss_cli::progress::bar(PaperCase::all().len() as u64, "paper cases");
+            let runs = run_paper(&sets, rate, &mut || bar.inc(1))?;
+            bar.finish_and_clear();
             std::fs::create_dir_all(&out)
                 .with_context(|| format!("cannot create {}", out.display()))?;
             for r in &runs {
                 write_csv(&out.join(format!("{}.csv", r.case.file_stem())), r)?;
             }
-            write_figures(&out, &runs)?;
+            write_figures(
+                &out,
+                &runs,
+                [sets[0].velocity[0].mu_max, sets[1].velocity[0].mu_max],
+            )?;
             let rows: Vec<PaperRow> = runs.iter().map(PaperRow::from).collect();
             if json {
                 println!("{}", serde_json::to_string_pretty(&rows)?);
             } else {
                 print!("{}", render_table(&rows));
                 println!(
-                    "{} runs at {rate} Hz in {:.2} s; CSV and PNG in {}",
+                    "{} runs at {rate} Hz in {:.2} s; CSV, PNG and SVG in {}",
                     runs.len(),
                     start.elapsed().as_secs_f64(),
                     out.display()
@@ -296,6 +312,10 @@ fn run(cli: Cli) -> Result<()> {
                     println!("{}", f.display());
                 }
             }
+            BagCommand::Report { bag, out } => {
+                let file = uvss_cli::bag_cmd::report_cmd(&bag, out.as_deref())?;
+                println!("{}", file.display());
+            }
             BagCommand::Export { bag, topic, out } => {
                 uvss_cli::bag_cmd::export(&bag, &topic, out.as_deref())?
             }
@@ -317,7 +337,16 @@ fn run(cli: Cli) -> Result<()> {
                 let runtime = tokio::runtime::Builder::new_current_thread()
                     .enable_all()
                     .build()?;
-                let r = runtime.block_on(uvss_nodes::play::play(&bag, &opts))?;
+                let bar = uvss_cli::progress::bar(0, "playing");
+                let r = runtime.block_on(uvss_nodes::play::play_with(
+                    &bag,
+                    &opts,
+                    &mut |n, total| {
+                        bar.set_length(total);
+                        bar.set_position(n);
+                    },
+                ))?;
+                bar.finish_and_clear();
                 println!("played {} messages in {:.3} s", r.messages, r.wall_s);
                 for (t, n) in r.per_topic {
                     println!("  {t}: {n}");

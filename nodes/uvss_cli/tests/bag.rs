@@ -106,8 +106,27 @@ fn info_export_and_plot_of_the_reference_bag() {
     assert_eq!(text.lines().count() as u64, count("/uuv/odometry") + 1);
     let columns = header.split(',').count();
     assert!(text.lines().all(|l| l.split(',').count() == columns));
+}
 
-    let plots = dir.join("plots");
+/// The text of every `<text>` element of an SVG document.
+fn svg_texts(doc: &roxmltree::Document) -> Vec<String> {
+    doc.descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .map(|n| {
+            let text: String = n
+                .descendants()
+                .filter(|d| d.is_text())
+                .filter_map(|d| d.text())
+                .collect();
+            text.trim().to_string()
+        })
+        .collect()
+}
+
+#[test]
+fn figures_of_the_reference_bag_carry_units_mu_max_and_every_quantity() {
+    let bag = reference();
+    let plots = temp_dir("plots");
     let out = ok(&[
         "bag",
         "plot",
@@ -116,17 +135,147 @@ fn info_export_and_plot_of_the_reference_bag() {
         plots.to_str().unwrap(),
     ]);
     let listed = String::from_utf8(out.stdout).unwrap();
-    for stem in ["mu", "c", "e", "velocity"] {
+    for stem in ["overview", "surge"] {
         for ext in ["png", "svg"] {
-            let f = plots.join(format!("{stem}_surge.{ext}"));
+            let f = plots.join(format!("{stem}.{ext}"));
             assert!(listed.contains(f.to_str().unwrap()), "{listed}");
-            let bytes = std::fs::read(&f).unwrap();
-            match ext {
-                "png" => assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n"),
-                _ => assert!(String::from_utf8(bytes).unwrap().contains("<polyline")),
-            }
         }
+        let png = std::fs::read(plots.join(format!("{stem}.png"))).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     }
+    let text = std::fs::read_to_string(plots.join("surge.svg")).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let texts = svg_texts(&doc);
+    // Axis labels with units, the μ_max line's and the freeze marker's legend entries.
+    for label in [
+        "t [s]",
+        "v [m/s]",
+        "e [m/s]",
+        "μ [–]",
+        "C [1/s]",
+        "μ_max = 0.90",
+        "adaptation froze",
+    ] {
+        assert!(
+            texts.iter().any(|t| t == label),
+            "no {label:?} in {texts:?}"
+        );
+    }
+    // One series per quantity: a legend entry each, and a curve of the recorded length (the
+    // μ_max level and the freeze marks are two-point lines, the legend's samples too).
+    for series in ["v", "v_d", "e", "μ", "C"] {
+        assert!(
+            texts.iter().any(|t| t == series),
+            "no legend entry {series:?}"
+        );
+    }
+    let curves = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("polyline"))
+        .filter(|n| {
+            n.attribute("points")
+                .is_some_and(|p| p.split(' ').count() > 1000)
+        })
+        .count();
+    assert!(curves >= 5, "{curves} curves");
+    // The overview: a panel per DOF of the bag, titled with it.
+    let overview = std::fs::read_to_string(plots.join("overview.svg")).unwrap();
+    let doc = roxmltree::Document::parse(&overview).unwrap();
+    assert!(svg_texts(&doc).iter().any(|t| t == "surge"));
+}
+
+/// Debian's Chromium, headless, as root in a sandbox-less container; no network wanted.
+fn chromium(profile: &Path, args: &[&str]) -> Output {
+    let out = Command::new("chromium")
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--hide-scrollbars",
+        ])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .args(args)
+        .output()
+        .expect("chromium (Debian's package `chromium`; launch-scripts/check.sh installs it)");
+    assert!(
+        out.status.success(),
+        "chromium {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+#[test]
+fn the_reference_bag_report_renders_in_chromium_with_its_numbers() {
+    let bag = reference();
+    let dir = temp_dir("report");
+    let page = dir.join("report.html");
+    ok(&[
+        "bag",
+        "report",
+        bag.to_str().unwrap(),
+        "--out",
+        page.to_str().unwrap(),
+    ]);
+    let html = std::fs::read_to_string(&page).unwrap();
+    // Self-contained: nothing to fetch (the SVG namespace URIs are names, not fetches).
+    for fetch in ["<script", "src=", "<link", "url(", "@import"] {
+        assert!(!html.contains(fetch), "the page has {fetch}");
+    }
+    let url = format!("file://{}", page.display());
+
+    // The page's text after Chromium parsed it holds the analysis.
+    let dom = chromium(&dir.join("profile-dom"), &["--dump-dom", &url]);
+    let dom = String::from_utf8(dom.stdout).unwrap();
+    let golden: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(bag.with_file_name("paper_light.analyze.json")).unwrap(),
+    )
+    .unwrap();
+    let r = &golden[0];
+    for value in [
+        format!("{:.3}", r["c_frozen"].as_f64().unwrap()),
+        format!("{:.3}", r["mu_final"].as_f64().unwrap()),
+        format!("{:.2} %", 100.0 * r["overshoot"].as_f64().unwrap()),
+    ] {
+        assert!(
+            dom.contains(&format!("<td>{value}</td>")),
+            "no {value} in the page"
+        );
+    }
+    assert!(dom.contains("/uuv/surge/tuning_state"));
+
+    // A screenshot that is not blank: most pixels white, and the figures' red and blue drawn.
+    let shot = dir.join("shot.png");
+    chromium(
+        &dir.join("profile-shot"),
+        &[
+            "--window-size=1280,2400",
+            &format!("--screenshot={}", shot.display()),
+            &url,
+        ],
+    );
+    let decoder = png::Decoder::new(std::fs::File::open(&shot).unwrap());
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let channels = info.color_type.samples();
+    let pixels: Vec<&[u8]> = buf[..info.buffer_size()].chunks(channels).collect();
+    let count = |f: &dyn Fn(&[u8]) -> bool| pixels.iter().filter(|p| f(p)).count();
+    let ink = count(&|p| p[0] < 200 || p[1] < 200 || p[2] < 200);
+    // The figures' lines are a pixel wide and antialiased: reddish and bluish, not pure.
+    let above = |a: u8, b: u8, by: u8| a > b.saturating_add(by);
+    let red = count(&|p| p[0] > 150 && above(p[0], p[1], 60) && above(p[0], p[2], 60));
+    let blue = count(&|p| p[2] > 150 && above(p[2], p[0], 60) && above(p[2], p[1], 40));
+    assert!(
+        ink > pixels.len() / 100 && red > 2000 && blue > 200,
+        "{ink} inked, {red} red, {blue} blue of {} pixels",
+        pixels.len()
+    );
 }
 
 #[test]

@@ -53,9 +53,30 @@ fn paper_writes_csv_png_and_json() {
         5002,
         "header + 5001 samples (0..=5 s at 1 kHz)"
     );
-    for stem in ["mu", "c", "e"] {
-        let png = std::fs::read(dir.join(format!("{stem}_quadratic_ideal.png"))).unwrap();
+    for stem in [
+        "mu_quadratic_ideal",
+        "c_quadratic_ideal",
+        "e_quadratic_ideal",
+        "mu_linear_nonadaptive",
+        "overview_quadratic",
+        "overview_linear",
+    ] {
+        let png = std::fs::read(dir.join(format!("{stem}.png"))).unwrap();
         assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+        let svg = std::fs::read_to_string(dir.join(format!("{stem}.svg"))).unwrap();
+        assert!(svg.contains("t [s]"), "{stem}.svg has no time axis label");
+    }
+    // The overview: six panels (light and heavy × three thruster cases), each titled with its
+    // row of the table.
+    let overview = std::fs::read_to_string(dir.join("overview_quadratic.svg")).unwrap();
+    for row in rows.iter().filter(|r| r["drag"] == "quadratic") {
+        let title = format!(
+            "{}, {}: C {:.2} 1/s",
+            row["vehicle"].as_str().unwrap(),
+            row["thruster"].as_str().unwrap(),
+            row["c_final"].as_f64().unwrap()
+        );
+        assert!(overview.contains(&title), "no panel {title:?}");
     }
 }
 

@@ -42,6 +42,15 @@ pub struct PlayReport {
 
 /// Play `bag_path` as the node `uvss_player`.
 pub async fn play(bag_path: &Path, opts: &PlayOptions) -> Result<PlayReport> {
+    play_with(bag_path, opts, &mut |_, _| {}).await
+}
+
+/// [`play`], calling `played(n, total)` after each message (progress).
+pub async fn play_with(
+    bag_path: &Path,
+    opts: &PlayOptions,
+    played: &mut dyn FnMut(u64, u64),
+) -> Result<PlayReport> {
     if !(opts.rate.is_finite() && opts.rate > 0.0) {
         bail!("--rate {}: must be a positive number", opts.rate);
     }
@@ -57,6 +66,7 @@ pub async fn play(bag_path: &Path, opts: &PlayOptions) -> Result<PlayReport> {
         .into_iter()
         .filter(|t| opts.topics.is_empty() || opts.topics.contains(&t.name))
         .collect();
+    let total: u64 = topics.iter().map(|t| t.count).sum();
     let mut args = vec!["--ros-args".to_string()];
     args.extend(opts.ros_args.iter().cloned());
     let (mut shell, _) = Shell::start("uvss_player", args)?;
@@ -142,6 +152,7 @@ pub async fn play(bag_path: &Path, opts: &PlayOptions) -> Result<PlayReport> {
             .await
             .map_err(|e| anyhow!("{}: {e:?}", m.topic()))?;
         report.messages += 1;
+        played(report.messages, total);
         *counts.entry(m.topic().to_string()).or_default() += 1;
     }
     // Reliable samples still in flight reach their readers before the participant closes
