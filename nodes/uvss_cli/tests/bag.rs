@@ -178,6 +178,27 @@ fn figures_of_the_reference_bag_carry_units_mu_max_and_every_quantity() {
         })
         .count();
     assert!(curves >= 5, "{curves} curves");
+    // The μ_max line: a horizontal line in its legend entry's colour, across the μ panel.
+    let green = "#148C3C";
+    let level = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("polyline") && n.attribute("stroke") == Some(green))
+        .filter_map(|n| {
+            let points: Vec<(f64, f64)> = n
+                .attribute("points")?
+                .split_whitespace()
+                .filter_map(|p| {
+                    let (x, y) = p.split_once(',')?;
+                    Some((x.parse().ok()?, y.parse().ok()?))
+                })
+                .collect();
+            (points.len() == 2 && points[0].1 == points[1].1).then(|| points[1].0 - points[0].0)
+        })
+        .fold(0.0, f64::max);
+    assert!(
+        level > 500.0,
+        "no μ_max line across the panel (widest {level} px)"
+    );
     // The overview: a panel per DOF of the bag, titled with it.
     let overview = std::fs::read_to_string(plots.join("overview.svg")).unwrap();
     let doc = roxmltree::Document::parse(&overview).unwrap();
