@@ -20,7 +20,7 @@ mutations=(
   "the plant stops reporting a zeroed thruster on /diagnostics @@ nodes/uvss_nodes/src/components/plant_simulator.rs @@ format!(\"thrusters zeroed by the watchdog: {}\" @@ format!(\"thrusters off: {}\" @@ -p uvss_nodes --test faults watchdogs"
   "a node leaves its rejections of linear.y uncounted @@ nodes/uvss_nodes/src/shell.rs @@ self.rejected.set(self.rejected.get() + 1); @@ self.rejected.set(self.rejected.get() + u64::from(!what.contains(\"linear.y\"))); @@ -p uvss_nodes --test hostile_input a_flood"
   "the recorder loses each DDS writer's 500th sample @@ nodes/uvss_nodes/src/components/recorder.rs @@ || !seen.fresh(writer, id.sequence_number.into()) @@ || !seen.fresh(writer, id.sequence_number.into()) || i64::from(id.sequence_number) == 500 @@ -p uvss_nodes --test hostile_input a_flood"
-  "figures lose the μ_max line @@ nodes/uvss_cli/src/plot.rs @@     for level in &panel.levels { @@     for level in panel.levels.iter().skip(1) { @@ -p uvss_cli --test bag figures_of_the_reference_bag"
+  "figures draw the μ_max line as a point (its legend entry kept) @@ nodes/uvss_cli/src/plot.rs @@ [(x0, level.at), (x1, level.at)] @@ [(x0, level.at), (x0, level.at)] @@ -p uvss_cli --test bag figures_of_the_reference_bag"
   "the bag report leaves its figures out @@ nodes/uvss_cli/src/report.rs @@         page += &format!(\"<figure>\\n{}\\n</figure>\\n\", inline_svg(svg)); @@         let _ = svg; @@ -p uvss_cli --test bag the_reference_bag_report"
   "rejected inputs are not counted @@ nodes/uvss_nodes/src/shell.rs @@ self.rejected.set(self.rejected.get() + 1); @@ self.rejected.set(self.rejected.get()); @@ -p uvss_nodes --test hostile_input hostile_input_is_rejected"
 )
