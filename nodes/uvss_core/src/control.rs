@@ -1,5 +1,7 @@
-//! Control laws: the self-tuning velocity controller and the thruster controllers.
+//! Control laws: the self-tuning velocity controller and the thruster controllers, and the
+//! allocation of a body wrench to thrusters.
 
+pub mod allocation;
 pub mod mu_meter;
 pub mod relay;
 pub mod spatial;
