@@ -70,70 +70,90 @@ fn bag_figures(
     series: &[(String, Vec<TuningState>)],
     reports: &[StepReport],
 ) -> Vec<(String, Figure)> {
-    let dofs: Vec<(String, Vec<Sample>, f64)> = series
+    // (dof, samples, μ_max, stepped) per tuning topic.
+    let dofs: Vec<(String, Vec<Sample>, f64, bool)> = series
         .iter()
         .filter_map(|(topic, states)| {
             let first = states.first()?;
             let stepped = reports.iter().any(|r| &r.topic == topic);
-            stepped.then(|| (first.dof.clone(), samples(states), first.mu_max))
+            Some((first.dof.clone(), samples(states), first.mu_max, stepped))
         })
         .collect();
-    let all: Vec<(String, Vec<Sample>)> = series
+    let all: Vec<(&str, &[Sample])> = dofs
         .iter()
-        .filter_map(|(_, states)| Some((states.first()?.dof.clone(), samples(states))))
+        .map(|(dof, samples, _, _)| (dof.as_str(), samples.as_slice()))
         .collect();
     let mut out = vec![(
         "overview".to_string(),
         figures::bag_overview(&format!("{name}: velocity of every DOF"), &all),
     )];
-    for (dof, samples, mu_max) in &dofs {
+    for (dof, samples, mu_max, _) in dofs.iter().filter(|d| d.3) {
         out.push((dof.clone(), figures::dof_figure(dof, samples, *mu_max)));
     }
     out
 }
 
-/// The bag's name as a title: its directory's or file's.
-fn bag_name(path: &Path) -> String {
-    path.file_name().map_or_else(
-        || path.display().to_string(),
-        |n| n.to_string_lossy().into_owned(),
-    )
+/// A bag read for its figures: its name, step reports and figures.
+struct Analysed {
+    bag: Bag,
+    name: String,
+    reports: Vec<StepReport>,
+    figures: Vec<(String, Figure)>,
+}
+
+impl Analysed {
+    fn of(path: &Path) -> Result<Self> {
+        let bag = open(path)?;
+        let series = read_series(&bag)?;
+        let reports = analyze_series(&series);
+        // The bag's name as a title: its directory's or file's.
+        let name = path.file_name().map_or_else(
+            || path.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        let figures = bag_figures(&name, &series, &reports);
+        Ok(Self {
+            bag,
+            name,
+            reports,
+            figures,
+        })
+    }
+
+    /// `draw` of every figure, with progress on a terminal.
+    fn drawn<T>(&self, mut draw: impl FnMut(&str, &Figure) -> Result<T>) -> Result<Vec<T>> {
+        let bar = progress::bar(self.figures.len() as u64, "drawing");
+        let mut out = Vec::new();
+        for (stem, figure) in &self.figures {
+            out.push(draw(stem, figure)?);
+            bar.inc(1);
+        }
+        bar.finish_and_clear();
+        Ok(out)
+    }
 }
 
 /// Figures of the bag as PNG and SVG: an overview of every DOF, and per stepped DOF the
 /// stacked v against v_d, e, μ with μ_max, and C.
 pub fn plot_cmd(path: &Path, out: &Path) -> Result<Vec<PathBuf>> {
-    let bag = open(path)?;
+    let analysed = Analysed::of(path)?;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    let series = read_series(&bag)?;
-    let reports = analyze_series(&series);
-    let figures = bag_figures(&bag_name(path), &series, &reports);
-    let bar = progress::bar(figures.len() as u64, "drawing");
-    let mut written = Vec::new();
-    for (stem, figure) in &figures {
-        written.extend(plot::write(figure, &out.join(stem))?);
-        bar.inc(1);
-    }
-    bar.finish_and_clear();
-    Ok(written)
+    let written = analysed.drawn(|stem, figure| plot::write(figure, &out.join(stem)))?;
+    Ok(written.into_iter().flatten().collect())
 }
 
 /// One self-contained HTML page of the bag: info, step table, figures. Returns the file written.
 pub fn report_cmd(path: &Path, out: Option<&Path>) -> Result<PathBuf> {
-    let bag = open(path)?;
-    let info = BagInfo::of(&bag)?.to_string();
-    let series = read_series(&bag)?;
-    let reports = analyze_series(&series);
-    let name = bag_name(path);
-    let figures = bag_figures(&name, &series, &reports);
-    let bar = progress::bar(figures.len() as u64, "drawing");
-    let mut svgs = Vec::new();
-    for (_, figure) in &figures {
-        svgs.push(plot::svg(figure)?);
-        bar.inc(1);
-    }
-    bar.finish_and_clear();
-    let page = report::html(&format!("uvss bag report: {name}"), &info, &reports, &svgs);
+    let analysed = Analysed::of(path)?;
+    let info = BagInfo::of(&analysed.bag)?.to_string();
+    let svgs = analysed.drawn(|_, figure| plot::svg(figure))?;
+    let name = &analysed.name;
+    let page = report::html(
+        &format!("uvss bag report: {name}"),
+        &info,
+        &analysed.reports,
+        &svgs,
+    );
     let file = match out {
         Some(f) => f.to_path_buf(),
         None => path.with_file_name(format!("{name}_report.html")),

@@ -223,11 +223,11 @@ pub fn dof_figure(dof: &str, samples: &[Sample], mu_max: f64) -> Figure {
 }
 
 /// Every DOF of a bag: v against v_d, one panel each.
-pub fn bag_overview(title: &str, dofs: &[(String, Vec<Sample>)]) -> Figure {
+pub fn bag_overview(title: &str, dofs: &[(&str, &[Sample])]) -> Figure {
     let panels = dofs
         .iter()
-        .map(|(dof, samples)| Panel {
-            title: Some(dof.clone()),
+        .map(|&(dof, samples)| Panel {
+            title: Some(dof.to_string()),
             y_label: format!("v [{}]", velocity_unit(dof)),
             lines: vec![
                 line("v", RED, series(samples, |x| x.v)),

@@ -477,8 +477,6 @@ fn keep_newest<T>(v: &mut Vec<T>, cap: usize) {
     }
 }
 
-/// Start the suite, run it for `opts.duration_s` sim seconds (or until SIGINT/SIGTERM when it is
-/// infinite), shut it down and report.
 /// After the plant is done, how long the observer waits at most for the controllers' last
 /// tuning states.
 const TUNING_DRAIN: Duration = Duration::from_secs(3);
@@ -492,6 +490,8 @@ fn plant_final_ns(stats: &std::path::Path) -> Option<u64> {
     Some((s * 1e9 - 1e3).max(0.0) as u64)
 }
 
+/// Start the suite, run it for `opts.duration_s` sim seconds (or until SIGINT/SIGTERM when it is
+/// infinite), shut it down and report.
 pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
     if let Some(dir) = &opts.log_dir {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
@@ -604,8 +604,10 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
     let mut plant_done = false;
     // The newest sim time the odometry showed (when the launcher reads it).
     let mut sim_s: Option<f64> = None;
-    // Once the plant is done: until when the observer waits for the last tuning states.
+    // Once the plant is done: until when the observer waits for the last tuning states, and
+    // the stamp of the plant's last step (from its summary, read until read whole).
     let mut drain_until: Option<tokio::time::Instant> = None;
+    let mut last_ns: Option<u64> = None;
     let mut newest_tuning_ns: [Option<u64>; 6] = [None; 6];
     let mut progress = Progress::new(opts.progress, opts.run_mode, observer.suite.control_rate_hz);
     // One timer for the whole run: a sleep made anew in every turn of the loop would never
@@ -739,7 +741,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                     // step is in (a reliable sample lost on the way waits for its writer's next
                     // heartbeat), or after a bounded wait (a controller may be dead or stopped).
                     let deadline = *drain_until.get_or_insert_with(|| tokio::time::Instant::now() + TUNING_DRAIN);
-                    let last_ns = plant_final_ns(&stats);
+                    last_ns = last_ns.or_else(|| plant_final_ns(&stats));
                     let all_in = last_ns.is_some_and(|last| subs.iter().all(|(i, _)| newest_tuning_ns[*i].is_some_and(|n| n >= last)));
                     if all_in || tokio::time::Instant::now() >= deadline {
                         break;

@@ -357,24 +357,21 @@ impl<M: RosMessage + Clone + 'static> Counted<M> {
         if at.elapsed() < FOREIGN_CHECK {
             return n;
         }
-        let (dds_name, dds_type) = self.dds_names();
-        let n = self
-            .context
-            .domain_participant()
-            .discovered_readers()
-            .iter()
-            .filter(|r| {
-                let t = &r.subscription_topic_data;
-                *t.topic_name() == dds_name && *t.type_name() != dds_type
-            })
-            .count();
+        let n = self.discovered_readers(|same_type, _| !same_type);
         self.foreign.set((std::time::Instant::now(), n));
         n
     }
 
     /// Readers of this topic and type in other participants, from the discovery data.
     fn discovered_outside_readers(&self) -> usize {
-        let (dds_name, dds_type) = self.dds_names();
+        self.discovered_readers(|same_type, outside| same_type && outside)
+    }
+
+    /// Readers on this topic's DDS name in the discovery data that `keep(same type, in another
+    /// participant)` keeps.
+    fn discovered_readers(&self, keep: impl Fn(bool, bool) -> bool) -> usize {
+        let dds_name = format!("rt{}", self.name);
+        let dds_type = format!("{}::msg::dds_::{}_", M::PACKAGE, M::NAME);
         let participant = self.context.domain_participant();
         let own = rustdds::RTPSEntity::guid(&participant).prefix;
         participant
@@ -382,19 +379,13 @@ impl<M: RosMessage + Clone + 'static> Counted<M> {
             .iter()
             .filter(|r| {
                 let t = &r.subscription_topic_data;
-                r.reader_proxy.remote_reader_guid.prefix != own
-                    && *t.topic_name() == dds_name
-                    && *t.type_name() == dds_type
+                *t.topic_name() == dds_name
+                    && keep(
+                        *t.type_name() == dds_type,
+                        r.reader_proxy.remote_reader_guid.prefix != own,
+                    )
             })
             .count()
-    }
-
-    /// This topic's DDS name and type name.
-    fn dds_names(&self) -> (String, String) {
-        (
-            format!("rt{}", self.name),
-            format!("{}::msg::dds_::{}_", M::PACKAGE, M::NAME),
-        )
     }
 
     fn outside_listens(&self) -> bool {
