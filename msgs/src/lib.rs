@@ -160,6 +160,52 @@ pub struct Clock {
 }
 ros_message!(Clock, "rosgraph_msgs", "Clock");
 
+/// geometry_msgs/Wrench: force (N) and torque (N·m).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Wrench {
+    pub force: Vector3,
+    pub torque: Vector3,
+}
+ros_message!(Wrench, "geometry_msgs", "Wrench");
+
+/// geometry_msgs/WrenchStamped.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct WrenchStamped {
+    pub header: Header,
+    pub wrench: Wrench,
+}
+ros_message!(WrenchStamped, "geometry_msgs", "WrenchStamped");
+
+/// std_msgs/Float64.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Float64 {
+    pub data: f64,
+}
+ros_message!(Float64, "std_msgs", "Float64");
+
+/// std_msgs/MultiArrayDimension.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct MultiArrayDimension {
+    pub label: String,
+    pub size: u32,
+    pub stride: u32,
+}
+
+/// std_msgs/MultiArrayLayout.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct MultiArrayLayout {
+    pub dim: Vec<MultiArrayDimension>,
+    pub data_offset: u32,
+}
+
+/// std_msgs/Float64MultiArray.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Float64MultiArray {
+    pub layout: MultiArrayLayout,
+    pub data: Vec<f64>,
+}
+ros_message!(Float64MultiArray, "std_msgs", "Float64MultiArray");
+
 /// geometry_msgs/Transform.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Transform {
@@ -300,7 +346,28 @@ ros_message!(DiagnosticArray, "diagnostic_msgs", "DiagnosticArray");
 
 /// `.msg` texts of the standard ROS 2 messages the suite uses, by `pkg/Type` (their definitions
 /// as ROS 2 Jazzy ships them), for self-describing recordings.
-pub const STANDARD_DEFINITIONS: [(&str, &str); 20] = [
+pub const STANDARD_DEFINITIONS: [(&str, &str); 26] = [
+    (
+        "geometry_msgs/Wrench",
+        include_str!("../std/geometry_msgs__Wrench.msg"),
+    ),
+    (
+        "geometry_msgs/WrenchStamped",
+        include_str!("../std/geometry_msgs__WrenchStamped.msg"),
+    ),
+    ("std_msgs/Float64", include_str!("../std/std_msgs__Float64.msg")),
+    (
+        "std_msgs/MultiArrayDimension",
+        include_str!("../std/std_msgs__MultiArrayDimension.msg"),
+    ),
+    (
+        "std_msgs/MultiArrayLayout",
+        include_str!("../std/std_msgs__MultiArrayLayout.msg"),
+    ),
+    (
+        "std_msgs/Float64MultiArray",
+        include_str!("../std/std_msgs__Float64MultiArray.msg"),
+    ),
     (
         "diagnostic_msgs/DiagnosticArray",
         include_str!("../std/diagnostic_msgs__DiagnosticArray.msg"),
@@ -536,7 +603,7 @@ mod tests {
                 .count(),
             1
         );
-        assert!(ros2msg_schema("geometry_msgs/Wrench").is_none());
+        assert!(ros2msg_schema("geometry_msgs/Accel").is_none());
     }
 
     #[test]

@@ -14,6 +14,8 @@
 pub use nalgebra;
 
 pub mod control;
+pub mod derive;
+pub mod external;
 pub mod param_file;
 pub mod params;
 pub mod plant;

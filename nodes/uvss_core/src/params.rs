@@ -24,6 +24,10 @@ pub enum ParamError {
         other_value: f64,
         reason: String,
     },
+    /// A value of the right type that cannot work (a list of the wrong length, a TAM of too
+    /// low a rank, a name the node does not know).
+    #[error("parameter `{name}`: {reason}")]
+    Invalid { name: String, reason: String },
     /// A parameter file could not be read into the typed parameters.
     #[error("{source_name}: {reason}")]
     File { source_name: String, reason: String },

@@ -45,6 +45,11 @@ pub enum ThrusterControlMode {
     Adaptive,
     /// The same inversion with the nominal parameters, no adaptation.
     Nonadaptive,
+    /// The vehicle takes thrust in newtons (a wrench, or per-thruster thrust through an
+    /// allocator) and delivers it at once: the command is the reference model's thrust
+    /// τ_m(k+1) itself, held within ±`rated_thrust`. The actuator the law sees is then the
+    /// first-order model exactly, whatever the vehicle is.
+    ThrustDemand,
 }
 
 /// Parameters of one thruster controller. `nominal_*` is what the controller believes of the
@@ -107,7 +112,13 @@ impl ThrusterControlParams {
         let c = Checker::new(prefix);
         c.positive("t_d_s", self.t_d_s)?;
         c.positive("k_d", self.k_d)?;
-        if self.mode != ThrusterControlMode::PassThrough {
+        if self.mode == ThrusterControlMode::ThrustDemand {
+            c.positive("rated_thrust", self.rated_thrust)?;
+        }
+        if matches!(
+            self.mode,
+            ThrusterControlMode::Adaptive | ThrusterControlMode::Nonadaptive
+        ) {
             c.positive("nominal_inertia", self.nominal_inertia)?;
             c.positive("nominal_torque_gain", self.nominal_torque_gain)?;
             c.non_negative("nominal_k_v1", self.nominal_k_v1)?;
@@ -153,7 +164,8 @@ pub const ESTIMATE_NAMES: [&str; ESTIMATE_COUNT] = [
 /// One step's output of a thruster controller.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ThrusterCommand {
-    /// What goes to the thruster: u for pass-through, the voltage otherwise.
+    /// What goes to the thruster: u for pass-through, the thrust for thrust demand, the
+    /// voltage otherwise.
     pub command: f64,
     /// τ_m(k+1), the reference model's thrust the command aims at.
     pub thrust_reference: f64,
@@ -368,7 +380,7 @@ impl ThrusterController {
     pub fn new(params: ThrusterControlParams) -> Result<Self, ParamError> {
         params.validate("")?;
         let inversion = match params.mode {
-            ThrusterControlMode::PassThrough => None,
+            ThrusterControlMode::PassThrough | ThrusterControlMode::ThrustDemand => None,
             ThrusterControlMode::Adaptive => Some(Inversion::new(&params, true)),
             ThrusterControlMode::Nonadaptive => Some(Inversion::new(&params, false)),
         };
@@ -388,9 +400,16 @@ impl ThrusterController {
         let p = &self.params;
         let tau_m = *self.reference.get_or_insert(feedback.thrust);
         let alpha = 1.0 - (-dt_s / p.t_d_s).exp();
-        let tau_next = tau_m + alpha * (p.k_d * u - tau_m);
+        let mut tau_next = tau_m + alpha * (p.k_d * u - tau_m);
+        if p.mode == ThrusterControlMode::ThrustDemand {
+            // A saturated actuator's model state is the thrust it really delivers.
+            tau_next = tau_next.clamp(-p.rated_thrust, p.rated_thrust);
+        }
         self.reference = Some(tau_next);
         let (command, adapting, parameters) = match &mut self.inversion {
+            None if p.mode == ThrusterControlMode::ThrustDemand => {
+                (tau_next, false, [f64::NAN; ESTIMATE_COUNT])
+            }
             None => (u, false, [f64::NAN; ESTIMATE_COUNT]),
             Some(inv) => {
                 let v = inv.step(tau_next, feedback, dt_s, p);
@@ -404,5 +423,48 @@ impl ThrusterController {
             adapting,
             parameters,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn thrust_demand_is_the_first_order_model_held_within_the_rating() {
+        let params = ThrusterControlParams {
+            mode: ThrusterControlMode::ThrustDemand,
+            t_d_s: 0.1,
+            k_d: 1.0,
+            rated_thrust: 40.0,
+            ..ThrusterControlParams::default()
+        };
+        let mut tc = ThrusterController::new(params).unwrap();
+        let dt = 1e-3;
+        let mut thrust = 0.0;
+        for k in 0..1000 {
+            let out = tc.step(
+                10.0,
+                &ThrusterFeedback {
+                    rotor_speed: 0.0,
+                    thrust,
+                },
+                dt,
+            );
+            let t = (k + 1) as f64 * dt;
+            let exact = 10.0 * (1.0 - (-t / 0.1).exp());
+            assert!((out.command - exact).abs() < 1e-9, "step {k}");
+            assert_eq!(out.command, out.thrust_reference);
+            thrust = out.command;
+        }
+        let out = tc.step(
+            1000.0,
+            &ThrusterFeedback {
+                rotor_speed: 0.0,
+                thrust,
+            },
+            1.0,
+        );
+        assert_eq!(out.command, 40.0, "held at the rating");
     }
 }

@@ -1,0 +1,234 @@
+//! Parameters of the nodes that connect the controllers to a vehicle uvss did not model: the
+//! vehicle interface (odometry in, body wrench out) and the thruster allocator (wrench in, one
+//! thrust per thruster out).
+
+use serde::{Deserialize, Serialize};
+
+use crate::control::allocation::{AllocationError, Allocator};
+use crate::control::estimate::EstimatorParams;
+use crate::params::{Checker, ParamError};
+use crate::plant::DOF_NAMES;
+
+/// Sign that turns a body DOF between FRD and FLU (REP 103 vs REP 156 / Fossen): surge and roll
+/// keep their sense; sway, heave, pitch and yaw flip. Its own inverse.
+pub const BODY_SIGN: [f64; 6] = [1.0, -1.0, -1.0, 1.0, -1.0, -1.0];
+
+/// A body frame convention.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BodyFrame {
+    /// x forward, y left, z up (REP 103, `base_link`).
+    Flu,
+    /// x forward, y right, z down (REP 156 `base_link_frd`, Fossen, auv_controllers' TAMs).
+    Frd,
+}
+
+impl BodyFrame {
+    /// A body 6-vector given in this frame, in FLU (and back: the change is a reflection).
+    pub fn to_flu(self, v: [f64; 6]) -> [f64; 6] {
+        match self {
+            BodyFrame::Flu => v,
+            BodyFrame::Frd => std::array::from_fn(|i| v[i] * BODY_SIGN[i]),
+        }
+    }
+}
+
+/// Indices of DOF names, each checked; `key` names the list in errors.
+pub fn dof_indices(names: &[String], prefix: &str, key: &str) -> Result<[bool; 6], ParamError> {
+    let mut out = [false; 6];
+    for n in names {
+        let Some(i) = DOF_NAMES.iter().position(|d| d == n) else {
+            return Err(ParamError::Invalid {
+                name: Checker::new(prefix).name(key),
+                reason: format!("`{n}` is not a DOF (one of {})", DOF_NAMES.join(", ")),
+            });
+        };
+        out[i] = true;
+    }
+    if !out.iter().any(|c| *c) {
+        return Err(ParamError::Invalid {
+            name: Checker::new(prefix).name(key),
+            reason: "no DOF to control".into(),
+        });
+    }
+    Ok(out)
+}
+
+/// Parameters of `vehicle_interface`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct InterfaceParams {
+    /// The DOFs the velocity controllers command; the others get zero force.
+    pub dofs: Vec<String>,
+    /// `child_frame_id` of odometry whose twist is FLU: this name, or any name ending in
+    /// `/` and it (gz-sim prefixes the model's name).
+    pub flu_frame: String,
+    /// … and of odometry whose twist is FRD (REP 156).
+    pub frd_frame: String,
+    /// `header.frame_id` of the wrench published (FLU).
+    pub wrench_frame: String,
+    /// Odometry older than this (wall time) is stale: the wrench goes to zero, s.
+    pub odometry_timeout_s: f64,
+    /// dv/dt estimation from the odometry's velocities.
+    pub estimator: EstimatorParams,
+}
+
+impl Default for InterfaceParams {
+    fn default() -> Self {
+        Self {
+            dofs: DOF_NAMES.iter().map(|d| d.to_string()).collect(),
+            flu_frame: "base_link".into(),
+            frd_frame: "base_link_frd".into(),
+            wrench_frame: "base_link".into(),
+            odometry_timeout_s: 0.5,
+            estimator: EstimatorParams::default(),
+        }
+    }
+}
+
+impl InterfaceParams {
+    pub fn validate(&self, prefix: &str) -> Result<(), ParamError> {
+        dof_indices(&self.dofs, prefix, "dofs")?;
+        let c = Checker::new(prefix);
+        c.positive("odometry_timeout_s", self.odometry_timeout_s)?;
+        for (key, frame) in [("flu_frame", &self.flu_frame), ("frd_frame", &self.frd_frame)] {
+            if frame.is_empty() {
+                return Err(ParamError::Invalid {
+                    name: c.name(key),
+                    reason: "a frame name is needed".into(),
+                });
+            }
+        }
+        self.estimator
+            .validate(&format!("{}estimator", c.name("")))
+    }
+
+    /// The convention of a twist in `child_frame_id`, `None` for a frame it does not know.
+    pub fn body_frame(&self, child_frame_id: &str) -> Option<BodyFrame> {
+        let is = |name: &str| {
+            child_frame_id == name
+                || child_frame_id
+                    .strip_suffix(name)
+                    .is_some_and(|p| p.ends_with('/'))
+        };
+        if is(&self.flu_frame) {
+            Some(BodyFrame::Flu)
+        } else if is(&self.frd_frame) {
+            Some(BodyFrame::Frd)
+        } else {
+            None
+        }
+    }
+}
+
+/// A TAM in auv_controllers' layout: one row per DOF, one column per thruster.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TamRows {
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub z: Vec<f64>,
+    pub rx: Vec<f64>,
+    pub ry: Vec<f64>,
+    pub rz: Vec<f64>,
+}
+
+impl TamRows {
+    pub fn rows(&self) -> [Vec<f64>; 6] {
+        [
+            self.x.clone(),
+            self.y.clone(),
+            self.z.clone(),
+            self.rx.clone(),
+            self.ry.clone(),
+            self.rz.clone(),
+        ]
+    }
+}
+
+/// Parameters of `thruster_allocator`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AllocatorParams {
+    /// One per TAM column: the thrust of thruster `<name>` goes to `thrusters/<name>/cmd_thrust`.
+    pub thruster_names: Vec<String>,
+    pub tam: TamRows,
+    /// The body frame the TAM's rows are written in (auv_controllers ships FRD TAMs).
+    pub tam_frame: BodyFrame,
+    /// Per-thruster thrust limits, N (≤ 0 and > 0).
+    pub min_thrust: Vec<f64>,
+    pub max_thrust: Vec<f64>,
+    /// The DOFs the wrench commands; the TAM's rows of these must have full rank.
+    pub dofs: Vec<String>,
+    /// The array topic carries thrust / limit in [−1, 1] (Stonefish) instead of newtons.
+    pub normalise_array: bool,
+    /// A wrench older than this (wall time) is stale: every thruster goes to zero, s.
+    pub wrench_timeout_s: f64,
+}
+
+impl Default for AllocatorParams {
+    fn default() -> Self {
+        Self {
+            thruster_names: Vec::new(),
+            tam: TamRows::default(),
+            tam_frame: BodyFrame::Flu,
+            min_thrust: Vec::new(),
+            max_thrust: Vec::new(),
+            dofs: DOF_NAMES.iter().map(|d| d.to_string()).collect(),
+            normalise_array: false,
+            wrench_timeout_s: 0.5,
+        }
+    }
+}
+
+impl AllocatorParams {
+    pub fn validate(&self, prefix: &str) -> Result<(), ParamError> {
+        self.allocator(prefix).map(|_| ())
+    }
+
+    /// The allocator these parameters describe, or an error that names what is wrong.
+    pub fn allocator(&self, prefix: &str) -> Result<Allocator, ParamError> {
+        let c = Checker::new(prefix);
+        let controlled = dof_indices(&self.dofs, prefix, "dofs")?;
+        c.positive("wrench_timeout_s", self.wrench_timeout_s)?;
+        let invalid = |key: &str, e: String| ParamError::Invalid {
+            name: c.name(key),
+            reason: e,
+        };
+        let columns = self.tam.x.len();
+        if self.thruster_names.len() != columns {
+            return Err(invalid(
+                "thruster_names",
+                format!(
+                    "{} names for a TAM of {columns} columns",
+                    self.thruster_names.len()
+                ),
+            ));
+        }
+        if self.min_thrust.len() != self.max_thrust.len() {
+            return Err(invalid(
+                "min_thrust",
+                format!(
+                    "{} minimums for {} maximums",
+                    self.min_thrust.len(),
+                    self.max_thrust.len()
+                ),
+            ));
+        }
+        let limits: Vec<(f64, f64)> = self
+            .min_thrust
+            .iter()
+            .copied()
+            .zip(self.max_thrust.iter().copied())
+            .collect();
+        Allocator::new(&self.tam.rows(), controlled, &limits).map_err(|e| {
+            let key = match e {
+                AllocationError::LimitCount { .. } | AllocationError::Limits { .. } => {
+                    "max_thrust"
+                }
+                _ => "tam",
+            };
+            invalid(key, e.to_string())
+        })
+    }
+}
