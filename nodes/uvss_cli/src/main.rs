@@ -89,9 +89,10 @@ struct LaunchArgs {
     /// ROS 2 parameter file(s); default: the built-in paper light vehicle.
     #[arg(long = "params")]
     params: Vec<PathBuf>,
-    /// lockstep (deterministic) or realtime (paced by the wall clock).
-    #[arg(long, default_value = "lockstep")]
-    mode: String,
+    /// lockstep (deterministic) or realtime (paced by the wall clock); default lockstep for the
+    /// simulated vehicle, as the parameter file says for an external one.
+    #[arg(long)]
+    mode: Option<String>,
     /// Sim seconds to run; without it the suite runs until SIGINT/SIGTERM (Ctrl-C).
     #[arg(long)]
     duration: Option<f64>,
@@ -99,6 +100,10 @@ struct LaunchArgs {
     /// or split (the plant in one process, the controllers in another).
     #[arg(long, default_value = "composed")]
     layout: String,
+    /// simulated (uvss's plant) or external (your vehicle or simulator on `odometry` and
+    /// `wrench`; the parameters come from `uvss params derive`).
+    #[arg(long, default_value = "simulated")]
+    vehicle: String,
     /// The suite's namespace (default /uuv): several suites, one per namespace, share a domain.
     #[arg(long)]
     namespace: Option<String>,
@@ -204,6 +209,10 @@ enum ParamsCommand {
     Dump { preset: String },
     /// Validate parameter files; a non-zero exit names the first bad parameter.
     Check { files: Vec<PathBuf> },
+    /// Print every node's parameters for a vehicle uvss did not model, from a description of
+    /// it (DOFs with inertia, drags and max force; the actuator's time constant; optionally its
+    /// thrusters' TAM and limits): for `uvss launch --vehicle external`.
+    Derive { description: PathBuf },
 }
 
 fn preset(name: &str) -> Result<uvss_core::presets::VehicleSet> {
@@ -286,9 +295,10 @@ fn run(cli: Cli) -> Result<()> {
                 .with_context(|| format!("cannot create {}", bags.display()))?;
             launch_and_report(LaunchArgs {
                 params: vec![],
-                mode: "lockstep".into(),
+                mode: Some("lockstep".into()),
                 duration: Some(5.0),
                 layout: "composed".into(),
+                vehicle: "simulated".into(),
                 // The table comes from the bag.
                 no_observe: true,
                 namespace: None,
@@ -358,6 +368,13 @@ fn run(cli: Cli) -> Result<()> {
             ParamsCommand::Dump { preset: name } => {
                 print!("{}", render_vehicle_set(&preset(&name)?)?)
             }
+            ParamsCommand::Derive { description } => {
+                let source = description.display().to_string();
+                let text = std::fs::read_to_string(&description)
+                    .with_context(|| format!("cannot read {source}"))?;
+                let d = uvss_core::derive::parse(&source, &text)?;
+                print!("{}", uvss_core::derive::render(&d, &source)?);
+            }
             ParamsCommand::Check { files } => {
                 if files.is_empty() {
                     bail!("name at least one parameter file");
@@ -403,6 +420,7 @@ fn launch_and_report(args: LaunchArgs) -> Result<()> {
         mode,
         duration,
         layout,
+        vehicle,
         no_observe,
         namespace,
         steps,
@@ -416,11 +434,22 @@ fn launch_and_report(args: LaunchArgs) -> Result<()> {
     } = args;
     let duration_s = duration.unwrap_or(f64::INFINITY);
     let layout: uvss_nodes::layout::Layout = layout.parse()?;
-    let run_mode = Some(match mode.as_str() {
-        "lockstep" => RunMode::Lockstep,
-        "realtime" => RunMode::Realtime,
-        other => bail!("--mode {other}: expected lockstep or realtime"),
-    });
+    let vehicle: uvss_nodes::launch::Vehicle = vehicle.parse()?;
+    if vehicle == uvss_nodes::launch::Vehicle::External {
+        if params.is_empty() {
+            bail!("--vehicle external needs --params: the file `uvss params derive` makes");
+        }
+        if thrusters.is_some() {
+            bail!("--thrusters is for the simulated vehicle; an external one gets thrust demands");
+        }
+    }
+    let default_mode = (vehicle == uvss_nodes::launch::Vehicle::Simulated).then_some("lockstep");
+    let run_mode = match mode.as_deref().or(default_mode) {
+        Some("lockstep") => Some(RunMode::Lockstep),
+        Some("realtime") => Some(RunMode::Realtime),
+        Some(other) => bail!("--mode {other}: expected lockstep or realtime"),
+        None => None,
+    };
     let thrusters = thrusters.as_deref().map(parse_thrusters).transpose()?;
     let cmd_vel = cmd_vel
         .iter()
@@ -441,6 +470,7 @@ fn launch_and_report(args: LaunchArgs) -> Result<()> {
         run_mode,
         duration_s,
         layout,
+        vehicle,
         observe: !no_observe,
         progress: true,
         steps,

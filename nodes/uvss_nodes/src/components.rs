@@ -4,7 +4,9 @@
 pub mod plant_simulator;
 pub mod recorder;
 pub mod spatial_attitude_controller;
+pub mod thruster_allocator;
 pub mod thruster_controller;
+pub mod vehicle_interface;
 pub mod velocity_controller;
 
 use std::future::Future;
@@ -16,8 +18,10 @@ use anyhow::{bail, Result};
 pub type Running = Pin<Box<dyn Future<Output = Result<()>>>>;
 
 /// The component kinds a container can load, by their executable names.
-pub const KINDS: [&str; 5] = [
+pub const KINDS: [&str; 7] = [
     "plant_simulator",
+    "vehicle_interface",
+    "thruster_allocator",
     "velocity_controller",
     "thruster_controller",
     "spatial_attitude_controller",
@@ -28,6 +32,8 @@ pub const KINDS: [&str; 5] = [
 pub fn start(kind: &str, args: Vec<String>) -> Result<Running> {
     Ok(match kind {
         "plant_simulator" => Box::pin(plant_simulator::run(args)),
+        "vehicle_interface" => Box::pin(vehicle_interface::run(args)),
+        "thruster_allocator" => Box::pin(thruster_allocator::run(args)),
         "velocity_controller" => Box::pin(velocity_controller::run(args)),
         "thruster_controller" => Box::pin(thruster_controller::run(args)),
         "spatial_attitude_controller" => Box::pin(spatial_attitude_controller::run(args)),

@@ -3,9 +3,7 @@
 
 use uvss_core::nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector6};
 
-/// Sign that turns a body DOF between FRD and FLU: surge and roll keep their sense; sway,
-/// heave, pitch and yaw flip.
-pub const BODY_SIGN: [f64; 6] = [1.0, -1.0, -1.0, 1.0, -1.0, -1.0];
+pub use uvss_core::external::BODY_SIGN;
 
 /// A body 6-vector (velocity, acceleration, generalised force) FRD ↔ FLU.
 pub fn body(v: &Vector6<f64>) -> Vector6<f64> {
@@ -36,6 +34,29 @@ pub fn attitude_to_enu(phi: f64, theta: f64, psi: f64) -> UnitQuaternion<f64> {
 pub fn heading_ned(q: &UnitQuaternion<f64>) -> f64 {
     let r = world_flip() * q.to_rotation_matrix().matrix() * body_flip();
     r[(1, 0)].atan2(r[(0, 0)])
+}
+
+/// The body twist (surge … yaw, FLU) of odometry whose twist is in a body frame `params` knows,
+/// or why it cannot be used: an unknown `child_frame_id` or a non-finite component, named.
+pub fn odometry_body_twist(
+    m: &uvss_msgs::Odometry,
+    params: &uvss_core::external::InterfaceParams,
+) -> Result<[f64; 6], String> {
+    let Some(frame) = params.body_frame(&m.child_frame_id) else {
+        return Err(format!(
+            "`child_frame_id` `{}` is neither an FLU frame (`{}`) nor an FRD one (`{}`)",
+            m.child_frame_id, params.flu_frame, params.frd_frame
+        ));
+    };
+    let twist = crate::node_util::twist_array(&m.twist.twist);
+    if let Some(i) = twist.iter().position(|v| !v.is_finite()) {
+        return Err(format!(
+            "`twist.twist.{}` = {} is not finite",
+            crate::node_util::TWIST_FIELDS[i],
+            twist[i]
+        ));
+    }
+    Ok(frame.to_flu(twist))
 }
 
 #[cfg(test)]

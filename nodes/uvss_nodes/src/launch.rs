@@ -29,6 +29,51 @@ pub enum Thrusters {
     Nonadaptive,
 }
 
+/// Which vehicle the controllers drive.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Vehicle {
+    /// uvss's plant simulator.
+    #[default]
+    Simulated,
+    /// A vehicle of the user's, on `odometry` and `wrench`: the vehicle interface in the plant's
+    /// place (with the thruster allocator when the parameters have a `thruster_allocator` block),
+    /// controllers only for the DOFs `vehicle_interface.dofs` lists.
+    External,
+}
+
+impl std::str::FromStr for Vehicle {
+    type Err = anyhow::Error;
+
+    fn from_str(s: &str) -> Result<Self> {
+        Ok(match s {
+            "simulated" => Vehicle::Simulated,
+            "external" => Vehicle::External,
+            other => bail!("--vehicle {other}: expected simulated or external"),
+        })
+    }
+}
+
+/// What an external vehicle's parameter files ask for: the DOFs controlled, and whether there
+/// is a thruster allocator.
+fn external_setup(params: &[PathBuf]) -> Result<([bool; 6], bool)> {
+    let mut file = uvss_core::param_file::ParamFile::default();
+    for p in params {
+        let text =
+            std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?;
+        file.merge(uvss_core::param_file::ParamFile::parse(&p.display().to_string(), &text)?);
+    }
+    let interface: uvss_core::external::InterfaceParams = file.typed(
+        "vehicle_interface",
+        "",
+        &uvss_core::external::InterfaceParams::default(),
+    )?;
+    interface.validate("vehicle_interface")?;
+    let controlled =
+        uvss_core::external::dof_indices(&interface.dofs, "vehicle_interface", "dofs")?;
+    let allocate = file.nodes().any(|n| n == "thruster_allocator");
+    Ok((controlled, allocate))
+}
+
 /// How to launch the suite.
 #[derive(Debug, Clone)]
 pub struct LaunchOptions {
@@ -41,6 +86,8 @@ pub struct LaunchOptions {
     pub duration_s: f64,
     /// Which nodes share a process.
     pub layout: Layout,
+    /// The plant simulator, or a vehicle of the user's.
+    pub vehicle: Vehicle,
     /// Subscribe to the observed DOFs' tuning states and the odometry for the report (each a
     /// delivery out of the suite's process every step).
     pub observe: bool,
@@ -325,11 +372,13 @@ fn observed_dofs(opts: &LaunchOptions) -> [bool; 6] {
 }
 
 /// The suite's nodes with their arguments, recorder first and plant last.
+/// `external`: the DOFs controlled and whether to allocate, for an external vehicle.
 fn members(
     opts: &LaunchOptions,
     observed: &[bool; 6],
     stats: &Path,
     state_dir: Option<&Path>,
+    external: Option<([bool; 6], bool)>,
 ) -> Vec<Member> {
     let mut common: Vec<String> = Vec::new();
     if let Some(mode) = opts.run_mode {
@@ -349,7 +398,7 @@ fn members(
     }
     let mut plant_params = common.clone();
     let mut thruster_params = common.clone();
-    match opts.thrusters {
+    match opts.thrusters.filter(|_| external.is_none()) {
         Some(Thrusters::Ideal) => {
             for d in DOF_NAMES {
                 plant_params.push(format!("thrusters.{d}.model:=first_order"));
@@ -384,7 +433,11 @@ fn members(
         own.extend(opts.record_args.iter().cloned());
         out.push(member("recorder", "recorder", own, &common));
     }
+    let controlled = external.map_or([true; 6], |(c, _)| c);
     for (i, d) in DOF_NAMES.iter().enumerate() {
+        if !controlled[i] {
+            continue;
+        }
         let readers = if observed[i] { "1" } else { "0" };
         let mut own = vec![
             "--dof".to_string(),
@@ -416,9 +469,29 @@ fn members(
     out.push(member(
         "spatial_attitude_controller",
         "spatial_attitude_controller",
-        wait_recorders(vec!["--wait-readers".into(), "6".into()]),
+        wait_recorders(vec![
+            "--wait-readers".into(),
+            controlled.iter().filter(|c| **c).count().to_string(),
+        ]),
         &sac_params,
     ));
+    if let Some((_, allocate)) = external {
+        if allocate {
+            out.push(member(
+                "thruster_allocator",
+                "thruster_allocator",
+                wait_recorders(vec![]),
+                &common,
+            ));
+        }
+        out.push(member(
+            "vehicle_interface",
+            "vehicle_interface",
+            wait_recorders(vec![]),
+            &common,
+        ));
+        return out;
+    }
     let mut plant_own = vec!["--stats".to_string(), stats.display().to_string()];
     if opts.duration_s.is_finite() {
         plant_own.extend(["--duration".to_string(), format!("{}", opts.duration_s)]);
@@ -521,7 +594,17 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
     let (mut observer, _) = Shell::start("uvss_launcher", own_args)?;
     shell::release_context();
     // Each observed tuning state is one more delivery out of the suite's process per step.
-    let observed = observed_dofs(opts);
+    let external = match opts.vehicle {
+        Vehicle::Simulated => None,
+        Vehicle::External => Some(external_setup(&opts.params)?),
+    };
+    let mut observed = observed_dofs(opts);
+    if let Some((controlled, _)) = external {
+        // Only a controlled DOF has a tuning state.
+        for (o, c) in observed.iter_mut().zip(controlled) {
+            *o &= c;
+        }
+    }
     let subs: Vec<(usize, shell::Sub<TuningState>)> = DOF_NAMES
         .iter()
         .enumerate()
@@ -537,8 +620,12 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
         shell::reliable_qos().history(ros2_client::qos::History::KeepLast { depth: 1000 }),
     )?;
     // Odometry, when something is timed by it or the run is observed.
-    let needs_odometry =
-        opts.observe || opts.goal.is_some() || !opts.cmd_vel.is_empty() || !opts.faults.is_empty();
+    // (An external vehicle's run of a set duration ends by the odometry's sim time.)
+    let needs_odometry = opts.observe
+        || opts.goal.is_some()
+        || !opts.cmd_vel.is_empty()
+        || !opts.faults.is_empty()
+        || (external.is_some() && !until_stopped);
     let odometry_sub = needs_odometry
         .then(|| observer.subscription::<Odometry>("odometry"))
         .transpose()?;
@@ -567,7 +654,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
     }
     let plans = layout::plan(
         opts.layout,
-        members(opts, &observed, &stats, state_dir.as_deref()),
+        members(opts, &observed, &stats, state_dir.as_deref(), external),
     );
     let node_count: usize = plans.iter().map(|p| p.members.len()).sum();
     let mut processes: Vec<Process> = plans
@@ -669,6 +756,11 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
             Some(r) = odometry.next() => {
                 if let Ok((m, _)) = r {
                     sim_s = Some(m.header.stamp.seconds());
+                    if external.is_some() && m.header.stamp.seconds() >= opts.duration_s && !plant_done {
+                        // The vehicle's sim time is the run's: done at its duration.
+                        plant_done = true;
+                        last_ns = Some(m.header.stamp.nanos());
+                    }
                     for f in faults.at_sim_time(m.header.stamp.seconds()) {
                         inject(&f, &processes, &mut supervision, &mut report.events, &mut failure);
                     }

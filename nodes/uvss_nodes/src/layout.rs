@@ -15,7 +15,8 @@ pub enum Layout {
     Composed,
     /// One process per node.
     Isolated,
-    /// The plant simulator in one process, the controllers (and the recorder) in another: the
+    /// The plant simulator (or, for an external vehicle, the vehicle interface and the thruster
+    /// allocator) in one process, the controllers (and the recorder) in another: the
     /// simulator-host / vehicle-computer split.
     Split,
 }
@@ -89,6 +90,9 @@ impl ProcessPlan {
     }
 }
 
+/// The nodes that split puts beside the vehicle.
+const VEHICLE_SIDE: [&str; 3] = ["plant_simulator", "vehicle_interface", "thruster_allocator"];
+
 /// The processes of `layout` for `members` (in start order: the recorder first, the plant
 /// last, so that every node is listening when the plant steps).
 pub fn plan(layout: Layout, members: Vec<Member>) -> Vec<ProcessPlan> {
@@ -107,14 +111,17 @@ pub fn plan(layout: Layout, members: Vec<Member>) -> Vec<ProcessPlan> {
         Layout::Split => {
             let (plant, rest): (Vec<Member>, Vec<Member>) = members
                 .into_iter()
-                .partition(|m| m.kind == "plant_simulator");
+                .partition(|m| VEHICLE_SIDE.contains(&m.kind.as_str()));
             vec![
                 ProcessPlan {
                     name: "controllers".into(),
                     members: rest,
                 },
                 ProcessPlan {
-                    name: "plant_simulator".into(),
+                    name: match plant.as_slice() {
+                        [one] => one.name.clone(),
+                        _ => "vehicle".into(),
+                    },
                     members: plant,
                 },
             ]

@@ -103,6 +103,15 @@ impl Staleness {
         }
     }
 
+    /// A watchdog that is always on, with its own timeout.
+    pub fn always(timeout_s: f64) -> Self {
+        Self {
+            timeout: std::time::Duration::from_secs_f64(timeout_s),
+            enabled: true,
+            last: None,
+        }
+    }
+
     /// The input came now.
     pub fn seen(&mut self) {
         self.last = Some(std::time::Instant::now());

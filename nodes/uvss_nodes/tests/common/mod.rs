@@ -44,6 +44,7 @@ pub fn options(
         run_mode: Some(uvss_core::param_file::RunMode::Lockstep),
         duration_s,
         layout: Default::default(),
+        vehicle: Default::default(),
         observe: true,
         progress: false,
         steps: steps.iter().map(|s| s.to_string()).collect(),
