@@ -19,7 +19,10 @@ if ! command -v ip >/dev/null || ! command -v unshare >/dev/null || ! command -v
   apt-get update -qq && apt-get install -y -qq iproute2 util-linux procps openssl pkg-config libssl-dev \
     chromium
 fi
-python3 -m pip install --quiet --disable-pip-version-check cyclonedds==11.0.1 mcap-ros2-support==0.6.0 rosbags==0.11.9
+python3 -m pip install --quiet --disable-pip-version-check cyclonedds==11.0.1 mcap-ros2-support==0.6.0 rosbags==0.11.9 numpy
+# The external-vehicle tests' vehicle model (shoeboxpy's 6-DOF Shoebox): its model needs only
+# numpy; its declared scipy and matplotlib serve its plotting, which the bridge does not use.
+python3 -m pip install --quiet --disable-pip-version-check --no-deps shoeboxpy==1.0.0
 cargo fmt --all -- --check
 cargo clippy --all-targets --workspace --locked -- -D warnings
 launch-scripts/netns.sh cargo test --workspace --locked -- --test-threads=1

@@ -355,7 +355,10 @@ pub const STANDARD_DEFINITIONS: [(&str, &str); 26] = [
         "geometry_msgs/WrenchStamped",
         include_str!("../std/geometry_msgs__WrenchStamped.msg"),
     ),
-    ("std_msgs/Float64", include_str!("../std/std_msgs__Float64.msg")),
+    (
+        "std_msgs/Float64",
+        include_str!("../std/std_msgs__Float64.msg"),
+    ),
     (
         "std_msgs/MultiArrayDimension",
         include_str!("../std/std_msgs__MultiArrayDimension.msg"),

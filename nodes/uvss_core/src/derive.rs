@@ -4,6 +4,7 @@
 //! ```yaml
 //! dofs:                      # any subset of surge, sway, heave, roll, pitch, yaw
 //!   surge: {inertia: 32.8, linear_drag: 1.6, quadratic_drag: 5.0, max_force: 40.0}
+//!   yaw: {inertia: 0.5, linear_drag: 0.2, max_force: 8.0, typical_step: 0.3}
 //! actuator_time_constant: 0.1
 //! control_rate_hz: 1000      # optional: the odometry's rate (the law runs on each message)
 //! estimator: {velocity_noise: 1.0e-4, jerk_density: 1.0e4}   # optional
@@ -26,6 +27,10 @@
 //!   paper vehicle): the same sliding dynamics on every vehicle, whatever its inertia m;
 //! - the thruster controller runs in `thrust_demand` mode and holds the model's thrust within
 //!   ±`max_force` (a saturated actuator is modelled as one);
+//! - the relay's band Δs = 0.005·`typical_step` (default 1 m/s or rad/s): the law is unchanged
+//!   when e, s and Δs scale together, so the band keeps the share of the step it has in the
+//!   paper's 1 m/s case (measured: a 0.2 m/s heave step with Δs = 0.002 repeats a 0.5 m/s one
+//!   with 0.005 to every digit of μ, and with 0.005 its μ_final drops from 0.85 to 0.75);
 //! - C starts at the larger of the default c_initial (1/s) and the vehicle's own decay rate
 //!   d_lin/m: a sliding line slower than the free decay would be no control at all;
 //! - the drags give the largest steady velocity under `max_force`, written into the file as a
@@ -59,6 +64,13 @@ pub struct DofDescription {
     pub quadratic_drag: f64,
     /// The largest force or torque the vehicle can apply in this DOF, N or N·m.
     pub max_force: f64,
+    /// The size of the velocity steps commanded in this DOF, m/s or rad/s (default 1).
+    #[serde(default = "one")]
+    pub typical_step: f64,
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 /// Thrust limits: one for every thruster, or one each.
@@ -137,15 +149,20 @@ fn dofs(d: &VehicleDescription, source: &str) -> Result<Vec<(usize, DofDescripti
         let checks = [
             ("inertia", dof.inertia, dof.inertia > 0.0),
             ("linear_drag", dof.linear_drag, dof.linear_drag >= 0.0),
-            ("quadratic_drag", dof.quadratic_drag, dof.quadratic_drag >= 0.0),
+            (
+                "quadratic_drag",
+                dof.quadratic_drag,
+                dof.quadratic_drag >= 0.0,
+            ),
             ("max_force", dof.max_force, dof.max_force > 0.0),
+            ("typical_step", dof.typical_step, dof.typical_step > 0.0),
         ];
         for (key, value, ok) in checks {
             if !(ok && value.is_finite()) {
-                let bound = if key == "inertia" || key == "max_force" {
-                    "a finite number > 0"
-                } else {
+                let bound = if key.ends_with("drag") {
                     "a finite number >= 0"
+                } else {
+                    "a finite number > 0"
                 };
                 return Err(error(
                     source,
@@ -191,7 +208,12 @@ fn names(d: &VehicleDescription) -> Vec<String> {
     let mut v: Vec<(usize, String)> = d
         .dofs
         .keys()
-        .filter_map(|n| DOF_NAMES.iter().position(|d| d == n).map(|i| (i, n.clone())))
+        .filter_map(|n| {
+            DOF_NAMES
+                .iter()
+                .position(|d| d == n)
+                .map(|i| (i, n.clone()))
+        })
         .collect();
     v.sort();
     v.into_iter().map(|(_, n)| n).collect()
@@ -231,6 +253,7 @@ pub fn velocity_params(dof: &DofDescription, t_d_s: f64) -> VssParams {
     VssParams {
         k_u1: LOOP_GAIN * t_d_s * dof.inertia / k_d,
         k_u2: 1.0 / k_d,
+        delta_s: defaults.delta_s * dof.typical_step,
         c_initial: defaults
             .c_initial
             .max(dof.linear_drag / dof.inertia)
@@ -344,7 +367,10 @@ mod tests {
             .typed("vehicle_interface", "", &InterfaceParams::default())
             .unwrap();
         assert_eq!(vi.dofs, ["surge"]);
-        assert_eq!(file.suite("vehicle_interface").unwrap().run_mode, RunMode::Realtime);
+        assert_eq!(
+            file.suite("vehicle_interface").unwrap().run_mode,
+            RunMode::Realtime
+        );
         assert!(file.nodes().all(|n| n != "velocity_controller_sway"));
         // 5 v² + 1.6 v = 40
         let v = top_speed(&d.dofs["surge"]);
@@ -358,7 +384,9 @@ mod tests {
         assert!(e.contains("v.yaml") && e.contains("dofs.srge"), "{e}");
         let e = bad("dofs:\n  surge: {inertia: -1, max_force: 1}\nactuator_time_constant: 0.1\n");
         assert!(e.contains("dofs.surge.inertia") && e.contains("-1"), "{e}");
-        let e = bad("dofs:\n  surge: {inertia: 1, max_force: 1, mass: 3}\nactuator_time_constant: 0.1\n");
+        let e = bad(
+            "dofs:\n  surge: {inertia: 1, max_force: 1, mass: 3}\nactuator_time_constant: 0.1\n",
+        );
         assert!(e.contains("mass"), "{e}");
         let e = bad("dofs: {}\nactuator_time_constant: 0.1\n");
         assert!(e.contains("no DOF"), "{e}");

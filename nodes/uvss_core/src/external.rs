@@ -91,7 +91,10 @@ impl InterfaceParams {
         dof_indices(&self.dofs, prefix, "dofs")?;
         let c = Checker::new(prefix);
         c.positive("odometry_timeout_s", self.odometry_timeout_s)?;
-        for (key, frame) in [("flu_frame", &self.flu_frame), ("frd_frame", &self.frd_frame)] {
+        for (key, frame) in [
+            ("flu_frame", &self.flu_frame),
+            ("frd_frame", &self.frd_frame),
+        ] {
             if frame.is_empty() {
                 return Err(ParamError::Invalid {
                     name: c.name(key),
@@ -99,8 +102,7 @@ impl InterfaceParams {
                 });
             }
         }
-        self.estimator
-            .validate(&format!("{}estimator", c.name("")))
+        self.estimator.validate(&format!("{}estimator", c.name("")))
     }
 
     /// The convention of a twist in `child_frame_id`, `None` for a frame it does not know.
@@ -223,9 +225,7 @@ impl AllocatorParams {
             .collect();
         Allocator::new(&self.tam.rows(), controlled, &limits).map_err(|e| {
             let key = match e {
-                AllocationError::LimitCount { .. } | AllocationError::Limits { .. } => {
-                    "max_thrust"
-                }
+                AllocationError::LimitCount { .. } | AllocationError::Limits { .. } => "max_thrust",
                 _ => "tam",
             };
             invalid(key, e.to_string())

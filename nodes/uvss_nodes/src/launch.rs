@@ -60,7 +60,10 @@ fn external_setup(params: &[PathBuf]) -> Result<([bool; 6], bool)> {
     for p in params {
         let text =
             std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?;
-        file.merge(uvss_core::param_file::ParamFile::parse(&p.display().to_string(), &text)?);
+        file.merge(uvss_core::param_file::ParamFile::parse(
+            &p.display().to_string(),
+            &text,
+        )?);
     }
     let interface: uvss_core::external::InterfaceParams = file.typed(
         "vehicle_interface",
@@ -600,10 +603,9 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
     };
     let mut observed = observed_dofs(opts);
     if let Some((controlled, _)) = external {
-        // Only a controlled DOF has a tuning state.
-        for (o, c) in observed.iter_mut().zip(controlled) {
-            *o &= c;
-        }
+        // Every controlled DOF, and only these, has a tuning state: an external vehicle's steps
+        // come on cmd_vel from anywhere, not from a schedule.
+        observed = controlled.map(|c| c && opts.observe);
     }
     let subs: Vec<(usize, shell::Sub<TuningState>)> = DOF_NAMES
         .iter()

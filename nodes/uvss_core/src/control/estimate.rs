@@ -91,10 +91,7 @@ impl AccelerationEstimator {
         let innovation = v - x_pred[0];
         let s = pp[0][0] + r;
         let k = [pp[0][0] / s, pp[1][0] / s];
-        *x = [
-            x_pred[0] + k[0] * innovation,
-            x_pred[1] + k[1] * innovation,
-        ];
+        *x = [x_pred[0] + k[0] * innovation, x_pred[1] + k[1] * innovation];
         *p = [
             [(1.0 - k[0]) * pp[0][0], (1.0 - k[0]) * pp[0][1]],
             [pp[1][0] - k[1] * pp[0][0], pp[1][1] - k[1] * pp[0][1]],

@@ -62,7 +62,9 @@ async fn publish(out: &Outputs, params: &AllocatorParams, thrusts: &[f64]) {
 /// The body wrench of a message, in the TAM's frame.
 fn wrench_of(m: &WrenchStamped, params: &AllocatorParams) -> Result<[f64; 6], String> {
     let w = m.wrench;
-    let flu = [w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z];
+    let flu = [
+        w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z,
+    ];
     const FIELDS: [&str; 6] = [
         "force.x", "force.y", "force.z", "torque.x", "torque.y", "torque.z",
     ];
@@ -82,9 +84,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
         AllocatorParams::validate,
     )?;
     let mut params = live.initial.clone();
-    let mut allocator: Allocator = params
-        .allocator(&shell.name)
-        .map_err(|e| anyhow!("{e}"))?;
+    let mut allocator: Allocator = params.allocator(&shell.name).map_err(|e| anyhow!("{e}"))?;
     let wrench_sub = shell.subscription::<WrenchStamped>("wrench")?;
     let out = Outputs {
         each: params

@@ -105,7 +105,9 @@ async fn on_odometry(
             ));
         }
     }
-    let dt = st.last.map_or(0.0, |(_, last_ns)| (ns - last_ns) as f64 * 1e-9);
+    let dt = st
+        .last
+        .map_or(0.0, |(_, last_ns)| (ns - last_ns) as f64 * 1e-9);
     st.last = Some((k, ns));
     if let Some((step, got)) = st.pending.take() {
         // The vehicle moved on before every command of `step` came: apply what did.
@@ -202,8 +204,10 @@ pub async fn run(args: Vec<String>) -> Result<()> {
             None
         });
         if st.controlled[i] {
-            let sub = shell
-                .subscription_with::<ThrusterCommand>(&format!("{d}/thruster_command"), internal_qos())?;
+            let sub = shell.subscription_with::<ThrusterCommand>(
+                &format!("{d}/thruster_command"),
+                internal_qos(),
+            )?;
             command_subs.push((i, sub));
         }
     }

@@ -1,0 +1,351 @@
+//! uvss on a vehicle it did not write: shoeboxpy's 6-DOF `Shoebox` (PyPI), stepped by a Python
+//! Cyclone DDS bridge (`tests/peer/vehicle_bridge.py`) that publishes `/clock` and
+//! `/uuv/odometry` (FRD/NED) and applies `/uuv/wrench`, or, for a BlueROV2 Heavy, the thrusts of
+//! the allocator's array through the TAM. The parameters are `uvss params derive` of the
+//! description the bridge writes from the model's own matrices; the suite is `uvss launch
+//! --vehicle external`; steps come from the bridge on `cmd_vel` as `ros2 topic pub` sends them.
+
+#![allow(clippy::unwrap_used)] // test helpers: a failed unwrap is a failed test
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+use serde_json::Value;
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("uvss-external-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn bridge() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/peer/vehicle_bridge.py")
+}
+
+fn step_args(steps: &[&str]) -> Vec<String> {
+    steps
+        .iter()
+        .flat_map(|s| ["--step".to_string(), s.to_string()])
+        .collect()
+}
+
+/// The derived parameter file of the bridge's vehicle.
+fn derive(dir: &Path, vehicle: &str, rate: &str, steps: &[&str]) -> PathBuf {
+    let out = Command::new("python3")
+        .arg(bridge())
+        .args(["describe", "--vehicle", vehicle, "--rate", rate])
+        .args(step_args(steps))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let description = dir.join("vehicle.yaml");
+    std::fs::write(&description, &out.stdout).unwrap();
+    let derived = Command::new(env!("CARGO_BIN_EXE_uvss"))
+        .args(["params", "derive"])
+        .arg(&description)
+        .output()
+        .unwrap();
+    assert!(
+        derived.status.success(),
+        "{}",
+        String::from_utf8_lossy(&derived.stderr)
+    );
+    let params = dir.join("params.yaml");
+    std::fs::write(&params, &derived.stdout).unwrap();
+    params
+}
+
+struct Run {
+    /// What the bridge measured on the model (JSON).
+    truth: Value,
+    /// `uvss launch --json`'s step table.
+    table: Vec<Value>,
+    /// C when each DOF's adaptation stopped against C at the end.
+    c_drift: Vec<Value>,
+    logs: PathBuf,
+}
+
+/// The suite against the bridge's vehicle for `duration` sim seconds.
+fn run(
+    name: &str,
+    vehicle: &str,
+    rate: &str,
+    steps: &[&str],
+    duration: &str,
+    extra: &[&str],
+) -> Run {
+    let dir = temp_dir(name);
+    let params = derive(&dir, vehicle, rate, steps);
+    let logs = dir.join("logs");
+    let suite = Command::new(env!("CARGO_BIN_EXE_uvss"))
+        .args([
+            "launch",
+            "--vehicle",
+            "external",
+            "--json",
+            "--duration",
+            duration,
+        ])
+        .arg("--params")
+        .arg(&params)
+        .arg("--logs")
+        .arg(&logs)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let truth = Command::new("python3")
+        .arg(bridge())
+        .args([
+            "run",
+            "--vehicle",
+            vehicle,
+            "--rate",
+            rate,
+            "--duration",
+            duration,
+        ])
+        .args(step_args(steps))
+        .args(extra)
+        .output()
+        .unwrap();
+    let suite: Output = suite.wait_with_output().unwrap();
+    assert!(
+        truth.status.success(),
+        "bridge: {}\n{}",
+        String::from_utf8_lossy(&truth.stdout),
+        String::from_utf8_lossy(&truth.stderr)
+    );
+    assert!(
+        suite.status.success(),
+        "uvss launch: {}",
+        String::from_utf8_lossy(&suite.stderr)
+    );
+    let truth: Value = serde_json::from_slice(&truth.stdout).unwrap();
+    let report: Value = serde_json::from_slice(&suite.stdout).unwrap();
+    eprintln!("{name}: bridge {truth}\n{name}: suite {}", report["steps"]);
+    Run {
+        truth,
+        table: report["steps"].as_array().cloned().unwrap_or_default(),
+        c_drift: report["c_drift"].as_array().cloned().unwrap_or_default(),
+        logs,
+    }
+}
+
+fn row<'a>(table: &'a [Value], dof: &str) -> &'a Value {
+    table
+        .iter()
+        .find(|r| r["dof"] == dof)
+        .unwrap_or_else(|| panic!("no {dof} step in {table:?}"))
+}
+
+fn f(v: &Value) -> f64 {
+    v.as_f64().unwrap_or(f64::NAN)
+}
+
+/// One step at 1 kHz: the bounds of the issue, on the model's true velocity and on the tuner.
+fn one_khz_step(dof: &str, value: f64) {
+    let step = format!("{dof}={value}@1.0");
+    let r = run(
+        &format!("{dof}-1khz"),
+        "shoebox",
+        "1000",
+        &[&step],
+        "4",
+        &[],
+    );
+    assert_eq!(r.truth["nonfinite"], false);
+    assert_eq!(r.truth["late_steps"], 0, "every step answered");
+    let truth = &r.truth["steps"][0];
+    assert!(f(&truth["overshoot"]) < 0.02, "{dof}: {truth}");
+    assert!(f(&truth["static_error"]) < 0.005, "{dof}: {truth}");
+    let tuned = row(&r.table, dof);
+    assert!(f(&tuned["overshoot"]) < 0.02, "{dof}: {tuned}");
+    assert!(f(&tuned["static_error"]) < 0.005, "{dof}: {tuned}");
+    assert!(
+        (f(&tuned["mu_final"]) - 0.9).abs() <= 0.07,
+        "{dof}: μ_final {tuned}"
+    );
+    let c = f(&tuned["c_final"]);
+    assert!(c > 1.0 && c < 40.0, "{dof}: C {c}");
+    assert!(
+        f(&tuned["cycles"]) > 20.0,
+        "{dof}: it switched and tuned: {tuned}"
+    );
+    // Frozen: C at the end of the run is C when adaptation stopped.
+    let drift = row(&r.c_drift, dof);
+    assert_eq!(drift["c_end"], drift["c_frozen"], "{dof}: {drift}");
+}
+
+#[test]
+fn shoebox_surge_step_at_1khz_meets_the_bounds() {
+    one_khz_step("surge", 0.5);
+}
+
+#[test]
+fn shoebox_heave_step_at_1khz_meets_the_bounds() {
+    one_khz_step("heave", 0.2);
+}
+
+#[test]
+fn shoebox_yaw_rate_step_at_1khz_meets_the_bounds() {
+    one_khz_step("yaw", 0.3);
+}
+
+/// Odometry at 100 Hz, as an EKF gives it: the law runs on each message. C stays within its
+/// clamps and the loop is stable (§7 of the design notes: below ~200 Hz μ degrades).
+#[test]
+fn shoebox_steps_with_odometry_at_100hz_stay_stable() {
+    for (dof, value) in [("surge", 0.5), ("heave", 0.2), ("yaw", 0.3)] {
+        let step = format!("{dof}={value}@1.0");
+        let r = run(
+            &format!("{dof}-100hz"),
+            "shoebox",
+            "100",
+            &[&step],
+            "5",
+            &[],
+        );
+        assert_eq!(r.truth["nonfinite"], false);
+        let truth = &r.truth["steps"][0];
+        // Stable: it reaches the setpoint and stays there.
+        assert!(f(&truth["static_error"]) < 0.01, "{dof}: {truth}");
+        assert!(f(&truth["overshoot"]) < 0.2, "{dof}: {truth}");
+        let c = f(&row(&r.table, dof)["c_final"]);
+        assert!((0.2..=40.0).contains(&c), "{dof}: C {c} within its clamps");
+    }
+}
+
+/// BlueROV2 Heavy through the allocator: a combined surge and yaw-rate step large enough to
+/// saturate the thrusters. Every thrust within −40 / +60 N, the delivered wrench in the
+/// commanded direction within 1° when scaled, and every per-thruster topic decoded.
+#[test]
+fn bluerov2_through_the_allocator_keeps_limits_and_direction() {
+    let r = run(
+        "bluerov2",
+        "bluerov2",
+        "1000",
+        &["surge=1.5@1.0", "yaw=2.0@1.0"],
+        "4",
+        &[],
+    );
+    let t = &r.truth;
+    assert_eq!(t["nonfinite"], false);
+    assert!(
+        f(&t["thrust_min"]) >= -40.0 && f(&t["thrust_max"]) <= 60.0,
+        "{t}"
+    );
+    assert!(f(&t["saturated_steps"]) > 100.0, "the step saturates: {t}");
+    assert!(f(&t["worst_direction_error_deg"]) < 1.0, "{t}");
+    let vectors = t["thrust_vectors"].as_u64().unwrap();
+    assert!(vectors > 3900, "{t}");
+    for n in t["per_thruster_decoded"].as_array().unwrap() {
+        assert_eq!(
+            n.as_u64(),
+            Some(vectors),
+            "each thruster's Float64 decoded: {t}"
+        );
+    }
+    for s in t["steps"].as_array().unwrap() {
+        assert!(f(&s["static_error"]) < 0.005, "{s}");
+    }
+}
+
+/// Bad odometry: NaN, Inf, an unknown frame, stamps going backwards (three each) are refused,
+/// warned about and counted; odometry gone for a second sends the wrench to zero.
+#[test]
+fn bad_and_stale_odometry_is_refused_counted_and_zeroes_the_wrench() {
+    let r = run(
+        "hostile",
+        "shoebox",
+        "1000",
+        &["surge=0.5@0.2"],
+        "1.5",
+        &["--hostile-at", "0.5"],
+    );
+    let hostile = &r.truth["hostile"];
+    assert_eq!(hostile["sent"], 12);
+    let zero_after = f(&hostile["zero_wrench_after_s"]);
+    assert!(
+        zero_after > 0.4 && zero_after < 1.0,
+        "zero wrench after {zero_after} s"
+    );
+    let log = std::fs::read_to_string(r.logs.join("container.log")).unwrap();
+    for warned in [
+        "`twist.twist.linear.x` = NaN is not finite",
+        "`twist.twist.angular.z` = inf is not finite",
+        "`child_frame_id` `camera_link` is neither",
+        "is not after the previous one",
+        "odometry stale for 500ms: zero wrench",
+    ] {
+        assert!(log.contains(warned), "`{warned}` not in the log:\n{log}");
+    }
+    assert!(
+        log.contains("[vehicle_interface]: shutting down; rejected inputs: 12,"),
+        "every bad message counted, once:\n{log}"
+    );
+    assert_eq!(r.truth["nonfinite"], false);
+}
+
+/// A bad description or TAM: a clear error naming it, exit code 2.
+#[test]
+fn a_bad_vehicle_description_or_tam_is_named_with_exit_code_2() {
+    let dir = temp_dir("bad");
+    let cases = [
+        (
+            "dofs:\n  surge: {inertia: 0, max_force: 1}\nactuator_time_constant: 0.1\n",
+            "`dofs.surge.inertia` = 0",
+        ),
+        (
+            "dofs:\n  surge: {inertia: 1, max_force: 1}\n  yaw: {inertia: 1, max_force: 1}\nactuator_time_constant: 0.1\nthrusters:\n  names: [a, b]\n  min_thrust: -1\n  max_thrust: 1\n  tam: {x: [1, 1], y: [0, 0], z: [0, 0], rx: [0, 0], ry: [0, 0], rz: [2, 2]}\n",
+            "rank 1: they need 2",
+        ),
+        (
+            "dofs:\n  surge: {inertia: 1, max_force: 1}\nactuator_time_constant: 0.1\nthrusters:\n  names: [a, b]\n  min_thrust: -1\n  max_thrust: 1\n  tam: {x: [1, 1], y: [0, 0], z: [0, 0], rx: [0, 0], ry: [0, 0]}\n",
+            "yaw row has 0 entries",
+        ),
+    ];
+    for (n, (text, expected)) in cases.iter().enumerate() {
+        let file = dir.join(format!("bad{n}.yaml"));
+        std::fs::write(&file, text).unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_uvss"))
+            .args(["params", "derive"])
+            .arg(&file)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(
+            err.contains(expected) && err.contains(&file.display().to_string()),
+            "{err}"
+        );
+    }
+    // The allocator node itself refuses a TAM with a row too short, naming it.
+    let params = dir.join("allocator.yaml");
+    std::fs::write(
+        &params,
+        "thruster_allocator:\n  ros__parameters:\n    thruster_names: [a, b]\n    min_thrust: [-1.0, -1.0]\n    max_thrust: [1.0, 1.0]\n    dofs: [surge]\n    tam: {x: [1.0, 1.0], y: [0.0], z: [0.0, 0.0], rx: [0.0, 0.0], ry: [0.0, 0.0], rz: [0.0, 0.0]}\n",
+    )
+    .unwrap();
+    let node = Path::new(env!("CARGO_BIN_EXE_uvss"))
+        .parent()
+        .unwrap()
+        .join("thruster_allocator");
+    let out = Command::new(node)
+        .args(["--ros-args", "--params-file"])
+        .arg(&params)
+        .env("ROS_LOCALHOST_ONLY", "1")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("thruster_allocator.tam") && err.contains("sway row has 1 entries"),
+        "{err}"
+    );
+}

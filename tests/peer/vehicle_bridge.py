@@ -1,0 +1,330 @@
+"""A vehicle uvss did not write, on Cyclone DDS: shoeboxpy's 6-DOF `Shoebox` (RK4, rigid-body and
+added mass, Coriolis, linear damping; PyPI `shoeboxpy`) stepped in sim time, as a simulator
+bridge would run it.
+
+Every 1 ms of sim time it steps the model; at the odometry rate it publishes `/clock` and
+`/uuv/odometry` (twist in `base_link_frd`, pose in `odom_ned`: the model is Fossen's FRD/NED) and
+waits for the controllers' answer to that odometry (lockstep: at most --wait seconds of wall time,
+then it goes on with the last one and counts a late step). The answer it applies:
+- `--vehicle shoebox`: the `/uuv/wrench` (WrenchStamped, FLU) of that step;
+- `--vehicle bluerov2`: a BlueROV2 Heavy sized box whose eight thrusters get
+  `/uuv/thrusters/cmd_thrust_array`; the bridge applies TAM · thrusts and checks each thruster
+  against its limits and the delivered wrench's direction against the commanded one; it also
+  decodes every `/uuv/thrusters/<name>/cmd_thrust`.
+Velocity steps go on `/uuv/cmd_vel` as `ros2 topic pub` sends them: reliable, keep-last 10, from
+the step's sim time on, repeated every second of wall time.
+
+Usage:
+  vehicle_bridge.py describe --vehicle V --rate HZ [--step ...]   the vehicle description (YAML;
+                                                    the steps set each DOF's typical step)
+  vehicle_bridge.py run --vehicle V --rate HZ --duration S --step DOF=VALUE@T [--step ...]
+                        [--hostile-at T]
+Findings (JSON) go to stdout: per step the true velocity's overshoot and static error, late
+steps, and for bluerov2 the thrust and direction checks.
+"""
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from shoeboxpy.model6dof import Shoebox
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from cyclonedds.core import Policy, Qos, ReadCondition, SampleState, ViewState, InstanceState, WaitSet  # noqa: E402
+from cyclonedds.domain import DomainParticipant  # noqa: E402
+from cyclonedds.pub import DataWriter  # noqa: E402
+from cyclonedds.sub import DataReader  # noqa: E402
+from cyclonedds.topic import Topic  # noqa: E402
+from cyclonedds.util import duration  # noqa: E402
+
+from ros2_types import (Clock, Float64, Float64MultiArray, Header, Odometry, Point, Pose,  # noqa: E402
+                        PoseWithCovariance, Quaternion, Time, Twist, TwistWithCovariance, Vector3,
+                        WrenchStamped)
+
+DOFS = ["surge", "sway", "heave", "roll", "pitch", "yaw"]
+FLU_FRD = np.array([1.0, -1.0, -1.0, 1.0, -1.0, -1.0])
+SIM_DT = 1e-3
+# BlueROV2 Heavy, FRD, as auv_controllers ships it; limits -40 / +60 N.
+BLUEROV2_TAM = np.array([
+    [-0.707, -0.707, 0.707, 0.707, 0, 0, 0, 0],
+    [0.707, -0.707, 0.707, -0.707, 0, 0, 0, 0],
+    [0, 0, 0, 0, 1, 1, 1, 1],
+    [0, 0, 0, 0, -0.21805, 0.21805, -0.21805, 0.21805],
+    [0, 0, 0, 0, -0.12, -0.12, 0.12, 0.12],
+    [0.1888, -0.1888, -0.1888, 0.1888, 0, 0, 0, 0],
+])
+THRUST_MIN, THRUST_MAX = -40.0, 60.0
+
+
+def model(vehicle):
+    """The Shoebox: 1.0 × 0.5 × 0.3 m (150 kg), or BlueROV2 Heavy's outline 0.457 × 0.338 × 0.254 m."""
+    size = {"shoebox": (1.0, 0.5, 0.3), "bluerov2": (0.457, 0.338, 0.254)}[vehicle]
+    m = Shoebox(*size, GM_phi=0.05, GM_theta=0.05)
+    # Submerged and neutral: no waterplane, so no heave stiffness (the model is a surface box).
+    m.C_h = 0.0
+    return m
+
+
+def describe(vehicle, rate, steps):
+    m = model(vehicle)
+    if vehicle == "shoebox":
+        controlled = {"surge": 2000.0, "heave": 2000.0, "yaw": 300.0}
+    else:
+        # What the thrusters give in each DOF on the weaker (reverse) side.
+        controlled = {"surge": 113.0, "sway": 113.0, "heave": 160.0, "yaw": 30.0}
+    lines = ["dofs:"]
+    for d, f in controlled.items():
+        i = DOFS.index(d)
+        step = max([abs(v) for dof, v, _ in steps if dof == i] + [0.0]) or 1.0
+        lines.append(f"  {d}: {{inertia: {float(m.M_eff[i, i])!r}, linear_drag: {float(m.D[i, i])!r}, "
+                     f"quadratic_drag: 0.0, max_force: {f}, typical_step: {step}}}")
+    lines.append("actuator_time_constant: 0.1")
+    lines.append(f"control_rate_hz: {rate}")
+    if vehicle == "bluerov2":
+        lines.append("thrusters:")
+        lines.append("  names: [" + ", ".join(f"thruster{i + 1}" for i in range(8)) + "]")
+        lines.append("  frame: frd")
+        lines.append(f"  min_thrust: {THRUST_MIN}")
+        lines.append(f"  max_thrust: {THRUST_MAX}")
+        rows = ", ".join(f"{k}: {list(map(float, BLUEROV2_TAM[i]))}"
+                         for i, k in enumerate(["x", "y", "z", "rx", "ry", "rz"]))
+        lines.append(f"  tam: {{{rows}}}")
+    return "\n".join(lines) + "\n"
+
+
+def stamp(t):
+    ns = round(t * 1e9)
+    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def quaternion(phi, theta, psi):
+    cr, sr = math.cos(phi / 2), math.sin(phi / 2)
+    cp, sp = math.cos(theta / 2), math.sin(theta / 2)
+    cy, sy = math.cos(psi / 2), math.sin(psi / 2)
+    return Quaternion(x=sr * cp * cy - cr * sp * sy, y=cr * sp * cy + sr * cp * sy,
+                      z=cr * cp * sy - sr * sp * cy, w=cr * cp * cy + sr * sp * sy)
+
+
+def odometry(t, eta, nu):
+    return Odometry(
+        header=Header(stamp=stamp(t), frame_id="odom_ned"), child_frame_id="base_link_frd",
+        pose=PoseWithCovariance(pose=Pose(position=Point(x=eta[0], y=eta[1], z=eta[2]),
+                                          orientation=quaternion(eta[3], eta[4], eta[5]))),
+        twist=TwistWithCovariance(twist=Twist(linear=Vector3(x=nu[0], y=nu[1], z=nu[2]),
+                                              angular=Vector3(x=nu[3], y=nu[4], z=nu[5]))))
+
+
+def parse_step(s):
+    dof, rest = s.split("=")
+    value, at = rest.split("@")
+    return DOFS.index(dof), float(value), float(at)
+
+
+class Bridge:
+    def __init__(self, vehicle):
+        self.vehicle = vehicle
+        self.dp = DomainParticipant(0)
+        dp = self.dp
+        reliable = Qos(Policy.Reliability.Reliable(max_blocking_time=duration(seconds=1)),
+                       Policy.History.KeepLast(10))
+        deep = Qos(Policy.Reliability.Reliable(max_blocking_time=duration(seconds=1)),
+                   Policy.History.KeepLast(5000))
+        self.cmd = DataWriter(dp, Topic(dp, "rt/uuv/cmd_vel", Twist), qos=reliable)
+        self.odom = DataWriter(dp, Topic(dp, "rt/uuv/odometry", Odometry), qos=reliable)
+        self.clock = DataWriter(dp, Topic(dp, "rt/clock", Clock),
+                                qos=Qos(Policy.Reliability.BestEffort, Policy.History.KeepLast(1)))
+        self.wrench = DataReader(dp, Topic(dp, "rt/uuv/wrench", WrenchStamped), qos=deep)
+        self.waitset = WaitSet(dp)
+        any_sample = SampleState.Any | ViewState.Any | InstanceState.Any
+        self.waitset.attach(ReadCondition(self.wrench, any_sample))
+        self.array = None
+        if vehicle == "bluerov2":
+            self.array = DataReader(dp, Topic(dp, "rt/uuv/thrusters/cmd_thrust_array", Float64MultiArray),
+                                    qos=deep)
+            self.waitset.attach(ReadCondition(self.array, any_sample))
+            self.each = [DataReader(dp, Topic(dp, f"rt/uuv/thrusters/thruster{i + 1}/cmd_thrust", Float64),
+                                    qos=deep) for i in range(8)]
+
+    def wait_for_suite(self, timeout):
+        """Until the suite reads odometry and writes the answer."""
+        end = time.time() + timeout
+        while time.time() < end:
+            ready = (self.odom.get_publication_matched_status().current_count >= 2
+                     and self.cmd.get_publication_matched_status().current_count >= 1
+                     and self.wrench.get_subscription_matched_status().current_count >= 1
+                     and (self.array is None
+                          or self.array.get_subscription_matched_status().current_count >= 1))
+            if ready:
+                return True
+            time.sleep(0.05)
+        return False
+
+
+def run(args):
+    b = Bridge(args.vehicle)
+    m = model(args.vehicle)
+    steps = [parse_step(s) for s in args.step]
+    findings = {"late_steps": 0, "odometry_sent": 0, "nonfinite": False}
+    if not b.wait_for_suite(60):
+        findings["error"] = "the suite did not appear within 60 s"
+        print(json.dumps(findings))
+        return 1
+    every = round(1.0 / (args.rate * SIM_DT))
+    tau_flu = np.zeros(6)
+    setpoint = np.zeros(6)
+    last_cmd_wall = None
+    history = []  # (t, true FLU velocity)
+    thrusts_seen, thrust_range, worst_angle, saturated = 0, [0.0, 0.0], 0.0, 0
+    total = round(args.duration / SIM_DT)
+    for k in range(total + 1):
+        t = k * SIM_DT
+        for dof, value, at in steps:
+            if abs(t - at) < SIM_DT / 2:
+                setpoint[dof] = value
+                last_cmd_wall = None
+        if any(setpoint != 0) and (last_cmd_wall is None or time.time() - last_cmd_wall >= 1.0):
+            b.cmd.write(Twist(linear=Vector3(*setpoint[:3]), angular=Vector3(*setpoint[3:])))
+            last_cmd_wall = time.time()
+        nu_flu = FLU_FRD * m.nu
+        history.append((t, nu_flu.copy()))
+        if not (np.all(np.isfinite(m.nu)) and np.all(np.isfinite(m.eta))):
+            findings["nonfinite"] = True
+            break
+        if args.hostile_at is not None and abs(t - args.hostile_at) < SIM_DT / 2:
+            findings["hostile"] = hostile(b, t, m)
+        if k % every == 0:
+            b.clock.write(Clock(clock=stamp(t)))
+            b.odom.write(odometry(t, m.eta, m.nu))
+            findings["odometry_sent"] += 1
+            answer = wait_answer(b, t, args.wait)
+            if answer is None:
+                findings["late_steps"] += 1
+            else:
+                wrench_flu, thrusts = answer
+                if not np.all(np.isfinite(wrench_flu)):
+                    findings["nonfinite"] = True
+                if thrusts is None:
+                    tau_flu = wrench_flu
+                else:
+                    thrusts_seen += 1
+                    thrust_range = [min(thrust_range[0], min(thrusts)), max(thrust_range[1], max(thrusts))]
+                    delivered_frd = BLUEROV2_TAM @ np.array(thrusts)
+                    commanded_frd = FLU_FRD * wrench_flu
+                    angle = direction_error(commanded_frd, delivered_frd)
+                    if np.linalg.norm(BLUEROV2_TAM @ np.linalg.pinv(BLUEROV2_TAM) @ commanded_frd
+                                      - delivered_frd) > 1e-6 * max(1.0, np.linalg.norm(commanded_frd)):
+                        saturated += 1
+                        worst_angle = max(worst_angle, angle)
+                    tau_flu = FLU_FRD * delivered_frd
+        m.step(tau=FLU_FRD * tau_flu, dt=SIM_DT)
+    findings["steps"] = step_findings(history, steps)
+    if args.vehicle == "bluerov2":
+        each = [sum(1 for s in r.take(N=100000) if isinstance(s, Float64)) for r in b.each]
+        findings.update({"thrust_vectors": thrusts_seen, "thrust_min": thrust_range[0],
+                         "thrust_max": thrust_range[1], "saturated_steps": saturated,
+                         "worst_direction_error_deg": worst_angle, "per_thruster_decoded": each})
+    print(json.dumps(findings))
+    return 0
+
+
+def hostile(b, t, m):
+    """Odometry the suite must refuse (3 each: NaN, Inf, an unknown frame, a stamp going
+    backwards), then none for 1 s of wall time: the wrench must go to zero."""
+    sent = 0
+    for n in range(3):
+        bad = odometry(t + (n + 1) * SIM_DT, m.eta, m.nu)
+        bad.twist.twist.linear.x = float("nan")
+        b.odom.write(bad)
+        bad = odometry(t + (n + 1) * SIM_DT, m.eta, m.nu)
+        bad.twist.twist.angular.z = float("inf")
+        b.odom.write(bad)
+        bad = odometry(t + (n + 1) * SIM_DT, m.eta, m.nu)
+        bad.child_frame_id = "camera_link"
+        b.odom.write(bad)
+        b.odom.write(odometry(t / 2 - n * SIM_DT, m.eta, m.nu))
+        sent += 4
+    zero_after = None
+    start = time.time()
+    while time.time() - start < 1.0:
+        for s in b.wrench.take(N=100):
+            w = s.wrench
+            if isinstance(s, WrenchStamped) and zero_after is None and all(
+                    v == 0.0 for v in (w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z)):
+                zero_after = time.time() - start
+        b.waitset.wait(duration(milliseconds=20))
+    return {"sent": sent, "zero_wrench_after_s": zero_after}
+
+
+def direction_error(a, b):
+    """Angle between the commanded and delivered wrenches, degrees (force and torque as one
+    vector, both in N and N·m)."""
+    na, nb = np.linalg.norm(a), np.linalg.norm(b)
+    if na < 1e-9 or nb < 1e-9:
+        return 0.0
+    return math.degrees(math.acos(max(-1.0, min(1.0, float(a @ b) / (na * nb)))))
+
+
+def wait_answer(b, t, timeout):
+    """The wrench of the odometry at `t` (and for bluerov2 the thrusts allocated from it)."""
+    end = time.time() + timeout
+    want = stamp(t)
+    wrench = None
+    while time.time() < end:
+        if wrench is None:
+            for s in b.wrench.take(N=100):
+                if isinstance(s, WrenchStamped) and s.header.stamp == want:
+                    w = s.wrench
+                    wrench = np.array([w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z])
+        if wrench is not None and b.array is None:
+            return wrench, None
+        if wrench is not None:
+            for s in b.array.take(N=100):
+                if isinstance(s, Float64MultiArray):
+                    b.pending = list(s.data)
+            if getattr(b, "pending", None) is not None:
+                thrusts, b.pending = b.pending, None
+                return wrench, thrusts
+        b.waitset.wait(duration(milliseconds=5))
+    return None
+
+
+def step_findings(history, steps):
+    out = []
+    for n, (dof, value, at) in enumerate(steps):
+        end = min([a for d, _, a in steps[n + 1:] if d == dof] + [history[-1][0] + 1])
+        seg = [(t, v[dof]) for t, v in history if at <= t < end]
+        before = [v[dof] for t, v in history if t < at]
+        start = before[-1] if before else 0.0
+        size = abs(value - start)
+        sign = math.copysign(1.0, value - start)
+        overshoot = max(0.0, max((v - value) * sign for _, v in seg)) / size
+        tail = [v for t, v in seg if t >= seg[-1][0] - 0.2]
+        static = abs(sum(tail) / len(tail) - value) / size
+        out.append({"dof": DOFS[dof], "value": value, "at": at, "overshoot": overshoot,
+                    "static_error": static, "final": seg[-1][1]})
+    return out
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("command", choices=["describe", "run"])
+    p.add_argument("--vehicle", choices=["shoebox", "bluerov2"], default="shoebox")
+    p.add_argument("--rate", type=float, default=1000.0)
+    p.add_argument("--duration", type=float, default=4.0)
+    p.add_argument("--step", action="append", default=[])
+    p.add_argument("--wait", type=float, default=0.5)
+    p.add_argument("--hostile-at", type=float, default=None,
+                   help="at this sim time send bad odometry, then pause 1 s (hostile())")
+    args = p.parse_args()
+    if args.command == "describe":
+        sys.stdout.write(describe(args.vehicle, args.rate, [parse_step(s) for s in args.step]))
+        return 0
+    return run(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
