@@ -152,6 +152,29 @@ fn every_params_file_validates_and_matches_its_preset() {
     }
 }
 
+#[test]
+fn the_shipped_external_bluerov2_params_are_derived_from_its_description() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let out = uvss()
+        .current_dir(&root)
+        .args(["params", "derive", "params/vehicles/bluerov2_heavy.yaml"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let shipped =
+        std::fs::read_to_string(root.join("params/bluerov2_heavy_external.yaml")).unwrap();
+    assert!(
+        String::from_utf8_lossy(&out.stdout) == shipped,
+        "params/bluerov2_heavy_external.yaml is stale: regenerate with \
+         `uvss params derive params/vehicles/bluerov2_heavy.yaml`"
+    );
+    assert!(shipped.contains("thruster_allocator:") && shipped.contains("tam_frame: frd"));
+}
+
 /// `uvss launch` without `--duration` runs until SIGINT, as `ros2 launch` does, shows its
 /// progress, and then stops every node cleanly (exit 0, no child left).
 #[test]
