@@ -5,11 +5,16 @@
 Starts the fourteen nodes in the namespace `ns` (default /uuv) with the parameter file, laid out
 by `layout` (Nav2's `use_composition` choice): `composed` (default: one `component_container`
 process, topics delivered in-process), `isolated` (each node its own process) or `split` (the
-plant simulator in one process, the controllers in another). Velocity steps come from
+plant simulator in one process, the controllers in another). `vehicle:=external` starts, in the
+plant's place, the vehicle interface (and the thruster allocator when the parameter file has a
+`thruster_allocator` block) and controllers only for `vehicle_interface.dofs`: the file is what
+`uvss params derive` prints (README, "Use uvss on your own vehicle"). Velocity steps come from
 `ros2 topic pub /uuv/cmd_vel geometry_msgs/msg/Twist ...`. Discovery follows the usual ROS
 variables (ROS_DOMAIN_ID, ROS_AUTOMATIC_DISCOVERY_RANGE, ROS_LOCALHOST_ONLY).
 """
 import os
+
+import yaml
 
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, OpaqueFunction
@@ -25,9 +30,24 @@ def _nodes(context):
     layout = context.launch_configurations["layout"]
     ros = ["--ros-args", "-r", f"__ns:={ns}", "--params-file", params]
 
-    # (kind, own arguments) of every node.
-    members = [("plant_simulator", []), ("spatial_attitude_controller", [])]
-    for d in DOFS:
+    vehicle = context.launch_configurations["vehicle"]
+
+    # (kind, own arguments) of every node; the vehicle side first.
+    if vehicle == "simulated":
+        members, dofs = [("plant_simulator", [])], DOFS
+    elif vehicle == "external":
+        with open(params) as f:
+            blocks = {k.rsplit("/", 1)[-1]: v for k, v in yaml.safe_load(f).items()}
+        interface = blocks.get("vehicle_interface", {}).get("ros__parameters", {})
+        dofs = [d for d in DOFS if d in interface.get("dofs", DOFS)]
+        members = [("vehicle_interface", [])]
+        if "thruster_allocator" in blocks:
+            members.append(("thruster_allocator", []))
+    else:
+        raise RuntimeError(f"vehicle:={vehicle}: expected simulated or external")
+    vehicle_side = len(members)
+    members.append(("spatial_attitude_controller", ["--wait-readers", str(len(dofs))]))
+    for d in dofs:
         members.append(("velocity_controller", ["--dof", d]))
         members.append(("thruster_controller", ["--dof", d]))
 
@@ -43,7 +63,9 @@ def _nodes(context):
     if layout == "isolated":
         return [alone(kind, own) for kind, own in members]
     if layout == "split":
-        return [alone(*members[0]), container(members[1:])]
+        side = members[:vehicle_side]
+        host = [alone(*side[0])] if len(side) == 1 else [container(side)]
+        return host + [container(members[vehicle_side:])]
     if layout == "composed":
         return [container(members)]
     raise RuntimeError(f"layout:={layout}: expected composed, isolated or split")
@@ -56,5 +78,7 @@ def generate_launch_description():
         DeclareLaunchArgument("ns", default_value="/uuv"),
         DeclareLaunchArgument("layout", default_value="composed",
                               description="composed | isolated | split"),
+        DeclareLaunchArgument("vehicle", default_value="simulated",
+                              description="simulated | external"),
         OpaqueFunction(function=_nodes),
     ])

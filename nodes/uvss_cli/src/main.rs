@@ -62,7 +62,7 @@ enum Command {
         json: bool,
     },
     /// Start the node suite (composed in one container by default; see --layout) and run it.
-    Launch(LaunchArgs),
+    Launch(Box<LaunchArgs>),
     /// The paper's light-vehicle step in lockstep, composed (every node in one container),
     /// loopback-only, recorded into a bag under `bags/`; prints the bag's path and its analysis.
     Demo {
@@ -104,6 +104,10 @@ struct LaunchArgs {
     /// `wrench`; the parameters come from `uvss params derive`).
     #[arg(long, default_value = "simulated")]
     vehicle: String,
+    /// A topic remap FROM:=TO for every node (repeatable), as `--ros-args -r` gives one node:
+    /// `--remap odometry:=/model/bluerov2/odometry`.
+    #[arg(long = "remap")]
+    remaps: Vec<String>,
     /// The suite's namespace (default /uuv): several suites, one per namespace, share a domain.
     #[arg(long)]
     namespace: Option<String>,
@@ -287,7 +291,7 @@ fn run(cli: Cli) -> Result<()> {
             }
         }
         Command::Launch(args) => {
-            launch_and_report(args)?;
+            launch_and_report(*args)?;
         }
         Command::Demo { logs, bags } => {
             let dir = bags.join(format!("demo_{}", utc_stamp()));
@@ -299,6 +303,7 @@ fn run(cli: Cli) -> Result<()> {
                 duration: Some(5.0),
                 layout: "composed".into(),
                 vehicle: "simulated".into(),
+                remaps: vec![],
                 // The table comes from the bag.
                 no_observe: true,
                 namespace: None,
@@ -421,6 +426,7 @@ fn launch_and_report(args: LaunchArgs) -> Result<()> {
         duration,
         layout,
         vehicle,
+        remaps,
         no_observe,
         namespace,
         steps,
@@ -471,6 +477,7 @@ fn launch_and_report(args: LaunchArgs) -> Result<()> {
         duration_s,
         layout,
         vehicle,
+        remaps,
         observe: !no_observe,
         progress: true,
         steps,

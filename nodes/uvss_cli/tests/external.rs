@@ -70,7 +70,7 @@ struct Run {
     logs: PathBuf,
 }
 
-/// The suite against the bridge's vehicle for `duration` sim seconds.
+/// The suite, laid out by `layout`, against the bridge's vehicle for `duration` sim seconds.
 fn run(
     name: &str,
     vehicle: &str,
@@ -78,6 +78,7 @@ fn run(
     steps: &[&str],
     duration: &str,
     extra: &[&str],
+    layout: &str,
 ) -> Run {
     let dir = temp_dir(name);
     let params = derive(&dir, vehicle, rate, steps);
@@ -90,6 +91,8 @@ fn run(
             "--json",
             "--duration",
             duration,
+            "--layout",
+            layout,
         ])
         .arg("--params")
         .arg(&params)
@@ -158,6 +161,7 @@ fn one_khz_step(dof: &str, value: f64) {
         &[&step],
         "4",
         &[],
+        "composed",
     );
     assert_eq!(r.truth["nonfinite"], false);
     assert_eq!(r.truth["late_steps"], 0, "every step answered");
@@ -198,7 +202,8 @@ fn shoebox_yaw_rate_step_at_1khz_meets_the_bounds() {
 }
 
 /// Odometry at 100 Hz, as an EKF gives it: the law runs on each message. C stays within its
-/// clamps and the loop is stable (§7 of the design notes: below ~200 Hz μ degrades).
+/// clamps and the loop is stable (§7 of the design notes: below ~200 Hz μ degrades). One
+/// process per node.
 #[test]
 fn shoebox_steps_with_odometry_at_100hz_stay_stable() {
     for (dof, value) in [("surge", 0.5), ("heave", 0.2), ("yaw", 0.3)] {
@@ -210,6 +215,7 @@ fn shoebox_steps_with_odometry_at_100hz_stay_stable() {
             &[&step],
             "5",
             &[],
+            "isolated",
         );
         assert_eq!(r.truth["nonfinite"], false);
         let truth = &r.truth["steps"][0];
@@ -223,7 +229,8 @@ fn shoebox_steps_with_odometry_at_100hz_stay_stable() {
 
 /// BlueROV2 Heavy through the allocator: a combined surge and yaw-rate step large enough to
 /// saturate the thrusters. Every thrust within −40 / +60 N, the delivered wrench in the
-/// commanded direction within 1° when scaled, and every per-thruster topic decoded.
+/// commanded direction within 1° when scaled, and every per-thruster topic decoded. Split: the
+/// interface and the allocator in one process, the controllers in another.
 #[test]
 fn bluerov2_through_the_allocator_keeps_limits_and_direction() {
     let r = run(
@@ -233,6 +240,7 @@ fn bluerov2_through_the_allocator_keeps_limits_and_direction() {
         &["surge=1.5@1.0", "yaw=2.0@1.0"],
         "4",
         &[],
+        "split",
     );
     let t = &r.truth;
     assert_eq!(t["nonfinite"], false);
@@ -267,6 +275,7 @@ fn bad_and_stale_odometry_is_refused_counted_and_zeroes_the_wrench() {
         &["surge=0.5@0.2"],
         "1.5",
         &["--hostile-at", "0.5"],
+        "composed",
     );
     let hostile = &r.truth["hostile"];
     assert_eq!(hostile["sent"], 12);

@@ -91,6 +91,8 @@ pub struct LaunchOptions {
     pub layout: Layout,
     /// The plant simulator, or a vehicle of the user's.
     pub vehicle: Vehicle,
+    /// `FROM:=TO` topic remaps for every node (`-r`), e.g. `odometry:=/model/rov/odometry`.
+    pub remaps: Vec<String>,
     /// Subscribe to the observed DOFs' tuning states and the odometry for the report (each a
     /// delivery out of the suite's process every step).
     pub observe: bool,
@@ -325,10 +327,13 @@ fn spawn(opts: &LaunchOptions, plan: &ProcessPlan) -> Result<Process> {
 }
 
 /// `-r __ns:=NS` when the suite has a namespace of its own.
+/// The namespace and the remaps, for every node and the launcher's own observer.
 fn namespace_args(opts: &LaunchOptions) -> Vec<String> {
     opts.namespace
         .iter()
-        .flat_map(|ns| ["-r".to_string(), format!("__ns:={ns}")])
+        .map(|ns| format!("__ns:={ns}"))
+        .chain(opts.remaps.iter().cloned())
+        .flat_map(|r| ["-r".to_string(), r])
         .collect()
 }
 
@@ -574,6 +579,14 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
     }
     for s in &opts.steps {
         uvss_core::control::spatial::parse_step(s).map_err(|e| anyhow!("--step: {e}"))?;
+    }
+    for r in &opts.remaps {
+        if !r
+            .split_once(":=")
+            .is_some_and(|(a, b)| !a.is_empty() && !b.is_empty())
+        {
+            bail!("--remap {r}: expected FROM:=TO");
+        }
     }
     if opts.duration_s.is_nan() || opts.duration_s <= 0.0 {
         bail!(

@@ -45,6 +45,7 @@ pub fn options(
         duration_s,
         layout: Default::default(),
         vehicle: Default::default(),
+        remaps: vec![],
         observe: true,
         progress: false,
         steps: steps.iter().map(|s| s.to_string()).collect(),
