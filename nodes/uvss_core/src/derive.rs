@@ -12,6 +12,7 @@
 //!   names: [t1, t2]
 //!   tam: {x: [1, 1], y: [0, 0], z: [0, 0], rx: [0, 0], ry: [0, 0], rz: [0.2, -0.2]}
 //!   frame: frd               # the TAM's body frame (default frd, as auv_controllers)
+//!   # or, instead of tam: positions: [x, y, z, …] and directions: [x, y, z, …] per thruster
 //!   min_thrust: -40.0        # one value for all, or one per thruster
 //!   max_thrust: 60.0
 //!   normalise_array: false
@@ -99,7 +100,13 @@ fn frd() -> BodyFrame {
 #[serde(deny_unknown_fields)]
 pub struct ThrusterLayout {
     pub names: Vec<String>,
+    /// Row per DOF; or, instead, `positions` and `directions` (three values per thruster).
+    #[serde(default)]
     pub tam: TamRows,
+    #[serde(default)]
+    pub positions: Vec<f64>,
+    #[serde(default)]
+    pub directions: Vec<f64>,
     #[serde(default = "frd")]
     pub frame: BodyFrame,
     pub min_thrust: Limits,
@@ -225,6 +232,8 @@ fn allocator(d: &VehicleDescription) -> Option<AllocatorParams> {
     Some(AllocatorParams {
         thruster_names: t.names.clone(),
         tam: t.tam.clone(),
+        thruster_positions: t.positions.clone(),
+        thruster_directions: t.directions.clone(),
         tam_frame: t.frame,
         min_thrust: t.min_thrust.expand(n),
         max_thrust: t.max_thrust.expand(n),

@@ -127,11 +127,17 @@ impl InterfaceParams {
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TamRows {
+    #[serde(skip_serializing_if = "Vec::is_empty")]
     pub x: Vec<f64>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
     pub y: Vec<f64>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
     pub z: Vec<f64>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
     pub rx: Vec<f64>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
     pub ry: Vec<f64>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
     pub rz: Vec<f64>,
 }
 
@@ -148,13 +154,63 @@ impl TamRows {
     }
 }
 
+/// The TAM of thrusters at `positions` (x, y, z per thruster, m, from the body origin) pushing
+/// along `directions` (x, y, z per thruster): column i is (d̂ᵢ, rᵢ × d̂ᵢ), the force and torque of
+/// one newton.
+pub fn tam_from_geometry(positions: &[f64], directions: &[f64]) -> Result<TamRows, String> {
+    if positions.len() % 3 != 0 || positions.len() != directions.len() {
+        return Err(format!(
+            "{} position and {} direction values: three per thruster each",
+            positions.len(),
+            directions.len()
+        ));
+    }
+    let mut tam = TamRows::default();
+    for (r, d) in positions.chunks(3).zip(directions.chunks(3)) {
+        let norm = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        if !(norm.is_finite() && norm > 0.0) || !r.iter().all(|v| v.is_finite()) {
+            return Err(format!(
+                "thruster at {r:?} along {d:?}: not a position and a direction"
+            ));
+        }
+        let d = [d[0] / norm, d[1] / norm, d[2] / norm];
+        let torque = [
+            r[1] * d[2] - r[2] * d[1],
+            r[2] * d[0] - r[0] * d[2],
+            r[0] * d[1] - r[1] * d[0],
+        ];
+        for (row, v) in [
+            &mut tam.x,
+            &mut tam.y,
+            &mut tam.z,
+            &mut tam.rx,
+            &mut tam.ry,
+            &mut tam.rz,
+        ]
+        .into_iter()
+        .zip(d.into_iter().chain(torque))
+        {
+            row.push(v);
+        }
+    }
+    Ok(tam)
+}
+
 /// Parameters of `thruster_allocator`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct AllocatorParams {
     /// One per TAM column: the thrust of thruster `<name>` goes to `thrusters/<name>/cmd_thrust`.
     pub thruster_names: Vec<String>,
+    /// The TAM, row per DOF; or leave it empty and give the geometry below.
     pub tam: TamRows,
+    /// Instead of `tam`: each thruster's position (x, y, z, m) in the TAM's frame, …
+    /// (Empty lists are left out of files: ROS 2 parameter files cannot type them.)
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub thruster_positions: Vec<f64>,
+    /// … and the direction it pushes along (x, y, z).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub thruster_directions: Vec<f64>,
     /// The body frame the TAM's rows are written in (auv_controllers ships FRD TAMs).
     pub tam_frame: BodyFrame,
     /// Per-thruster thrust limits, N (≤ 0 and > 0).
@@ -173,6 +229,8 @@ impl Default for AllocatorParams {
         Self {
             thruster_names: Vec::new(),
             tam: TamRows::default(),
+            thruster_positions: Vec::new(),
+            thruster_directions: Vec::new(),
             tam_frame: BodyFrame::Flu,
             min_thrust: Vec::new(),
             max_thrust: Vec::new(),
@@ -188,6 +246,19 @@ impl AllocatorParams {
         self.allocator(prefix).map(|_| ())
     }
 
+    /// The TAM: as given, or from the thrusters' geometry when no row is.
+    pub fn resolved_tam(&self) -> Result<TamRows, String> {
+        let given = self.tam.rows().iter().any(|r| !r.is_empty());
+        let geometry = !self.thruster_positions.is_empty() || !self.thruster_directions.is_empty();
+        match (given, geometry) {
+            (true, true) => {
+                Err("give `tam` or the thrusters' positions and directions, not both".into())
+            }
+            (false, true) => tam_from_geometry(&self.thruster_positions, &self.thruster_directions),
+            _ => Ok(self.tam.clone()),
+        }
+    }
+
     /// The allocator these parameters describe, or an error that names what is wrong.
     pub fn allocator(&self, prefix: &str) -> Result<Allocator, ParamError> {
         let c = Checker::new(prefix);
@@ -197,7 +268,10 @@ impl AllocatorParams {
             name: c.name(key),
             reason: e,
         };
-        let columns = self.tam.x.len();
+        let tam = self
+            .resolved_tam()
+            .map_err(|e| invalid("thruster_positions", e))?;
+        let columns = tam.x.len();
         if self.thruster_names.len() != columns {
             return Err(invalid(
                 "thruster_names",
@@ -223,12 +297,49 @@ impl AllocatorParams {
             .copied()
             .zip(self.max_thrust.iter().copied())
             .collect();
-        Allocator::new(&self.tam.rows(), controlled, &limits).map_err(|e| {
+        Allocator::new(&tam.rows(), controlled, &limits).map_err(|e| {
             let key = match e {
                 AllocationError::LimitCount { .. } | AllocationError::Limits { .. } => "max_thrust",
                 _ => "tam",
             };
             invalid(key, e.to_string())
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn geometry_gives_force_and_lever_columns() {
+        // One thruster 0.2 m to the left pushing forward, one 0.3 m below pushing up (FLU).
+        let tam = tam_from_geometry(
+            &[0.0, 0.2, 0.0, 0.0, 0.0, -0.3],
+            &[2.0, 0.0, 0.0, 0.0, 0.0, 1.0],
+        )
+        .unwrap();
+        assert_eq!(tam.x, [1.0, 0.0]);
+        assert_eq!(tam.z, [0.0, 1.0]);
+        // r × d: (0, 0.2, 0) × (1, 0, 0) = (0, 0, -0.2); (0, 0, -0.3) × (0, 0, 1) = 0.
+        assert_eq!(tam.rz, [-0.2, 0.0]);
+        assert_eq!(tam.rx, [0.0, 0.0]);
+        let e = tam_from_geometry(&[0.0; 3], &[0.0; 3]).unwrap_err();
+        assert!(e.contains("not a position and a direction"), "{e}");
+        let both = AllocatorParams {
+            thruster_names: vec!["a".into()],
+            tam: TamRows {
+                x: vec![1.0],
+                ..TamRows::default()
+            },
+            thruster_positions: vec![0.0; 3],
+            thruster_directions: vec![1.0, 0.0, 0.0],
+            ..AllocatorParams::default()
+        };
+        let e = both.validate("thruster_allocator").unwrap_err().to_string();
+        assert!(
+            e.contains("thruster_allocator.thruster_positions") && e.contains("not both"),
+            "{e}"
+        );
     }
 }

@@ -30,6 +30,13 @@ pub fn attitude_to_enu(phi: f64, theta: f64, psi: f64) -> UnitQuaternion<f64> {
     UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r))
 }
 
+/// The ENU yaw of FLU (counter-clockwise from east) for heading ψ (NED, clockwise from north),
+/// in (−π, π].
+pub fn enu_yaw_of_heading(psi: f64) -> f64 {
+    let y = std::f64::consts::FRAC_PI_2 - psi;
+    y.sin().atan2(y.cos())
+}
+
 /// Heading ψ (NED, clockwise from north) of an ENU quaternion of FLU.
 pub fn heading_ned(q: &UnitQuaternion<f64>) -> f64 {
     let r = world_flip() * q.to_rotation_matrix().matrix() * body_flip();
@@ -72,6 +79,15 @@ mod tests {
         // heading east in NED (ψ = 90°) is ENU yaw 0
         let (_, _, yaw) = attitude_to_enu(0.0, 0.0, std::f64::consts::FRAC_PI_2).euler_angles();
         assert!(yaw.abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_ned_heading_is_the_yaw_of_its_enu_quaternion() {
+        for psi in [-2.0, -0.3, 0.0, 0.7, 3.0] {
+            let (_, _, yaw) = attitude_to_enu(0.0, 0.0, psi).euler_angles();
+            let d = enu_yaw_of_heading(psi) - yaw;
+            assert!(d.sin().abs() < 1e-12 && d.cos() > 0.0, "{psi}");
+        }
     }
 
     #[test]

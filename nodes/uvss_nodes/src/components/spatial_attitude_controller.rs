@@ -152,6 +152,13 @@ pub async fn run(args: Vec<String>) -> Result<()> {
                         shell.reject("odometry: `pose.pose.orientation` is not a rotation");
                         continue;
                     };
+                    // REP 156: a pose in `*_ned` is FRD in NED; goals are in ENU (REP 103).
+                    let (p, yaw) = if m.header.frame_id.ends_with("_ned") {
+                        let [x, y, z] = crate::frames::world_position([p.x, p.y, p.z]);
+                        (uvss_msgs::Point { x, y, z }, crate::frames::enu_yaw_of_heading(yaw))
+                    } else {
+                        (p, yaw)
+                    };
                     if next_step == Some(k + 1) {
                         // The plant repeats step k: repeat the setpoints already sent.
                         for m in &sent {
