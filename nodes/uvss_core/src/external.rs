@@ -168,7 +168,7 @@ pub fn tam_from_geometry(positions: &[f64], directions: &[f64]) -> Result<TamRow
     let mut tam = TamRows::default();
     for (r, d) in positions.chunks(3).zip(directions.chunks(3)) {
         let norm = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-        if !(norm.is_finite() && norm > 0.0) || !r.iter().all(|v| v.is_finite()) {
+        if !(norm.is_finite() && norm > 0.0 && r.iter().all(|v| v.is_finite())) {
             return Err(format!(
                 "thruster at {r:?} along {d:?}: not a position and a direction"
             ));
