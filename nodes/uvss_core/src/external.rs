@@ -158,7 +158,7 @@ impl TamRows {
 /// along `directions` (x, y, z per thruster): column i is (d̂ᵢ, rᵢ × d̂ᵢ), the force and torque of
 /// one newton.
 pub fn tam_from_geometry(positions: &[f64], directions: &[f64]) -> Result<TamRows, String> {
-    if positions.len() % 3 != 0 || positions.len() != directions.len() {
+    if !positions.len().is_multiple_of(3) || positions.len() != directions.len() {
         return Err(format!(
             "{} position and {} direction values: three per thruster each",
             positions.len(),
