@@ -30,33 +30,34 @@ fn step_args(steps: &[&str]) -> Vec<String> {
         .collect()
 }
 
-/// The derived parameter file of the bridge's vehicle.
-fn derive(dir: &Path, vehicle: &str, rate: &str, steps: &[&str]) -> PathBuf {
-    let out = Command::new("python3")
-        .arg(bridge())
-        .args(["describe", "--vehicle", vehicle, "--rate", rate])
-        .args(step_args(steps))
-        .output()
-        .unwrap();
+/// What `command` prints, which must succeed.
+fn stdout_of(command: &mut Command) -> Vec<u8> {
+    let out = command.output().unwrap();
     assert!(
         out.status.success(),
-        "{}",
+        "{command:?}: {}",
         String::from_utf8_lossy(&out.stderr)
     );
+    out.stdout
+}
+
+/// The derived parameter file of the bridge's vehicle.
+fn derive(dir: &Path, vehicle: &str, rate: &str, steps: &[&str]) -> PathBuf {
     let description = dir.join("vehicle.yaml");
-    std::fs::write(&description, &out.stdout).unwrap();
-    let derived = Command::new(env!("CARGO_BIN_EXE_uvss"))
-        .args(["params", "derive"])
-        .arg(&description)
-        .output()
-        .unwrap();
-    assert!(
-        derived.status.success(),
-        "{}",
-        String::from_utf8_lossy(&derived.stderr)
+    let text = stdout_of(
+        Command::new("python3")
+            .arg(bridge())
+            .args(["describe", "--vehicle", vehicle, "--rate", rate])
+            .args(step_args(steps)),
     );
+    std::fs::write(&description, text).unwrap();
     let params = dir.join("params.yaml");
-    std::fs::write(&params, &derived.stdout).unwrap();
+    let derived = stdout_of(
+        Command::new(env!("CARGO_BIN_EXE_uvss"))
+            .args(["params", "derive"])
+            .arg(&description),
+    );
+    std::fs::write(&params, derived).unwrap();
     params
 }
 

@@ -56,12 +56,10 @@ pub fn odometry_body_twist(
         ));
     };
     let twist = crate::node_util::twist_array(&m.twist.twist);
-    if let Some(i) = twist.iter().position(|v| !v.is_finite()) {
-        return Err(format!(
-            "`twist.twist.{}` = {} is not finite",
-            crate::node_util::TWIST_FIELDS[i],
-            twist[i]
-        ));
+    if let Some((field, v)) =
+        crate::node_util::first_non_finite(&twist, &crate::node_util::TWIST_FIELDS)
+    {
+        return Err(format!("`twist.twist.{field}` = {v} is not finite"));
     }
     Ok(frame.to_flu(twist))
 }

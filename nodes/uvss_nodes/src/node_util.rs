@@ -76,6 +76,28 @@ pub fn array_twist(v: &[f64; 6]) -> Twist {
 /// Names of the six components, for messages about them.
 pub use uvss_core::control::spatial::TWIST_FIELDS;
 
+/// A wrench as six numbers: force xyz, torque xyz.
+pub fn wrench_array(w: &uvss_msgs::Wrench) -> [f64; 6] {
+    twist_array(&Twist {
+        linear: w.force,
+        angular: w.torque,
+    })
+}
+
+/// Six numbers as a wrench.
+pub fn array_wrench(v: &[f64; 6]) -> uvss_msgs::Wrench {
+    let t = array_twist(v);
+    uvss_msgs::Wrench {
+        force: t.linear,
+        torque: t.angular,
+    }
+}
+
+/// Names of a wrench's six components.
+pub const WRENCH_FIELDS: [&str; 6] = [
+    "force.x", "force.y", "force.z", "torque.x", "torque.y", "torque.z",
+];
+
 /// The first non-finite component of `v`, with its name.
 pub fn first_non_finite(v: &[f64], names: &[&'static str]) -> Option<(&'static str, f64)> {
     v.iter()

@@ -11,7 +11,7 @@
 
 use std::pin::pin;
 
-use crate::node_util::Staleness;
+use crate::node_util::{first_non_finite, wrench_array, Staleness, WRENCH_FIELDS};
 use crate::shell::{shutdown_signal, Counted, Shell};
 use anyhow::{anyhow, Result};
 use futures::StreamExt;
@@ -61,15 +61,9 @@ async fn publish(out: &Outputs, params: &AllocatorParams, thrusts: &[f64]) {
 
 /// The body wrench of a message, in the TAM's frame.
 fn wrench_of(m: &WrenchStamped, params: &AllocatorParams) -> Result<[f64; 6], String> {
-    let w = m.wrench;
-    let flu = [
-        w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z,
-    ];
-    const FIELDS: [&str; 6] = [
-        "force.x", "force.y", "force.z", "torque.x", "torque.y", "torque.z",
-    ];
-    if let Some(i) = flu.iter().position(|v| !v.is_finite()) {
-        return Err(format!("`wrench.{}` = {} is not finite", FIELDS[i], flu[i]));
+    let flu = wrench_array(&m.wrench);
+    if let Some((field, v)) = first_non_finite(&flu, &WRENCH_FIELDS) {
+        return Err(format!("`wrench.{field}` = {v} is not finite"));
     }
     // FLU and FRD differ by a reflection, its own inverse.
     Ok(params.tam_frame.to_flu(flu))

@@ -26,10 +26,7 @@ use futures::StreamExt;
 use uvss_core::control::estimate::AccelerationEstimator;
 use uvss_core::external::{dof_indices, InterfaceParams};
 use uvss_core::plant::DOF_NAMES;
-use uvss_msgs::{
-    DiagnosticStatus, DofFeedback, Header, Odometry, ThrusterCommand, Vector3, Wrench,
-    WrenchStamped,
-};
+use uvss_msgs::{DiagnosticStatus, DofFeedback, Header, Odometry, ThrusterCommand, WrenchStamped};
 
 /// What the node keeps between messages.
 struct State {
@@ -70,18 +67,7 @@ impl State {
 fn wrench(header: Header, f: &[f64; 6]) -> WrenchStamped {
     WrenchStamped {
         header,
-        wrench: Wrench {
-            force: Vector3 {
-                x: f[0],
-                y: f[1],
-                z: f[2],
-            },
-            torque: Vector3 {
-                x: f[3],
-                y: f[4],
-                z: f[5],
-            },
-        },
+        wrench: crate::node_util::array_wrench(f),
     }
 }
 
