@@ -10,7 +10,9 @@
 //! The thruster controllers run in `thrust_demand` mode: their commands are the first-order
 //! model's thrust, so the wrench is what the law believes it applies.
 //!
-//! Step k of an odometry message is its stamp at `control_rate_hz`. Refused, warned and counted:
+//! Step k of an odometry message is its stamp at `control_rate_hz`, which must be the odometry's
+//! rate (the spatial-attitude controller sends each setpoint for the step after the odometry's;
+//! a gap is warned about and counted). Refused, warned and counted:
 //! a non-finite twist, an unknown `child_frame_id`, a stamp not after the previous one. Odometry
 //! older than `odometry_timeout_s` (wall time) is stale: the wrench goes to zero and the estimator
 //! forgets, until odometry comes again.
@@ -43,6 +45,8 @@ struct State {
     stale_count: u64,
     /// Steps whose wrench went out before every command came (the next odometry came first).
     incomplete: u64,
+    /// Odometry messages that came more than one control period after the previous one.
+    gaps: u64,
 }
 
 impl State {
@@ -60,6 +64,7 @@ impl State {
             stale: false,
             stale_count: 0,
             incomplete: 0,
+            gaps: 0,
         })
     }
 }
@@ -71,14 +76,15 @@ fn wrench(header: Header, f: &[f64; 6]) -> WrenchStamped {
     }
 }
 
-/// An odometry message: refused with the reason, or the step it starts.
+/// An odometry message: refused with the reason, or the step it starts (with a warning to give
+/// when it skipped control steps).
 async fn on_odometry(
     st: &mut State,
     m: &Odometry,
     rate: f64,
     feedback: &[Option<Counted<DofFeedback>>],
     wrench_pub: &Counted<WrenchStamped>,
-) -> Result<(), String> {
+) -> Result<Option<String>, String> {
     let twist = odometry_body_twist(m, &st.params)?;
     let ns = m.header.stamp.nanos();
     let k = stamp::step_of(&m.header.stamp, rate);
@@ -94,6 +100,19 @@ async fn on_odometry(
     let dt = st
         .last
         .map_or(0.0, |(_, last_ns)| (ns - last_ns) as f64 * 1e-9);
+    let mut warning = None;
+    if let Some((last_k, _)) = st.last.filter(|(last_k, _)| k > last_k + 1) {
+        // The setpoints come for the next control step: odometry slower than the control rate
+        // leaves the velocity controllers without one.
+        st.gaps += 1;
+        if st.gaps == 1 {
+            warning = Some(format!(
+                "odometry of step {k} came {} control periods after step {last_k}: set \
+                 control_rate_hz ({rate} Hz) to the odometry's rate",
+                k - last_k
+            ));
+        }
+    }
     st.last = Some((k, ns));
     if let Some((step, got)) = st.pending.take() {
         // The vehicle moved on before every command of `step` came: apply what did.
@@ -125,7 +144,7 @@ async fn on_odometry(
             .await;
     }
     st.pending = Some((k, [None; 6]));
-    Ok(())
+    Ok(warning)
 }
 
 /// A thruster command of DOF `i`: when it completes its step, the step's wrench goes out.
@@ -218,7 +237,10 @@ pub async fn run(args: Vec<String>) -> Result<()> {
             _ = &mut shutdown => break,
             Some(r) = odometry.next() => match r {
                 Ok((m, _)) => match on_odometry(&mut st, &m, rate, &feedback, &wrench_pub).await {
-                    Ok(()) => {
+                    Ok(warning) => {
+                        if let Some(w) = warning {
+                            shell.warn(&w);
+                        }
                         age.seen();
                         if st.stale {
                             st.stale = false;
@@ -261,6 +283,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
                 diagnostics.publish(&shell, stamp, level, message, &[
                     ("watchdog_trips", st.stale_count.to_string()),
                     ("incomplete_steps", st.incomplete.to_string()),
+                    ("odometry_gaps", st.gaps.to_string()),
                     ("rejected_inputs", shell.rejected().to_string()),
                 ]).await;
             }
