@@ -136,7 +136,10 @@ impl Staleness {
 
     /// The input came now.
     pub fn seen(&mut self) {
-        self.last = Some(std::time::Instant::now());
+        // Off (lockstep), the clock need not be read: this runs for every input.
+        if self.enabled {
+            self.last = Some(std::time::Instant::now());
+        }
     }
 
     /// It came once, and not within the timeout since.
@@ -156,4 +159,14 @@ impl Staleness {
     pub fn timer(&self) -> tokio::time::Interval {
         tokio::time::interval(self.timeout.max(std::time::Duration::from_millis(4)) / 4)
     }
+}
+
+/// The monotonic clock at its coarse resolution (a scheduler tick, 1–4 ms): a few nanoseconds to
+/// read where `Instant::now` costs tens, for caches consulted on every message.
+pub fn coarse_now() -> std::time::Duration {
+    let t = rustix::time::clock_gettime(rustix::time::ClockId::MonotonicCoarse);
+    std::time::Duration::new(
+        t.tv_sec.max(0) as u64,
+        t.tv_nsec.clamp(0, 999_999_999) as u32,
+    )
 }

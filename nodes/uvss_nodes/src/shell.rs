@@ -205,11 +205,21 @@ pub struct LiveParams<T> {
     /// The values the node started with.
     pub initial: T,
     update: Arc<Mutex<Option<T>>>,
+    /// Set with `update`: whether there is one to take.
+    pending: Arc<std::sync::atomic::AtomicBool>,
 }
 
 impl<T> LiveParams<T> {
     /// A validated change accepted since the last call, if any.
     pub fn take_update(&self) -> Option<T> {
+        // Asked every turn of a node's loop; a change is rare.
+        if !self.pending.load(std::sync::atomic::Ordering::Relaxed)
+            || !self
+                .pending
+                .swap(false, std::sync::atomic::Ordering::Acquire)
+        {
+            return None;
+        }
         self.update.lock().ok().and_then(|mut u| u.take())
     }
 }
@@ -299,8 +309,8 @@ pub struct Counted<M: serde::Serialize> {
     count: Rc<Cell<u64>>,
     topic: TopicHandle<M>,
     context: Context,
-    /// When the readers outside were last counted, and whether there were any.
-    outside: Cell<(std::time::Instant, bool)>,
+    /// When the readers outside were last counted (coarse clock), and whether there were any.
+    outside: Cell<(std::time::Duration, bool)>,
     /// When the readers of other types were last counted, and how many there were.
     foreign: Cell<(std::time::Instant, usize)>,
 }
@@ -344,7 +354,8 @@ impl<M: RosMessage + Clone + 'static> Counted<M> {
             // launcher. A drop to none is checked in the discovery data.
             outside = self.discovered_outside_readers();
         }
-        self.outside.set((std::time::Instant::now(), outside > 0));
+        self.outside
+            .set((crate::node_util::coarse_now(), outside > 0));
         outside
     }
 
@@ -390,7 +401,9 @@ impl<M: RosMessage + Clone + 'static> Counted<M> {
 
     fn outside_listens(&self) -> bool {
         let (at, any) = self.outside.get();
-        if at.elapsed() < OUTSIDE_CHECK {
+        // Asked on every publish: the coarse clock costs a few ns where `Instant::now` costs
+        // tens, which were the largest single cost of a composed lockstep step (`perf record`).
+        if crate::node_util::coarse_now().saturating_sub(at) < OUTSIDE_CHECK {
             any
         } else {
             self.outside_readers() > 0
@@ -516,7 +529,7 @@ impl Shell {
     where
         T: serde::Serialize + serde::de::DeserializeOwned + Clone + Send + 'static,
     {
-        let mut typed: Option<(T, Arc<Mutex<Option<T>>>)> = None;
+        let mut typed: Option<LiveParams<T>> = None;
         let (shell, own) = Self::start_inner(default_name, args, |params, name| {
             let initial: T = params.typed(name, "", defaults)?;
             validate(&initial, name)?;
@@ -547,6 +560,8 @@ impl Shell {
             };
             let check2 = check.clone();
             let (current2, update2) = (Arc::clone(&current), Arc::clone(&update));
+            let pending = Arc::new(std::sync::atomic::AtomicBool::new(false));
+            let pending2 = Arc::clone(&pending);
             options = options
                 .parameter_validator(Box::new(move |k, v| check(k, v).map(|_| ())))
                 .parameter_set_action(Box::new(move |k, v| {
@@ -561,14 +576,19 @@ impl Shell {
                     }
                     if let Ok(mut u) = update2.lock() {
                         *u = Some(new);
+                        pending2.store(true, std::sync::atomic::Ordering::Release);
                     }
                     Ok(())
                 }));
-            typed = Some((initial, update));
+            typed = Some(LiveParams {
+                initial,
+                update,
+                pending,
+            });
             Ok(options)
         })?;
-        let (initial, update) = typed.ok_or_else(|| anyhow!("parameters were not read"))?;
-        Ok((shell, own, LiveParams { initial, update }))
+        let live = typed.ok_or_else(|| anyhow!("parameters were not read"))?;
+        Ok((shell, own, live))
     }
 
     fn start_inner(
@@ -685,7 +705,8 @@ impl Shell {
             topic: handle,
             context: self.context.clone(),
             // Counted at the first publish.
-            outside: Cell::new((stale_by(OUTSIDE_CHECK), false)),
+            // Zero: due at once.
+            outside: Cell::new((std::time::Duration::ZERO, false)),
             foreign: Cell::new((stale_by(FOREIGN_CHECK), 0)),
         })
     }

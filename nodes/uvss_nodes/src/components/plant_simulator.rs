@@ -126,12 +126,15 @@ async fn publish_step(
 
 /// When the current step ends: its lockstep deadline, or the pacer's next tick in realtime
 /// (after a stall the pacer goes on from now rather than replaying the missed ticks).
-async fn due(pacer: &mut Option<crate::pacer::Pacer>, deadline: tokio::time::Instant) {
+async fn due(
+    pacer: &mut Option<crate::pacer::Pacer>,
+    deadline: std::pin::Pin<&mut tokio::time::Sleep>,
+) {
     match pacer {
         Some(p) => {
             p.tick().await;
         }
-        None => tokio::time::sleep_until(deadline).await,
+        None => deadline.await,
     }
 }
 
@@ -269,7 +272,10 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     let mut published_at = Instant::now();
     publish_step(&outputs, &plant, &applied, k, rate).await;
     // Lockstep: the deadline of a step's commands. Realtime: paced by the wall clock.
-    let mut deadline = tokio::time::Instant::now() + timeout;
+    // One timer each, reset once a step: a timer made anew for every message was a visible
+    // share of a lockstep step.
+    let deadline = tokio::time::sleep(timeout);
+    tokio::pin!(deadline);
     let mut pacer = match suite.run_mode {
         RunMode::Lockstep => None,
         RunMode::Realtime => Some(
@@ -287,7 +293,8 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     let mut diagnostics_tick = crate::shell::Diagnostics::interval();
     let mut missed_reported: u64 = 0;
     let mut resends: u64 = 0;
-    let mut resend_at = tokio::time::Instant::now() + RESEND;
+    let resend = tokio::time::sleep(RESEND);
+    tokio::pin!(resend);
 
     loop {
         let all_in = arrived_this_step.iter().all(|x| *x);
@@ -324,12 +331,12 @@ pub async fn run(args: Vec<String>) -> Result<()> {
                     }
                     continue;
                 }
-                _ = tokio::time::sleep_until(resend_at), if suite.run_mode == RunMode::Lockstep => {
+                _ = &mut resend, if suite.run_mode == RunMode::Lockstep => {
                     // A best-effort sample of this step went missing (typically while the
                     // graph settles): send the step again; the controllers answer repeats.
                     publish_step(&outputs, &plant, &applied, k, rate).await;
                     resends += 1;
-                    resend_at = tokio::time::Instant::now() + RESEND;
+                    resend.as_mut().reset(tokio::time::Instant::now() + RESEND);
                     continue;
                 }
                 _ = diagnostics_tick.tick() => {
@@ -351,7 +358,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
                     ]).await;
                     continue;
                 }
-                _ = due(&mut pacer, deadline) => {
+                _ = due(&mut pacer, deadline.as_mut()) => {
                     for i in 0..6 {
                         if !zeroed[i] && command_age[i].is_stale() {
                             zeroed[i] = true;
@@ -376,8 +383,9 @@ pub async fn run(args: Vec<String>) -> Result<()> {
         arrived_this_step = [false; 6];
         published_at = Instant::now();
         publish_step(&outputs, &plant, &applied, k, rate).await;
-        resend_at = tokio::time::Instant::now() + RESEND;
-        deadline = tokio::time::Instant::now() + timeout;
+        let now = tokio::time::Instant::now();
+        resend.as_mut().reset(now + RESEND);
+        deadline.as_mut().reset(now + timeout);
         if k as f64 * dt >= duration_s - 1e-9 {
             break;
         }
