@@ -109,13 +109,15 @@ pub fn tuning_series_with(
     bag: &Bag,
     read: &mut dyn FnMut(u64),
 ) -> Result<Vec<(String, Vec<TuningState>)>, BagError> {
+    let topics: Vec<_> = bag
+        .topics()?
+        .into_iter()
+        .filter(|t| t.type_name == TUNING_STATE)
+        .collect();
+    let names: Vec<String> = topics.iter().map(|t| t.name.clone()).collect();
     let mut out = Vec::new();
-    for t in bag.topics()? {
-        if t.type_name != TUNING_STATE {
-            continue;
-        }
-        let mut states = bag
-            .decoded(&t.name)?
+    for (t, values) in topics.iter().zip(bag.decoded_many(&names)?) {
+        let mut states = values
             .iter()
             .map(|(_, v)| {
                 tuning_state(v).ok_or_else(|| {
@@ -127,7 +129,7 @@ pub fn tuning_series_with(
         states.sort_by_key(|m| m.header.stamp.nanos());
         states.dedup_by_key(|m| m.header.stamp.nanos());
         read(t.count);
-        out.push((t.name, states));
+        out.push((t.name.clone(), states));
     }
     Ok(out)
 }

@@ -206,51 +206,71 @@ impl Bag {
     /// Every message of `topic` decoded from its schema: `(log time ns, value)`; the first
     /// message that does not decode is an error.
     pub fn decoded(&self, topic: &str) -> Result<Vec<(u64, Value)>, BagError> {
-        Ok(self.decode_topic(topic, true)?.0)
+        let mut all = self.decoded_many(&[topic.to_string()])?;
+        Ok(all.pop().unwrap_or_default())
+    }
+
+    /// [`Self::decoded`] of several topics, in one pass over the file (each pass decompresses
+    /// every chunk).
+    pub fn decoded_many(&self, topics: &[String]) -> Result<Vec<Vec<(u64, Value)>>, BagError> {
+        Ok(self
+            .decode_topics(topics, true)?
+            .into_iter()
+            .map(|(v, _)| v)
+            .collect())
     }
 
     /// Every message of `topic` that decodes, and how many did not (a hostile peer's junk is
     /// recorded as received).
     pub fn decoded_lenient(&self, topic: &str) -> Result<(Vec<(u64, Value)>, u64), BagError> {
-        self.decode_topic(topic, false)
+        let mut all = self.decode_topics(&[topic.to_string()], false)?;
+        Ok(all.pop().unwrap_or_default())
     }
 
-    fn decode_topic(
-        &self,
-        topic: &str,
-        strict: bool,
-    ) -> Result<(Vec<(u64, Value)>, u64), BagError> {
-        self.check_topics(&[topic.to_string()])?;
-        let mut undecodable = 0;
-        let mut decoder: Option<Decoder> = None;
-        let mut out = Vec::new();
+    fn decode_topics(&self, topics: &[String], strict: bool) -> Result<Vec<Decoded>, BagError> {
+        self.check_topics(topics)?;
+        let mut out: Vec<Decoded> = vec![(Vec::new(), 0); topics.len()];
+        // Channel id → index of its topic and its decoder, made at its first message.
+        let mut channels: std::collections::HashMap<u16, Option<(usize, Decoder)>> =
+            std::collections::HashMap::new();
         for m in self.messages()? {
             let m = m?;
-            if m.topic() != topic {
+            let entry = match channels.entry(m.channel.id) {
+                std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
+                std::collections::hash_map::Entry::Vacant(e) => {
+                    let wanted = topics.iter().position(|t| t == m.topic());
+                    let made = match wanted {
+                        Some(i) => {
+                            let t = topic_of(&m.channel);
+                            let d = Decoder::new(&t.type_name, &t.schema)
+                                .map_err(|e| BagError::Invalid(self.file.clone(), e.to_string()))?;
+                            Some((i, d))
+                        }
+                        None => None,
+                    };
+                    e.insert(made)
+                }
+            };
+            let Some((i, d)) = entry.as_ref() else {
                 continue;
-            }
-            if decoder.is_none() {
-                let t = topic_of(&m.channel);
-                decoder = Some(
-                    Decoder::new(&t.type_name, &t.schema)
-                        .map_err(|e| BagError::Invalid(self.file.clone(), e.to_string()))?,
-                );
-            }
-            let Some(d) = decoder.as_ref() else { continue };
+            };
             match d.decode(&m.data) {
-                Ok(v) => out.push((m.log_ns, v)),
+                Ok(v) => out[*i].0.push((m.log_ns, v)),
                 Err(e) if strict => {
                     return Err(BagError::Invalid(
                         self.file.clone(),
-                        format!("{topic} at {} ns: {e}", m.log_ns),
+                        format!("{} at {} ns: {e}", topics[*i], m.log_ns),
                     ))
                 }
-                Err(_) => undecodable += 1,
+                Err(_) => out[*i].1 += 1,
             }
         }
-        Ok((out, undecodable))
+        Ok(out)
     }
 }
+
+/// One topic's decoded messages (log time ns, value) and how many did not decode.
+type Decoded = (Vec<(u64, Value)>, u64);
 
 /// Longest record a bag may hold: far beyond any message, far below a damaged length.
 const RECORD_LENGTH_LIMIT: usize = 256 << 20;
