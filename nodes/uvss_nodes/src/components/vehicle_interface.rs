@@ -15,7 +15,7 @@
 //! a gap is warned about and counted). Refused, warned and counted:
 //! a non-finite twist, an unknown `child_frame_id`, a stamp not after the previous one. Odometry
 //! older than `odometry_timeout_s` (wall time) is stale: the wrench goes to zero and the estimator
-//! forgets, until odometry comes again.
+//! forgets, until odometry comes again, whatever its stamp (a simulator reset starts from 0).
 
 use std::pin::pin;
 
@@ -76,6 +76,24 @@ fn wrench(header: Header, f: &[f64; 6]) -> WrenchStamped {
     }
 }
 
+/// Apply the commands `got` of `step` (a DOF without one keeps its thrust) and publish the
+/// wrench.
+async fn apply(
+    st: &mut State,
+    step: u64,
+    got: &[Option<f64>; 6],
+    rate: f64,
+    wrench_pub: &Counted<WrenchStamped>,
+) {
+    for (applied, v) in st.applied.iter_mut().zip(got) {
+        if let Some(v) = v {
+            *applied = *v;
+        }
+    }
+    let header = stamp::header(step, rate, &st.params.wrench_frame);
+    let _ = wrench_pub.publish(wrench(header, &st.applied)).await;
+}
+
 /// An odometry message: refused with the reason, or the step it starts (with a warning to give
 /// when it skipped control steps).
 async fn on_odometry(
@@ -86,6 +104,10 @@ async fn on_odometry(
     wrench_pub: &Counted<WrenchStamped>,
 ) -> Result<Option<String>, String> {
     let twist = odometry_body_twist(m, &st.params)?;
+    if st.stale {
+        // After a silence any stamp starts afresh: a simulator reset counts from 0 again.
+        st.last = None;
+    }
     let ns = m.header.stamp.nanos();
     let k = stamp::step_of(&m.header.stamp, rate);
     if let Some((last_k, last_ns)) = st.last {
@@ -117,17 +139,7 @@ async fn on_odometry(
     if let Some((step, got)) = st.pending.take() {
         // The vehicle moved on before every command of `step` came: apply what did.
         st.incomplete += 1;
-        for (i, v) in got.iter().enumerate() {
-            if let Some(v) = v {
-                st.applied[i] = *v;
-            }
-        }
-        let _ = wrench_pub
-            .publish(wrench(
-                stamp::header(step, rate, &st.params.wrench_frame),
-                &st.applied,
-            ))
-            .await;
+        apply(st, step, &got, rate, wrench_pub).await;
     }
     for (i, publisher) in feedback.iter().enumerate() {
         let Some(publisher) = publisher else { continue };
@@ -172,19 +184,9 @@ async fn on_command(
     got[i] = Some(m.command);
     let complete = (0..6).all(|d| !st.controlled[d] || got[d].is_some());
     if complete {
-        let step = *step;
-        for (d, v) in got.iter().enumerate() {
-            if let Some(v) = v {
-                st.applied[d] = *v;
-            }
-        }
+        let (step, got) = (*step, *got);
         st.pending = None;
-        let _ = wrench_pub
-            .publish(wrench(
-                stamp::header(step, rate, &st.params.wrench_frame),
-                &st.applied,
-            ))
-            .await;
+        apply(st, step, &got, rate, wrench_pub).await;
     }
 }
 
