@@ -3,7 +3,11 @@
 //! realtime run at 1 kHz missed about one step per chunk, 157 in 60 s). The node hands each
 //! message over and goes on, a batch at a time: a send per message woke the writer thread
 //! 34,000 times a second, and the futex calls were most of the recorder's CPU (`perf record`).
+//! A batch is one buffer of bytes that goes back and forth between the two threads and keeps
+//! its capacity: with a buffer per message, the writer thread freed what the node's thread had
+//! allocated, and glibc's arena lock between the two was a sixth of the container's time.
 
+use std::ops::Range;
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{mpsc, Arc};
@@ -12,17 +16,32 @@ use std::thread::JoinHandle;
 use anyhow::{anyhow, Result};
 use uvss_bag::write::{BagSummary, BagWriter, TopicId, TopicInfo};
 
-/// One message to write.
+/// One message to write: its bytes are `bytes` of its [`Batch`].
 struct Message {
     topic: TopicId,
     log_ns: u64,
     publish_ns: u64,
-    data: Vec<u8>,
+    bytes: Range<usize>,
+}
+
+/// Messages and their bytes, end to end.
+#[derive(Default)]
+struct Batch {
+    messages: Vec<Message>,
+    bytes: Vec<u8>,
+}
+
+impl Batch {
+    fn clear(&mut self) {
+        self.messages.clear();
+        self.bytes.clear();
+    }
 }
 
 enum Command {
     Add(TopicInfo, mpsc::Sender<Result<TopicId>>),
-    Write(Vec<Message>),
+    /// Write the batch and send it back, emptied, for reuse.
+    Write(Batch),
     /// Flush; the messages handed over before it.
     Flush(u64),
 }
@@ -34,7 +53,9 @@ pub struct BagThread {
     /// Messages handed over per topic, by topic index.
     counts: Vec<(String, u64)>,
     /// Messages given to [`BagThread::write`] since the last [`BagThread::hand_over`].
-    pending: Vec<Message>,
+    pending: Batch,
+    /// Batches the writer has written, to be filled again.
+    emptied: mpsc::Receiver<Batch>,
     /// Messages handed over in all.
     handed: u64,
     /// Messages in the file as of the writer's last completed flush: what a SIGKILL spares.
@@ -46,20 +67,22 @@ impl BagThread {
     pub fn create(dir: &Path) -> Result<Self> {
         let writer = BagWriter::create(dir)?;
         let (commands, rx) = mpsc::channel();
+        let (give_back, emptied) = mpsc::channel();
         let flushed = Arc::new(AtomicU64::new(0));
         let flushed_by_writer = flushed.clone();
         let thread = std::thread::Builder::new()
             .name("uvss bag writer".into())
             .spawn(move || {
                 yield_to_the_nodes();
-                write_all(writer, rx, &flushed_by_writer)
+                write_all(writer, rx, &give_back, &flushed_by_writer)
             })
             .map_err(|e| anyhow!("cannot start the bag writer thread: {e}"))?;
         Ok(Self {
             commands,
             thread,
             counts: Vec::new(),
-            pending: Vec::new(),
+            pending: Batch::default(),
+            emptied,
             handed: 0,
             flushed,
         })
@@ -88,13 +111,15 @@ impl BagThread {
         topic: TopicId,
         log_ns: u64,
         publish_ns: u64,
-        data: Vec<u8>,
+        data: &[u8],
     ) {
-        self.pending.push(Message {
+        let start = self.pending.bytes.len();
+        self.pending.bytes.extend_from_slice(data);
+        self.pending.messages.push(Message {
             topic,
             log_ns,
             publish_ns,
-            data,
+            bytes: start..self.pending.bytes.len(),
         });
         if let Some(c) = self.counts.get_mut(index) {
             c.1 += 1;
@@ -103,11 +128,12 @@ impl BagThread {
 
     /// Give the queued messages to the writer thread.
     pub fn hand_over(&mut self) -> Result<()> {
-        if self.pending.is_empty() {
+        if self.pending.messages.is_empty() {
             return Ok(());
         }
-        let batch = std::mem::take(&mut self.pending);
-        self.handed += batch.len() as u64;
+        let next = self.emptied.try_recv().unwrap_or_default();
+        let batch = std::mem::replace(&mut self.pending, next);
+        self.handed += batch.messages.len() as u64;
         self.commands
             .send(Command::Write(batch))
             .map_err(|_| self.gone())
@@ -154,6 +180,7 @@ fn yield_to_the_nodes() {
 fn write_all(
     mut writer: BagWriter,
     commands: mpsc::Receiver<Command>,
+    give_back: &mpsc::Sender<Batch>,
     flushed: &AtomicU64,
 ) -> Result<BagSummary> {
     for c in commands {
@@ -161,10 +188,14 @@ fn write_all(
             Command::Add(info, reply) => {
                 let _ = reply.send(writer.add_topic(&info).map_err(Into::into));
             }
-            Command::Write(batch) => {
-                for m in batch {
-                    writer.write(m.topic, m.log_ns, m.publish_ns, &m.data)?;
+            Command::Write(mut batch) => {
+                for m in &batch.messages {
+                    let data = &batch.bytes[m.bytes.clone()];
+                    writer.write(m.topic, m.log_ns, m.publish_ns, data)?;
                 }
+                batch.clear();
+                // The node may have stopped taking them back (it is finishing): then it goes.
+                let _ = give_back.send(batch);
             }
             Command::Flush(handed) => {
                 writer.flush()?;

@@ -179,14 +179,18 @@ impl<M: 'static> TopicHandle<M> {
         drop(typed);
         let mut raw = self.raw.borrow_mut();
         raw.retain(|q| q.strong_count() > 0);
-        if !raw.is_empty() {
+        // Usually one raw subscriber (the recorder): it takes the sample itself, not a copy.
+        if let Some((last, others)) = raw.split_last() {
             if let Some(cdr) = serialize(m) {
                 let sample = RawSample {
                     cdr,
                     published_ns: crate::stamp::wall_ns(),
                 };
-                for q in raw.iter().filter_map(Weak::upgrade) {
+                for q in others.iter().filter_map(Weak::upgrade) {
                     q.push(sample.clone());
+                }
+                if let Some(q) = last.upgrade() {
+                    q.push(sample);
                 }
             }
         }

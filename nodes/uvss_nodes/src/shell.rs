@@ -321,10 +321,11 @@ const FOREIGN_CHECK: std::time::Duration = std::time::Duration::from_millis(100)
 /// The CDR bytes of `m` as a DDS sample carries them: the little-endian encapsulation header,
 /// then the body.
 pub fn cdr_bytes<M: serde::Serialize>(m: &M) -> Option<Vec<u8>> {
-    let body = cdr_encoding::to_vec::<M, byteorder::LittleEndian>(m).ok()?;
-    let mut out = Vec::with_capacity(body.len() + 4);
+    // One buffer, sized for the suite's messages at once (growing it was a few % of a recording
+    // container's time); CDR aligns relative to the body, which the serializer counts itself.
+    let mut out = Vec::with_capacity(4 + 2 * std::mem::size_of::<M>());
     out.extend_from_slice(&[0, 1, 0, 0]);
-    out.extend_from_slice(&body);
+    cdr_encoding::to_writer::<M, byteorder::LittleEndian, _>(&mut out, m).ok()?;
     Some(out)
 }
 
@@ -938,4 +939,28 @@ pub async fn shutdown_signal() {
 fn stale_by(age: std::time::Duration) -> std::time::Instant {
     let now = std::time::Instant::now();
     now.checked_sub(age).unwrap_or(now)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn cdr_bytes_align_the_body_after_its_header() {
+        #[derive(serde::Serialize)]
+        struct Unaligned {
+            frame: String,
+            value: f64,
+        }
+        let m = Unaligned {
+            frame: "ab".into(),
+            value: 1.5,
+        };
+        let body = cdr_encoding::to_vec::<_, byteorder::LittleEndian>(&m).unwrap();
+        let bytes = super::cdr_bytes(&m).unwrap();
+        assert_eq!(bytes[..4], [0, 1, 0, 0]);
+        assert_eq!(
+            bytes[4..],
+            body[..],
+            "f64 at 8 of the body, 12 of the sample"
+        );
+    }
 }

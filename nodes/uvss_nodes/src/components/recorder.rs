@@ -220,7 +220,7 @@ impl Recording {
             for m in local.drain() {
                 taken += 1;
                 self.writer
-                    .write(index, *topic, log_ns, m.published_ns, m.cdr);
+                    .write(index, *topic, log_ns, m.published_ns, &m.cdr);
             }
             if !dds_state.worth_taking(reader, name) {
                 continue;
@@ -248,7 +248,7 @@ impl Recording {
                     .source_timestamp()
                     .map_or(log_ns, raw::timestamp_ns);
                 self.writer
-                    .write(index, *topic, log_ns, publish_ns, s.value().0.clone());
+                    .write(index, *topic, log_ns, publish_ns, &s.value().0);
             }
         }
         self.writer.hand_over()?;
