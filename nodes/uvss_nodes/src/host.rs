@@ -6,11 +6,14 @@
 //! recorders last, once no node can publish any more, so that a bag holds everything the
 //! nodes sent.
 
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
+use std::future::Future;
+use std::pin::Pin;
 use std::process::ExitCode;
+use std::rc::Rc;
+use std::task::{Context, Poll, Waker};
 
 use anyhow::{anyhow, bail, Result};
-use tokio::sync::watch;
 
 use crate::components::{self, Running};
 
@@ -24,17 +27,74 @@ pub enum Stage {
     Last,
 }
 
+/// A container's shutdown stage, for its components on the container's one thread. Every node
+/// polls it whenever it wakes (many times a control step): a look at a cell, where a tokio
+/// `watch` took a mutex each time (a few % of a composed lockstep step, `perf record`).
+struct StopSignal {
+    stage: Cell<Stage>,
+    waiting: RefCell<Vec<Waker>>,
+}
+
+impl StopSignal {
+    fn new() -> Rc<Self> {
+        Rc::new(Self {
+            stage: Cell::new(Stage::Running),
+            waiting: RefCell::new(Vec::new()),
+        })
+    }
+
+    fn advance(&self, stage: Stage) {
+        self.stage.set(stage);
+        for w in self.waiting.borrow_mut().drain(..) {
+            w.wake();
+        }
+    }
+}
+
+/// Resolves once its signal has reached `stage`.
+struct StageReached {
+    signal: Rc<StopSignal>,
+    stage: Stage,
+    /// Where this future's waker is in the signal's list (valid until the signal advances).
+    registered: Option<usize>,
+}
+
+impl Future for StageReached {
+    type Output = ();
+
+    fn poll(mut self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<()> {
+        if self.signal.stage.get() >= self.stage {
+            return Poll::Ready(());
+        }
+        let signal = Rc::clone(&self.signal);
+        let mut waiting = signal.waiting.borrow_mut();
+        match self.registered {
+            Some(i) if waiting[i].will_wake(cx.waker()) => {}
+            Some(i) => waiting[i] = cx.waker().clone(),
+            None => {
+                self.registered = Some(waiting.len());
+                waiting.push(cx.waker().clone());
+            }
+        }
+        Poll::Pending
+    }
+}
+
 thread_local! {
-    static STOP: RefCell<Option<watch::Receiver<Stage>>> = const { RefCell::new(None) };
+    static STOP: RefCell<Option<Rc<StopSignal>>> = const { RefCell::new(None) };
 }
 
 /// Resolves when the host tells a component of `stage` to stop: the container's shutdown has
 /// reached it, or, for a component alone in its process, on SIGINT or SIGTERM.
 pub async fn stopped(stage: Stage) {
     match STOP.with(|s| s.borrow().clone()) {
-        Some(mut rx) => {
-            // A dropped sender means the host is gone: stop too.
-            let _ = rx.wait_for(|s| *s >= stage).await;
+        Some(signal) => {
+            StageReached {
+                signal,
+                stage,
+                registered: None,
+            }
+            .await
         }
         None => os_signal().await,
     }
@@ -152,8 +212,8 @@ pub fn run_container(specs: Vec<ComponentSpec>) -> ExitCode {
 }
 
 async fn contain(specs: Vec<ComponentSpec>) -> Result<()> {
-    let (stop, rx) = watch::channel(Stage::Running);
-    STOP.with(|s| *s.borrow_mut() = Some(rx));
+    let stop = StopSignal::new();
+    STOP.with(|s| *s.borrow_mut() = Some(Rc::clone(&stop)));
     let (done_tx, mut done) = tokio::sync::mpsc::unbounded_channel::<(usize, Result<()>)>();
     let mut last = Vec::new();
     let mut handles = Vec::new();
@@ -193,7 +253,7 @@ async fn contain(specs: Vec<ComponentSpec>) -> Result<()> {
     }
     // Nodes first, then the recorders.
     for (stage, members) in [(Stage::Nodes, false), (Stage::Last, true)] {
-        let _ = stop.send(stage);
+        stop.advance(stage);
         while (0..specs.len()).any(|i| open[i] && last.contains(&i) == members) {
             let Some((i, result)) = done.recv().await else {
                 break;

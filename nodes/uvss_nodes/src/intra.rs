@@ -53,8 +53,9 @@ impl<M> Queue<M> {
         }
         items.push_back(m);
         drop(items);
-        if let Some(w) = self.waker.borrow_mut().take() {
-            w.wake();
+        // Kept, not taken: the reader's next wait would otherwise clone it anew each message.
+        if let Some(w) = self.waker.borrow().as_ref() {
+            w.wake_by_ref();
         }
     }
 
@@ -79,7 +80,10 @@ impl<M> futures::Stream for QueueStream<M> {
         if let Some(m) = self.0.items.borrow_mut().pop_front() {
             return Poll::Ready(Some(m));
         }
-        *self.0.waker.borrow_mut() = Some(cx.waker().clone());
+        let mut waker = self.0.waker.borrow_mut();
+        if !waker.as_ref().is_some_and(|w| w.will_wake(cx.waker())) {
+            *waker = Some(cx.waker().clone());
+        }
         Poll::Pending
     }
 }

@@ -61,7 +61,29 @@ impl<S: Stream + Unpin> Stream for Merge<S> {
     type Item = S::Item;
 
     fn poll_next(mut self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<Option<S::Item>> {
-        self.task.register(cx.waker());
+        // The task's waker is registered only before going to sleep, not on every poll (an
+        // atomic exchange per poll was the largest single item of a composed lockstep step);
+        // a stream woken meanwhile is found by the look after it.
+        loop {
+            if let Some(ready) = self.poll_woken() {
+                return ready;
+            }
+            self.task.register(cx.waker());
+            if !self
+                .streams
+                .iter()
+                .any(|(_, w)| w.flag.load(Ordering::Acquire))
+            {
+                return Poll::Pending;
+            }
+        }
+    }
+}
+
+impl<S: Stream + Unpin> Merge<S> {
+    /// Poll the woken streams in turn: the first item, the end of the last stream, or `None`
+    /// when nothing woken had anything.
+    fn poll_woken(&mut self) -> Option<Poll<Option<S::Item>>> {
         let n = self.streams.len();
         let start = self.next;
         for i in (0..n).map(|k| (start + k) % n) {
@@ -78,17 +100,13 @@ impl<S: Stream + Unpin> Stream for Merge<S> {
                     // It may have more: poll it again next time, after the others.
                     woken.flag.store(true, Ordering::Release);
                     self.next = (i + 1) % n;
-                    return Poll::Ready(Some(item));
+                    return Some(Poll::Ready(Some(item)));
                 }
                 Poll::Ready(None) => *slot = None,
                 Poll::Pending => {}
             }
         }
-        if self.is_terminated() {
-            Poll::Ready(None)
-        } else {
-            Poll::Pending
-        }
+        self.is_terminated().then_some(Poll::Ready(None))
     }
 }
 
