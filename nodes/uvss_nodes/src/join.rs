@@ -1,16 +1,22 @@
 //! Joining inputs that arrive on different topics into complete sets, one per control step.
 
-use std::collections::BTreeMap;
+use std::collections::VecDeque;
 
 /// Steps behind the newest one that mean a restart, not a late or repeated message.
 const RESTART_GAP: u64 = 100;
+
+/// Incomplete sets kept at most: inputs for steps that never complete (a hostile or confused
+/// publisher numbering ahead) cannot grow the join without end; the oldest go first.
+const MAX_PENDING: usize = 1024;
 
 /// Collects per-step inputs of type `T` and hands out complete sets in step order. A set older
 /// than the newest complete one is dropped (in realtime mode a lost message must not stall the
 /// node); steps already handed out are refused as stale.
 #[derive(Debug, Clone)]
 pub struct StepJoin<T> {
-    pending: BTreeMap<u64, T>,
+    /// Sets by step, in step order. Usually one or two: a sorted queue that keeps its
+    /// capacity (a map allocated and freed a node every control step).
+    pending: VecDeque<(u64, T)>,
     done: Option<u64>,
     /// Sets dropped incomplete.
     pub dropped: u64,
@@ -19,7 +25,7 @@ pub struct StepJoin<T> {
 impl<T: Default> Default for StepJoin<T> {
     fn default() -> Self {
         Self {
-            pending: BTreeMap::new(),
+            pending: VecDeque::new(),
             done: None,
             dropped: 0,
         }
@@ -32,7 +38,19 @@ impl<T: Default> StepJoin<T> {
         if self.done.is_some_and(|d| step <= d) {
             return None;
         }
-        Some(self.pending.entry(step).or_default())
+        let at = match self.pending.binary_search_by_key(&step, |(k, _)| *k) {
+            Ok(at) => at,
+            Err(at) => {
+                self.pending.insert(at, (step, T::default()));
+                if self.pending.len() > MAX_PENDING {
+                    self.pending.pop_front();
+                    self.dropped += 1;
+                    return self.pending.get_mut(at.checked_sub(1)?).map(|(_, v)| v);
+                }
+                at
+            }
+        };
+        self.pending.get_mut(at).map(|(_, v)| v)
     }
 
     /// Start afresh if `step` lies far behind the newest one handed out: the plant restarted
@@ -53,14 +71,12 @@ impl<T: Default> StepJoin<T> {
 
     /// The oldest complete set, dropping incomplete ones before it.
     pub fn take_ready(&mut self, complete: impl Fn(&T) -> bool) -> Option<(u64, T)> {
-        let step = *self.pending.iter().find(|(_, v)| complete(v))?.0;
-        let older: Vec<u64> = self.pending.range(..step).map(|(k, _)| *k).collect();
-        self.dropped += older.len() as u64;
-        for k in older {
-            self.pending.remove(&k);
-        }
+        let at = self.pending.iter().position(|(_, v)| complete(v))?;
+        self.dropped += at as u64;
+        self.pending.drain(..at);
+        let (step, set) = self.pending.pop_front()?;
         self.done = Some(step);
-        self.pending.remove(&step).map(|v| (step, v))
+        Some((step, set))
     }
 }
 
@@ -102,5 +118,21 @@ mod tests {
         j.entry(2).unwrap().1 = Some(2);
         assert_eq!(j.take_ready(full).map(|(k, _)| k), Some(2));
         assert_eq!(j.dropped, 1, "step 1 never completed");
+    }
+
+    #[test]
+    fn steps_that_never_complete_are_bounded() {
+        let mut j = StepJoin::<Two>::default();
+        for k in 1..=3 * MAX_PENDING as u64 {
+            j.entry(k).unwrap().0 = Some(1);
+        }
+        assert!(j.entry(0).is_none(), "older than all it keeps: not kept");
+        assert_eq!(j.pending.len(), MAX_PENDING);
+        assert_eq!(j.dropped, 2 * MAX_PENDING as u64 + 1);
+        j.entry(5000).unwrap().0 = Some(1);
+        j.entry(5000).unwrap().1 = Some(1);
+        assert_eq!(j.take_ready(full).map(|(k, _)| k), Some(5000));
+        assert_eq!(j.dropped, 3 * MAX_PENDING as u64 + 1);
+        assert!(j.pending.is_empty());
     }
 }
