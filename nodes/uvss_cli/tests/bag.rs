@@ -403,6 +403,11 @@ fn demo_records_every_message_and_its_analysis_meets_the_paper_bounds() {
         counts.len() == 2 && counts[0] == counts[1] && counts[0] > 100_000,
         "{recording}"
     );
+    // The container's recorder finished the bag (metadata.yaml is written last, on finishing).
+    assert!(
+        std::path::Path::new(path).join("metadata.yaml").is_file(),
+        "{path} not finished"
+    );
     let out = ok(&["bag", "analyze", path, "--json"]);
     let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let r = &r[0];

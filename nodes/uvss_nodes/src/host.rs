@@ -10,10 +10,11 @@ use std::cell::{Cell, RefCell};
 use std::future::Future;
 use std::pin::Pin;
 use std::process::ExitCode;
-use std::rc::Rc;
+use std::rc::{Rc, Weak};
 use std::task::{Context, Poll, Waker};
 
 use anyhow::{anyhow, bail, Result};
+use futures::FutureExt;
 
 use crate::components::{self, Running};
 
@@ -32,7 +33,8 @@ pub enum Stage {
 /// `watch` took a mutex each time (a few % of a composed lockstep step, `perf record`).
 struct StopSignal {
     stage: Cell<Stage>,
-    waiting: RefCell<Vec<Waker>>,
+    /// The wakers of the futures waiting, each in a slot of its own.
+    waiting: RefCell<Vec<Weak<RefCell<Option<Waker>>>>>,
 }
 
 impl StopSignal {
@@ -45,8 +47,11 @@ impl StopSignal {
 
     fn advance(&self, stage: Stage) {
         self.stage.set(stage);
-        for w in self.waiting.borrow_mut().drain(..) {
-            w.wake();
+        let waiting = self.waiting.borrow();
+        for w in waiting.iter().filter_map(Weak::upgrade) {
+            if let Some(w) = w.borrow().as_ref() {
+                w.wake_by_ref();
+            }
         }
     }
 }
@@ -55,8 +60,8 @@ impl StopSignal {
 struct StageReached {
     signal: Rc<StopSignal>,
     stage: Stage,
-    /// Where this future's waker is in the signal's list (valid until the signal advances).
-    registered: Option<usize>,
+    /// This future's waker, which the signal wakes; listed with the signal at the first poll.
+    waker: Option<Rc<RefCell<Option<Waker>>>>,
 }
 
 impl Future for StageReached {
@@ -66,15 +71,21 @@ impl Future for StageReached {
         if self.signal.stage.get() >= self.stage {
             return Poll::Ready(());
         }
-        let signal = Rc::clone(&self.signal);
-        let mut waiting = signal.waiting.borrow_mut();
-        match self.registered {
-            Some(i) if waiting[i].will_wake(cx.waker()) => {}
-            Some(i) => waiting[i] = cx.waker().clone(),
+        let slot = match &self.waker {
+            Some(slot) => Rc::clone(slot),
             None => {
-                self.registered = Some(waiting.len());
-                waiting.push(cx.waker().clone());
+                let slot = Rc::new(RefCell::new(None));
+                let mut waiting = self.signal.waiting.borrow_mut();
+                waiting.retain(|w| w.strong_count() > 0);
+                waiting.push(Rc::downgrade(&slot));
+                drop(waiting);
+                self.waker = Some(Rc::clone(&slot));
+                slot
             }
+        };
+        let mut waker = slot.borrow_mut();
+        if !waker.as_ref().is_some_and(|w| w.will_wake(cx.waker())) {
+            *waker = Some(cx.waker().clone());
         }
         Poll::Pending
     }
@@ -92,7 +103,7 @@ pub async fn stopped(stage: Stage) {
             StageReached {
                 signal,
                 stage,
-                registered: None,
+                waker: None,
             }
             .await
         }
@@ -221,7 +232,12 @@ async fn contain(specs: Vec<ComponentSpec>) -> Result<()> {
         let running: Running = components::start(&spec.kind, spec.args.clone())?;
         let tx = done_tx.clone();
         handles.push(tokio::task::spawn_local(async move {
-            let _ = tx.send((i, running.await));
+            // A panic is that component's failure, not a silent end (its sender would just go).
+            let result = std::panic::AssertUnwindSafe(running)
+                .catch_unwind()
+                .await
+                .unwrap_or_else(|_| Err(anyhow!("panicked")));
+            let _ = tx.send((i, result));
         }));
         if spec.kind == "recorder" {
             last.push(i);
@@ -268,5 +284,36 @@ async fn contain(specs: Vec<ComponentSpec>) -> Result<()> {
     match failure {
         Some(e) => Err(e),
         None => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_stage_wakes_its_waiters_and_later_stages_still_wait() {
+        let signal = StopSignal::new();
+        let waiter = |stage| StageReached {
+            signal: Rc::clone(&signal),
+            stage,
+            waker: None,
+        };
+        let (mut nodes, mut last) = (
+            Box::pin(waiter(Stage::Nodes)),
+            Box::pin(waiter(Stage::Last)),
+        );
+        let waker = futures::task::noop_waker();
+        let mut cx = Context::from_waker(&waker);
+        assert!(nodes.as_mut().poll(&mut cx).is_pending());
+        assert!(last.as_mut().poll(&mut cx).is_pending());
+        signal.advance(Stage::Nodes);
+        assert!(nodes.as_mut().poll(&mut cx).is_ready());
+        assert!(
+            last.as_mut().poll(&mut cx).is_pending(),
+            "polled again after a stage"
+        );
+        signal.advance(Stage::Last);
+        assert!(last.as_mut().poll(&mut cx).is_ready());
     }
 }
