@@ -44,16 +44,19 @@ pub fn samples(states: &[TuningState]) -> Vec<Sample> {
 
 /// A decoded `uvss_msgs/msg/TuningState`, field by field; `None` if a field is missing.
 pub fn tuning_state(v: &Value) -> Option<TuningState> {
-    let f = |k: &str| v.get(k).and_then(Value::as_f64);
+    let f = |k: &str| v.field(k).and_then(Value::as_f64);
+    let header = v.field("header")?;
+    let stamp = header.field("stamp")?;
+    let stamp_f = |k: &str| stamp.field(k).and_then(Value::as_f64);
     Some(TuningState {
         header: Header {
             stamp: Time {
-                sec: f("header.stamp.sec")? as i32,
-                nanosec: f("header.stamp.nanosec")? as u32,
+                sec: stamp_f("sec")? as i32,
+                nanosec: stamp_f("nanosec")? as u32,
             },
-            frame_id: v.get("header.frame_id")?.as_str()?.to_string(),
+            frame_id: header.field("frame_id")?.as_str()?.to_string(),
         },
-        dof: v.get("dof")?.as_str()?.to_string(),
+        dof: v.field("dof")?.as_str()?.to_string(),
         setpoint: f("setpoint")?,
         velocity: f("velocity")?,
         error: f("error")?,
@@ -115,16 +118,18 @@ pub fn tuning_series_with(
         .filter(|t| t.type_name == TUNING_STATE)
         .collect();
     let names: Vec<String> = topics.iter().map(|t| t.name.clone()).collect();
+    // Each message kept as its TuningState only: the decoded trees of a whole bag were most of
+    // the analysis's memory and time.
+    let mut series: Vec<Vec<TuningState>> = vec![Vec::new(); topics.len()];
+    bag.for_each_decoded(&names, true, |i, _, v| {
+        let state = tuning_state(&v).ok_or_else(|| {
+            BagError::Invalid(bag.file.clone(), format!("{}: not a TuningState", names[i]))
+        })?;
+        series[i].push(state);
+        Ok(())
+    })?;
     let mut out = Vec::new();
-    for (t, values) in topics.iter().zip(bag.decoded_many(&names)?) {
-        let mut states = values
-            .iter()
-            .map(|(_, v)| {
-                tuning_state(v).ok_or_else(|| {
-                    BagError::Invalid(bag.file.clone(), format!("{}: not a TuningState", t.name))
-                })
-            })
-            .collect::<Result<Vec<_>, _>>()?;
+    for (t, mut states) in topics.iter().zip(series) {
         // A lockstep step sent again is published again: one state per control step.
         states.sort_by_key(|m| m.header.stamp.nanos());
         states.dedup_by_key(|m| m.header.stamp.nanos());

@@ -2,6 +2,7 @@
 //! encapsulation header, little- or big-endian, alignment counted from the end of the header.
 
 use std::collections::HashMap;
+use std::sync::Arc;
 
 use uvss_msgs::msgdef::{self, Arity, BaseType, Field};
 
@@ -14,17 +15,27 @@ pub enum Value {
     Float(f64),
     Str(String),
     List(Vec<Value>),
-    Struct(Vec<(String, Value)>),
+    /// Fields in order; the names are shared with the decoder (a copy per field of every
+    /// message was a tenth of reading a bag).
+    Struct(Vec<(Arc<str>, Value)>),
 }
 
 impl Value {
     /// The value at dotted `path` (`header.stamp.sec`, `covariance.3`).
     pub fn get(&self, path: &str) -> Option<&Value> {
         path.split('.').try_fold(self, |v, key| match v {
-            Value::Struct(fields) => fields.iter().find(|(n, _)| n == key).map(|(_, v)| v),
+            Value::Struct(_) => v.field(key),
             Value::List(items) => key.parse::<usize>().ok().and_then(|i| items.get(i)),
             _ => None,
         })
+    }
+
+    /// The field `name` of a struct (no path: cheaper than [`Value::get`] for one level).
+    pub fn field(&self, name: &str) -> Option<&Value> {
+        match self {
+            Value::Struct(fields) => fields.iter().find(|(n, _)| &**n == name).map(|(_, v)| v),
+            _ => None,
+        }
     }
 
     /// A number as f64 (booleans as 0/1).
@@ -95,7 +106,8 @@ pub enum DecodeError {
 #[derive(Debug, Clone)]
 pub struct Decoder {
     top: String,
-    types: HashMap<String, Vec<Field>>,
+    /// Each type's fields, with each field's name as the values share it.
+    types: HashMap<String, Vec<(Arc<str>, Field)>>,
 }
 
 /// Deeper nesting than this is a schema that refers to itself.
@@ -111,10 +123,12 @@ impl Decoder {
         let mut types = HashMap::new();
         for (name, text) in sections {
             let package = name.split('/').next().unwrap_or("").to_string();
-            types.insert(name, msgdef::parse_fields(&package, &text).map_err(err)?);
+            let fields = msgdef::parse_fields(&package, &text).map_err(err)?;
+            let named = fields.into_iter().map(|f| (Arc::from(f.name.as_str()), f));
+            types.insert(name, named.collect::<Vec<_>>());
         }
         for fields in types.values() {
-            for f in fields {
+            for (_, f) in fields {
                 if let BaseType::Message(t) = &f.base {
                     if !types.contains_key(t) {
                         return Err(DecodeError::Schema(
@@ -163,7 +177,7 @@ impl Decoder {
             .get(name)
             .ok_or_else(|| DecodeError::Schema(name.into(), "no definition".into()))?;
         let mut out = Vec::with_capacity(fields.len());
-        for f in fields {
+        for (shared_name, f) in fields {
             let v = match f.arity {
                 Arity::Single => self.decode_one(&f.base, &f.name, c, depth)?,
                 Arity::Fixed(n) => self.decode_list(&f.base, &f.name, n, c, depth)?,
@@ -179,7 +193,7 @@ impl Decoder {
                     self.decode_list(&f.base, &f.name, n, c, depth)?
                 }
             };
-            out.push((f.name.clone(), v));
+            out.push((Arc::clone(shared_name), v));
         }
         Ok(Value::Struct(out))
     }

@@ -228,8 +228,29 @@ impl Bag {
     }
 
     fn decode_topics(&self, topics: &[String], strict: bool) -> Result<Vec<Decoded>, BagError> {
-        self.check_topics(topics)?;
         let mut out: Vec<Decoded> = vec![(Vec::new(), 0); topics.len()];
+        let undecodable = self.for_each_decoded(topics, strict, |i, log_ns, v| {
+            out[i].0.push((log_ns, v));
+            Ok(())
+        })?;
+        for (o, n) in out.iter_mut().zip(undecodable) {
+            o.1 = n;
+        }
+        Ok(out)
+    }
+
+    /// Call `each(topic index, log time ns, value)` for every message of `topics` in one pass,
+    /// as it is decoded (nothing is held: a caller that keeps a few fields needs no memory for
+    /// the rest); how many messages of each topic did not decode. `strict`: the first message
+    /// that does not decode is an error instead.
+    pub fn for_each_decoded(
+        &self,
+        topics: &[String],
+        strict: bool,
+        mut each: impl FnMut(usize, u64, Value) -> Result<(), BagError>,
+    ) -> Result<Vec<u64>, BagError> {
+        self.check_topics(topics)?;
+        let mut undecodable = vec![0; topics.len()];
         // Channel id → index of its topic and its decoder, made at its first message.
         let mut channels: std::collections::HashMap<u16, Option<(usize, Decoder)>> =
             std::collections::HashMap::new();
@@ -255,17 +276,17 @@ impl Bag {
                 continue;
             };
             match d.decode(&m.data) {
-                Ok(v) => out[*i].0.push((m.log_ns, v)),
+                Ok(v) => each(*i, m.log_ns, v)?,
                 Err(e) if strict => {
                     return Err(BagError::Invalid(
                         self.file.clone(),
                         format!("{} at {} ns: {e}", topics[*i], m.log_ns),
                     ))
                 }
-                Err(_) => out[*i].1 += 1,
+                Err(_) => undecodable[*i] += 1,
             }
         }
-        Ok(out)
+        Ok(undecodable)
     }
 }
 
