@@ -716,6 +716,10 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
     // fire while messages keep arriving.
     let mut housekeeping = tokio::time::interval(Duration::from_millis(200));
     housekeeping.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+    // The plant's end is looked for more often: the 200 ms tick made every run end about
+    // 100 ms late (a tenth of `uvss demo`).
+    let mut done_check = tokio::time::interval(Duration::from_millis(20));
+    done_check.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
     let mut supervision = Supervision::default();
     let mut summary_tick = Diagnostics::interval();
     // An unbounded run keeps a window of what it observed, not all of it.
@@ -807,8 +811,6 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                 report.peak_rss_bytes = report.peak_rss_bytes.max(rss);
                 report.rss_samples.push((suite_started.elapsed().as_secs_f64(), rss));
                 keep_newest(&mut report.rss_samples, caps.rss);
-                // The plant writes its summary when it has run its duration.
-                plant_done |= stats.exists();
                 for p in processes.iter_mut() {
                     // (A dead process stays dead: report it once.)
                     if supervision.dead.contains(&p.plan.name) {
@@ -843,6 +845,10 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
                     }
                 }
                 if failure.is_some() { break; }
+            }
+            _ = done_check.tick() => {
+                // The plant writes its summary when it has run its duration.
+                plant_done |= stats.exists();
                 if plant_done {
                     // Done when every observed controller's tuning state of the plant's last
                     // step is in (a reliable sample lost on the way waits for its writer's next

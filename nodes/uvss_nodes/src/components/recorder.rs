@@ -141,9 +141,12 @@ impl DdsReaderState {
             self.started = true;
             return true;
         }
-        let outside = (self.matched.max(0) as usize)
-            .saturating_sub(crate::intra::local_dds_writers_of(topic));
-        outside > 0 || self.maybe_holding
+        self.writers_outside(topic) || self.maybe_holding
+    }
+
+    /// Whether a DDS writer outside this process is matched (as of the last status seen).
+    fn writers_outside(&self, topic: &str) -> bool {
+        (self.matched.max(0) as usize) > crate::intra::local_dds_writers_of(topic)
     }
 }
 
@@ -202,6 +205,15 @@ impl Recording {
         } else {
             crate::stamp::wall_ns()
         }
+    }
+
+    /// Whether any recorded topic has a DDS writer outside this process: only such a writer can
+    /// still be sending once this process's nodes have stopped.
+    fn writers_outside(&self) -> bool {
+        self.dds_state
+            .iter()
+            .zip(&self.topics)
+            .any(|(state, (name, _))| state.writers_outside(name))
     }
 
     /// Store everything the readers hold; how many samples that was.
@@ -371,7 +383,9 @@ pub async fn run(args: Vec<String>) -> Result<()> {
         }
     }
     shell.info("stopping: taking what has arrived, then finishing the bag");
-    // Drain: take what has arrived until the readers stay quiet for 100 ms (at most 2 s).
+    // Drain: take what has arrived until the readers stay quiet for 100 ms (at most 2 s). With
+    // no writer outside the process (a composed suite whose nodes have all stopped) nothing
+    // more can come: one take that finds nothing ends it.
     let drain_end = tokio::time::Instant::now() + Duration::from_secs(2);
     let mut last_sample = tokio::time::Instant::now();
     while tokio::time::Instant::now() < drain_end
@@ -382,6 +396,8 @@ pub async fn run(args: Vec<String>) -> Result<()> {
         }
         if rec.take_all()? > 0 {
             last_sample = tokio::time::Instant::now();
+        } else if !rec.writers_outside() {
+            break;
         }
         poll.tick().await;
     }
