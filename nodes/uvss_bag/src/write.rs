@@ -1,5 +1,5 @@
 //! Writing a rosbag2 directory: `<dir>/<name>_0.mcap` (profile `ros2`, `ros2msg` schemas, `cdr`
-//! messages, zstd chunks, message indexes) and, when finished, `<dir>/metadata.yaml`.
+//! messages, zstd chunks at level 1, message indexes) and, when finished, `<dir>/metadata.yaml`.
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -49,6 +49,9 @@ pub(crate) fn mcap_options() -> mcap::WriteOptions {
         .profile("ros2")
         .library(concat!("uvss ", env!("CARGO_PKG_VERSION")))
         .compression(Some(mcap::Compression::Zstd))
+        // Level 1, not zstd's default 3: the bag of a composed lockstep run is 2 % larger, and
+        // its writer thread takes less of the core the suite shares with it.
+        .compression_level(1)
         .chunk_size(Some(1 << 20))
 }
 
