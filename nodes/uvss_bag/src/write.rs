@@ -52,7 +52,10 @@ pub(crate) fn mcap_options() -> mcap::WriteOptions {
         // Level 1, not zstd's default 3: the bag of a composed lockstep run is 2 % larger, and
         // its writer thread takes less of the core the suite shares with it.
         .compression_level(1)
-        .chunk_size(Some(1 << 20))
+        // 8 MiB: with the recorder's flush each second a realtime suite's chunk then ends at
+        // the flush, one a second, where 1 MiB chunks made five; every chunk's index stays in
+        // memory until the summary is written (a 30-minute bag: 9,000 of them).
+        .chunk_size(Some(8 << 20))
 }
 
 /// The rosbag2 metadata of a finished bag.
