@@ -25,3 +25,9 @@ pub mod ros_args;
 pub mod shell;
 pub mod stamp;
 pub mod topics;
+
+/// mimalloc for every uvss process: a message is often allocated on one thread and freed on
+/// another (the recorder's batches, RustDDS's samples), where glibc's arena lock showed in
+/// `perf record`, and the nodes allocate many small short-lived messages.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
