@@ -9,7 +9,7 @@
 
 use std::ops::Range;
 use std::path::Path;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::{mpsc, Arc};
 use std::thread::JoinHandle;
 
@@ -23,6 +23,11 @@ struct Message {
     publish_ns: u64,
     bytes: Range<usize>,
 }
+
+/// Emptied batches kept for reuse at most; the writer frees the others. A backlog (the writer
+/// starved of CPU for a while) makes a batch per take, and kept, every one of them would stay
+/// allocated after the writer caught up: a container under `heaptrack` held 790 MB of them.
+const IDLE_BATCHES: usize = 4;
 
 /// Messages and their bytes, end to end.
 #[derive(Default)]
@@ -54,8 +59,9 @@ pub struct BagThread {
     counts: Vec<(String, u64)>,
     /// Messages given to [`BagThread::write`] since the last [`BagThread::hand_over`].
     pending: Batch,
-    /// Batches the writer has written, to be filled again.
+    /// Batches the writer has written, to be filled again, and how many wait there.
     emptied: mpsc::Receiver<Batch>,
+    idle: Arc<AtomicUsize>,
     /// Messages handed over in all.
     handed: u64,
     /// Messages in the file as of the writer's last completed flush: what a SIGKILL spares.
@@ -70,11 +76,16 @@ impl BagThread {
         let (give_back, emptied) = mpsc::channel();
         let flushed = Arc::new(AtomicU64::new(0));
         let flushed_by_writer = flushed.clone();
+        let idle = Arc::new(AtomicUsize::new(0));
+        let returned = Reuse {
+            give_back,
+            idle: idle.clone(),
+        };
         let thread = std::thread::Builder::new()
             .name("uvss bag writer".into())
             .spawn(move || {
                 yield_to_the_nodes();
-                write_all(writer, rx, &give_back, &flushed_by_writer)
+                write_all(writer, rx, &returned, &flushed_by_writer)
             })
             .map_err(|e| anyhow!("cannot start the bag writer thread: {e}"))?;
         Ok(Self {
@@ -83,6 +94,7 @@ impl BagThread {
             counts: Vec::new(),
             pending: Batch::default(),
             emptied,
+            idle,
             handed: 0,
             flushed,
         })
@@ -131,7 +143,13 @@ impl BagThread {
         if self.pending.messages.is_empty() {
             return Ok(());
         }
-        let next = self.emptied.try_recv().unwrap_or_default();
+        let next = match self.emptied.try_recv() {
+            Ok(batch) => {
+                self.idle.fetch_sub(1, Ordering::Relaxed);
+                batch
+            }
+            Err(_) => Batch::default(),
+        };
         let batch = std::mem::replace(&mut self.pending, next);
         self.handed += batch.messages.len() as u64;
         self.commands
@@ -177,10 +195,29 @@ fn yield_to_the_nodes() {
     let _ = rustix::process::setpriority_process(None, 10);
 }
 
+/// The way back for emptied batches: at most [`IDLE_BATCHES`] wait there.
+struct Reuse {
+    give_back: mpsc::Sender<Batch>,
+    idle: Arc<AtomicUsize>,
+}
+
+impl Reuse {
+    fn offer(&self, batch: Batch) {
+        if self.idle.load(Ordering::Relaxed) >= IDLE_BATCHES {
+            return;
+        }
+        self.idle.fetch_add(1, Ordering::Relaxed);
+        // The node may have stopped taking them back (it is finishing): then it goes.
+        if self.give_back.send(batch).is_err() {
+            self.idle.fetch_sub(1, Ordering::Relaxed);
+        }
+    }
+}
+
 fn write_all(
     mut writer: BagWriter,
     commands: mpsc::Receiver<Command>,
-    give_back: &mpsc::Sender<Batch>,
+    returned: &Reuse,
     flushed: &AtomicU64,
 ) -> Result<BagSummary> {
     for c in commands {
@@ -194,8 +231,7 @@ fn write_all(
                     writer.write(m.topic, m.log_ns, m.publish_ns, data)?;
                 }
                 batch.clear();
-                // The node may have stopped taking them back (it is finishing): then it goes.
-                let _ = give_back.send(batch);
+                returned.offer(batch);
             }
             Command::Flush(handed) => {
                 writer.flush()?;
@@ -204,4 +240,23 @@ fn write_all(
         }
     }
     Ok(writer.finish()?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn at_most_a_few_emptied_batches_wait_for_reuse() {
+        let (give_back, emptied) = mpsc::channel();
+        let reuse = Reuse {
+            give_back,
+            idle: Arc::new(AtomicUsize::new(0)),
+        };
+        // A backlog of 100 written while the node took none back.
+        for _ in 0..100 {
+            reuse.offer(Batch::default());
+        }
+        assert_eq!(emptied.try_iter().count(), IDLE_BATCHES);
+    }
 }
