@@ -119,14 +119,25 @@ const POLL_PERIOD: Duration = Duration::from_millis(1);
 /// publisher is in the process and nothing arrives over DDS, those takes were a share of the
 /// container's thread between two control steps. So a reader is taken from while a writer
 /// outside the process is matched, and once more after anything changed, until a take finds it
-/// empty (samples of a writer that has gone stay in the cache).
+/// empty (samples of a writer that has gone stay in the cache). The matched count comes from the
+/// reader's status events, which RustDDS drops once 16 wait untaken: a reader that matched many
+/// writers of this process at start (`/diagnostics`: one per node) could miss the event that
+/// counted the outside one, and then took nothing until the end, when its keep-last cache held
+/// only the newest 5,000 samples (a 30-minute soak kept 315 of the launcher's 1,803). So every
+/// reader is also taken from every [`SWEEP_POLLS`] polls whatever its count says.
 #[derive(Default)]
 struct DdsReaderState {
     matched: i32,
     maybe_holding: bool,
     /// Not yet taken from: everything is unknown.
     started: bool,
+    /// Polls since the last take.
+    idle_polls: u32,
 }
+
+/// A reader is taken from at least this often (in polls of [`POLL_PERIOD`]): its cache of 5,000
+/// then overflows only past 50,000 samples a second.
+const SWEEP_POLLS: u32 = 100;
 
 impl DdsReaderState {
     fn worth_taking(&mut self, reader: &raw::RawReader, topic: &str) -> bool {
@@ -137,11 +148,22 @@ impl DdsReaderState {
                 self.maybe_holding = true;
             }
         }
+        let outside = self.writers_outside(topic);
+        self.due(outside)
+    }
+
+    /// Whether this poll takes, given whether a writer outside is counted.
+    fn due(&mut self, outside: bool) -> bool {
         if !self.started {
             self.started = true;
             return true;
         }
-        self.writers_outside(topic) || self.maybe_holding
+        self.idle_polls += 1;
+        let take = outside || self.maybe_holding || self.idle_polls >= SWEEP_POLLS;
+        if take {
+            self.idle_polls = 0;
+        }
+        take
     }
 
     /// Whether a DDS writer outside this process is matched (as of the last status seen).
@@ -424,6 +446,18 @@ pub async fn run(args: Vec<String>) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_reader_without_a_counted_outside_writer_is_still_taken_from() {
+        let mut state = DdsReaderState::default();
+        assert!(state.due(false), "the first poll takes");
+        let taken = (0..1000).filter(|_| state.due(false)).count();
+        assert_eq!(taken, 1000 / SWEEP_POLLS as usize);
+        assert!(
+            (0..5).all(|_| state.due(true)),
+            "a counted outside writer: every poll"
+        );
+    }
 
     #[test]
     fn names_like_rosbag2() {
