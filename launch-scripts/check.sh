@@ -26,6 +26,8 @@ python3 -m pip install --quiet --disable-pip-version-check --no-deps shoeboxpy==
 cargo fmt --all -- --check
 cargo clippy --all-targets --workspace --locked -- -D warnings
 launch-scripts/netns.sh cargo test --workspace --locked -- --test-threads=1
-# The DDS Security build must keep compiling and passing its lints (its end-to-end test is
-# ignored: see nodes/uvss_nodes/tests/security.rs).
+# The DDS Security build: its lints and its end-to-end test (nodes/uvss_nodes/tests/security.rs).
+# Last, since it rebuilds the node binaries with the feature.
 cargo clippy -p uvss_nodes --features security --all-targets --locked -- -D warnings
+launch-scripts/netns.sh cargo test -p uvss_nodes --features security --locked --test security \
+  -- --test-threads=1

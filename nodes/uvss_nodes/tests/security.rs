@@ -12,8 +12,9 @@ use std::path::Path;
 use std::process::{Child, Command, Stdio};
 
 use common::{options, python_peer, run};
-use uvss_core::presets::{paper, DragLaw, PaperVehicle};
-use uvss_nodes::launch::Thrusters;
+use uvss_core::param_file::RunMode;
+use uvss_core::presets::{paper, DragLaw, PaperVehicle, VehicleSet};
+use uvss_nodes::launch::{LaunchOptions, Thrusters};
 
 fn peer_script(name: &str) -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -39,6 +40,15 @@ fn sniff(markers: &[&str]) -> Child {
     child
 }
 
+/// A realtime run: in lockstep the composed suite is done within a second of wall time, before
+/// a secure participant outside it (the launcher's observer) holds its endpoints' keys, and what
+/// leaves the container is only what that observer reads.
+fn realtime(set: &VehicleSet, test: &str, duration_s: f64) -> LaunchOptions {
+    let mut opts = options(set, test, duration_s, &["surge=-1@0.1"], Thrusters::Ideal);
+    opts.run_mode = Some(RunMode::Realtime);
+    opts
+}
+
 /// Stop the capture (its stdin closes) and read what it saw.
 fn sniffed(mut child: Child) -> serde_json::Value {
     drop(child.stdin.take());
@@ -47,25 +57,17 @@ fn sniffed(mut child: Child) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
-// Ignored in the test command: RustDDS 0.15.1's secure discovery among the suite's sixteen
-// participants does not complete reliably here (this test passed 1 of 5 runs, and 0 of 4 secure
-// `uvss launch` runs started; in the others the controllers were still unmatched after 60 s, or one endpoint pair matched but never
-// delivered data; `RUST_LOG=warn` shows the handshakes and key exchanges failing inside RustDDS,
-// see the README). Run it with
-// `cargo test -p uvss_nodes --features security --test security -- --ignored` inside netns.sh.
+// The test command runs it in the security build (`launch-scripts/check.sh`); by hand:
+// `launch-scripts/netns.sh cargo test -p uvss_nodes --features security --test security`.
+// RustDDS 0.15.1 loses what a secure writer sends between the match and the endpoints' key
+// exchange (README, DDS Security), so the runs are realtime: the step's tuning states come after
+// the keys.
 #[test]
-#[ignore = "RustDDS secure participants lose the samples sent before their endpoint keys arrive (0 of 10 composed runs passed; README, DDS Security)"]
 fn the_suite_runs_encrypted_and_keeps_out_a_participant_without_credentials() {
     let set = paper(PaperVehicle::Light, DragLaw::Quadratic);
     // Control: without security the capture finds the frame id every message carries.
     let capture = sniff(&["base_link", "surge"]);
-    run(&options(
-        &set,
-        "sec-plain",
-        1.0,
-        &["surge=-1@0.1"],
-        Thrusters::Ideal,
-    ));
+    run(&realtime(&set, "sec-plain", 1.0));
     let plain = sniffed(capture);
     assert!(
         plain["found"]["base_link"].as_u64().unwrap() > 100,
@@ -86,7 +88,7 @@ fn the_suite_runs_encrypted_and_keeps_out_a_participant_without_credentials() {
     std::env::set_var("ROS_SECURITY_ENABLE", "true");
     std::env::set_var("ROS_SECURITY_KEYSTORE", &dir);
     let capture = sniff(&["base_link", "surge"]);
-    let opts = options(&set, "sec-on", 3.0, &["surge=-1@0.1"], Thrusters::Ideal);
+    let opts = realtime(&set, "sec-on", 4.0);
     let suite = std::thread::spawn(move || run(&opts));
     // Alongside, a participant without credentials: it listens and commands +0.5 m/s.
     let peer = python_peer("insecure_peer.py", &["8"]);
