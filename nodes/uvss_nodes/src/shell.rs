@@ -696,6 +696,9 @@ impl Shell {
         let name = self.resolver.resolve(name);
         let handle = TopicHandle::<M>::open(&name, &type_name::<M>())?;
         handle.add_publisher(inner.gid());
+        // Its samples reach this process's readers in-process (`Counted::publish`): DDS need
+        // not send them to this participant's own readers, which drop such copies.
+        rustdds::in_process::deliver_in_process(inner.guid());
         self.published
             .borrow_mut()
             .push((name.clone(), Rc::clone(&count)));
