@@ -238,8 +238,10 @@ impl Recording {
             .any(|(state, (name, _))| state.writers_outside(name))
     }
 
-    /// Store everything the readers hold; how many samples that was.
-    fn take_all(&mut self) -> Result<usize> {
+    /// Store everything the readers hold; how many samples that was. After each topic that had
+    /// any, the container's other nodes get the thread: a poll's takes are not one burst
+    /// between a control step's feedback and its commands.
+    async fn take_all(&mut self) -> Result<usize> {
         let log_ns = self.now_ns();
         let mut taken = 0;
         for (index, ((((reader, dds_state), local), seen), (name, topic))) in self
@@ -251,43 +253,71 @@ impl Recording {
             .zip(&self.topics)
             .enumerate()
         {
+            let before = taken;
             for m in local.drain() {
                 taken += 1;
                 self.writer
                     .write(index, *topic, log_ns, m.published_ns, &m.cdr);
             }
-            if !dds_state.worth_taking(reader, name) {
-                continue;
+            if dds_state.worth_taking(reader, name) {
+                let to = Destination {
+                    writer: &mut self.writer,
+                    unreadable: &mut self.unreadable,
+                    index,
+                    topic: *topic,
+                };
+                taken += take_dds(reader, dds_state, seen, to, log_ns);
             }
-            let batch = match reader.take(raw::READER_DEPTH, rustdds::ReadCondition::not_read()) {
-                Ok(b) => b,
-                Err(_) => {
-                    self.unreadable += 1;
-                    continue;
-                }
-            };
-            dds_state.maybe_holding = !batch.is_empty();
-            for s in batch {
-                // Published in this process: its copy came in-process.
-                let id = s.sample_info().sample_identity();
-                let writer = id.writer_guid.into();
-                if crate::intra::is_own_writer(&writer)
-                    || !seen.fresh(writer, id.sequence_number.into())
-                {
-                    continue;
-                }
-                taken += 1;
-                let publish_ns = s
-                    .sample_info()
-                    .source_timestamp()
-                    .map_or(log_ns, raw::timestamp_ns);
-                self.writer
-                    .write(index, *topic, log_ns, publish_ns, &s.value().0);
+            if taken > before {
+                tokio::task::yield_now().await;
             }
         }
         self.writer.hand_over()?;
         Ok(taken)
     }
+}
+
+/// Where a DDS reader's samples go: the bag's topic, and the count of unreadable takes.
+struct Destination<'a> {
+    writer: &'a mut BagThread,
+    unreadable: &'a mut u64,
+    index: usize,
+    topic: TopicId,
+}
+
+/// Take what `reader` holds into the bag, leaving out this process's own (they came
+/// in-process) and repeats; how many samples were stored.
+fn take_dds(
+    reader: &mut raw::RawReader,
+    dds_state: &mut DdsReaderState,
+    seen: &crate::intra::Dedup,
+    to: Destination,
+    log_ns: u64,
+) -> usize {
+    let batch = match reader.take(raw::READER_DEPTH, rustdds::ReadCondition::not_read()) {
+        Ok(b) => b,
+        Err(_) => {
+            *to.unreadable += 1;
+            return 0;
+        }
+    };
+    dds_state.maybe_holding = !batch.is_empty();
+    let mut taken = 0;
+    for s in batch {
+        let id = s.sample_info().sample_identity();
+        let writer = id.writer_guid.into();
+        if crate::intra::is_own_writer(&writer) || !seen.fresh(writer, id.sequence_number.into()) {
+            continue;
+        }
+        taken += 1;
+        let publish_ns = s
+            .sample_info()
+            .source_timestamp()
+            .map_or(log_ns, raw::timestamp_ns);
+        to.writer
+            .write(to.index, to.topic, log_ns, publish_ns, &s.value().0);
+    }
+    taken
 }
 
 /// Run the node with its command line `args` (program name left out) until shut down.
@@ -373,7 +403,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
             _ = &mut shutdown => break,
             Some(Ok(c)) = clocks.next() => rec.clock_ns = c.0.clock.nanos(),
             _ = poll.tick() => {
-                rec.take_all()?;
+                rec.take_all().await?;
             }
             _ = diagnostics_tick.tick() => {
                 let recorded: u64 = rec.writer.counts().iter().map(|(_, n)| n).sum();
@@ -416,7 +446,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
         while let Some(Some(Ok(c))) = clocks.next().now_or_never() {
             rec.clock_ns = c.0.clock.nanos();
         }
-        if rec.take_all()? > 0 {
+        if rec.take_all().await? > 0 {
             last_sample = tokio::time::Instant::now();
         } else if !rec.writers_outside() {
             break;
