@@ -888,7 +888,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
     }
     stop(&mut processes, &mut failure).await;
     if let Some(dir) = &opts.log_dir {
-        report.published = published_counts(dir);
+        report.published = published_counts(dir, processes.iter().map(|p| p.plan.name.as_str()));
     }
     // The launcher's own publications (its /diagnostics, cmd_vel, goal_pose) count too.
     for (topic, n) in observer.published_counts() {
@@ -1072,14 +1072,17 @@ fn recorded_pattern(args: &[String]) -> Option<String> {
     (!parts.is_empty()).then(|| parts.join("|"))
 }
 
-/// The `published: topic=N …` lines of the node logs in `dir`, summed per topic.
-fn published_counts(dir: &Path) -> std::collections::BTreeMap<String, u64> {
+/// The `published: topic=N …` lines of the logs of this run's processes (`NAME.log` in `dir`),
+/// summed per topic. Only theirs: a log directory used before by another layout holds logs of
+/// processes this run did not start (`uvss demo` after a split run counted 1,265,595 published
+/// messages, 170,070 of them its own).
+fn published_counts<'a>(
+    dir: &Path,
+    processes: impl Iterator<Item = &'a str>,
+) -> std::collections::BTreeMap<String, u64> {
     let mut out = std::collections::BTreeMap::new();
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return out;
-    };
-    for e in entries.flatten() {
-        let Ok(text) = std::fs::read_to_string(e.path()) else {
+    for name in processes {
+        let Ok(text) = std::fs::read_to_string(dir.join(format!("{name}.log"))) else {
             continue;
         };
         for line in text.lines().filter_map(|l| l.strip_prefix("published: ")) {
@@ -1106,4 +1109,24 @@ pub fn sibling_bin_dir() -> Result<PathBuf> {
         return Ok(dir.parent().unwrap_or(Path::new(".")).to_path_buf());
     }
     Ok(dir.to_path_buf())
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::published_counts;
+
+    #[test]
+    fn publish_counts_come_from_this_runs_logs_only() {
+        let dir = std::env::temp_dir().join(format!("uvss-counts-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("container.log"), "x\npublished: /a=3 /b=4\n").unwrap();
+        // Left by an earlier run of another layout in the same directory.
+        std::fs::write(dir.join("controllers.log"), "published: /a=100\n").unwrap();
+        let counts = published_counts(&dir, ["container", "plant_simulator"].into_iter());
+        assert_eq!(counts.get("/a"), Some(&3));
+        assert_eq!(counts.get("/b"), Some(&4));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
