@@ -386,18 +386,12 @@ impl<M: RosMessage + Clone + 'static> Counted<M> {
         let dds_type = format!("{}::msg::dds_::{}_", M::PACKAGE, M::NAME);
         let participant = self.context.domain_participant();
         let own = rustdds::RTPSEntity::guid(&participant).prefix;
-        participant
-            .discovered_readers()
-            .iter()
-            .filter(|r| {
-                let t = &r.subscription_topic_data;
-                *t.topic_name() == dds_name
-                    && keep(
-                        *t.type_name() == dds_type,
-                        r.reader_proxy.remote_reader_guid.prefix != own,
-                    )
-            })
-            .count()
+        participant.count_discovered_readers(&dds_name, |r| {
+            keep(
+                *r.subscription_topic_data.type_name() == dds_type,
+                r.reader_proxy.remote_reader_guid.prefix != own,
+            )
+        })
     }
 
     fn outside_listens(&self) -> bool {
