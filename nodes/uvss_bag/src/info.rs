@@ -27,10 +27,14 @@ pub struct BagInfo {
 
 impl BagInfo {
     pub fn of(bag: &Bag) -> Result<Self, BagError> {
-        let summary = bag.summary()?;
-        let stats = summary.stats.unwrap_or_default();
+        let stats = bag.stats()?;
         Ok(Self {
-            file: bag.file.display().to_string(),
+            file: bag
+                .files()
+                .iter()
+                .map(|f| f.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", "),
             size_bytes: bag.len(),
             profile: bag.profile()?,
             start_ns: stats.message_start_time,

@@ -1,4 +1,5 @@
-//! Opening a bag, a rosbag2 directory or a bare `.mcap` file, and streaming its messages.
+//! Opening a bag, a rosbag2 directory (split into several files or not) or a bare `.mcap`
+//! file, and streaming its messages.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -25,6 +26,8 @@ pub struct BagTopic {
 /// One recorded message.
 #[derive(Debug, Clone)]
 pub struct BagMessage<'a> {
+    /// Which file of the bag it is in (0 unless split): channel ids are per file.
+    pub file_index: usize,
     pub channel: Arc<mcap::Channel<'a>>,
     pub log_ns: u64,
     pub publish_ns: u64,
@@ -37,31 +40,53 @@ impl BagMessage<'_> {
     }
 }
 
-/// An open bag: the MCAP file's bytes.
+/// An open bag: the bytes of each of its MCAP files, in recording order.
 pub struct Bag {
+    /// The first file (the only one unless the recording was split).
     pub file: PathBuf,
+    parts: Vec<Part>,
+}
+
+/// One MCAP file of a bag.
+struct Part {
+    file: PathBuf,
     data: Vec<u8>,
 }
 
-/// The MCAP file of bag `path`: the file itself, or in a directory the one metadata.yaml names
-/// (else its only `.mcap`).
+/// The MCAP file of bag `path`: the file itself, or in a directory the first one metadata.yaml
+/// names (else its only `.mcap`).
 pub fn mcap_file(path: &Path) -> Result<PathBuf, BagError> {
+    Ok(mcap_files(path)?.remove(0))
+}
+
+/// The MCAP files of bag `path` in recording order: the file itself, or in a directory those
+/// metadata.yaml names (a split recording has several), else its only `.mcap`.
+pub fn mcap_files(path: &Path) -> Result<Vec<PathBuf>, BagError> {
     if !path.exists() {
         return Err(BagError::Missing(path.to_path_buf()));
     }
     if !path.is_dir() {
-        return Ok(path.to_path_buf());
+        return Ok(vec![path.to_path_buf()]);
     }
     let meta = path.join("metadata.yaml");
     if meta.exists() {
         let text = std::fs::read_to_string(&meta).map_err(|e| BagError::io(&meta, e))?;
         let y: serde_yaml::Value = serde_yaml::from_str(&text)
             .map_err(|e| BagError::Invalid(meta.clone(), e.to_string()))?;
-        let first = y["rosbag2_bagfile_information"]["relative_file_paths"][0]
-            .as_str()
-            .ok_or_else(|| BagError::Invalid(meta.clone(), "no relative_file_paths".into()))?;
-        let name = Path::new(first).file_name().unwrap_or_default();
-        return Ok(path.join(name));
+        let names: Vec<PathBuf> = y["rosbag2_bagfile_information"]["relative_file_paths"]
+            .as_sequence()
+            .map(|files| {
+                files
+                    .iter()
+                    .filter_map(|f| f.as_str())
+                    .map(|f| path.join(Path::new(f).file_name().unwrap_or_default()))
+                    .collect()
+            })
+            .unwrap_or_default();
+        if names.is_empty() {
+            return Err(BagError::Invalid(meta, "no relative_file_paths".into()));
+        }
+        return Ok(names);
     }
     let mut files: Vec<PathBuf> = std::fs::read_dir(path)
         .map_err(|e| BagError::io(path, e))?
@@ -70,7 +95,7 @@ pub fn mcap_file(path: &Path) -> Result<PathBuf, BagError> {
         .collect();
     files.sort();
     match files.len() {
-        1 => Ok(files.remove(0)),
+        1 => Ok(files),
         0 => Err(BagError::Invalid(
             path.to_path_buf(),
             "no metadata.yaml and no .mcap file".into(),
@@ -83,46 +108,60 @@ pub fn mcap_file(path: &Path) -> Result<PathBuf, BagError> {
 }
 
 impl Bag {
-    /// Open bag `path` (directory or `.mcap`): a finished MCAP file.
+    /// Open bag `path` (directory or `.mcap`): finished MCAP files.
     pub fn open(path: &Path) -> Result<Self, BagError> {
         let bag = Self::open_unchecked(path)?;
-        if !bag.data.ends_with(MAGIC) || bag.data.len() < 2 * MAGIC.len() + 21 {
-            return Err(BagError::Unfinished(bag.file));
+        for p in &bag.parts {
+            if !p.data.ends_with(MAGIC) || p.data.len() < 2 * MAGIC.len() + 21 {
+                return Err(BagError::Unfinished(p.file.clone()));
+            }
         }
         Ok(bag)
     }
 
     /// Open even an unfinished file (for `recover`); only the leading magic is checked.
     pub fn open_unchecked(path: &Path) -> Result<Self, BagError> {
-        let file = mcap_file(path)?;
-        if !file.exists() {
-            return Err(BagError::Missing(file));
+        let mut parts = Vec::new();
+        for file in mcap_files(path)? {
+            if !file.exists() {
+                return Err(BagError::Missing(file));
+            }
+            let data = std::fs::read(&file).map_err(|e| BagError::io(&file, e))?;
+            if !data.starts_with(MAGIC) {
+                return Err(BagError::NotMcap(file));
+            }
+            parts.push(Part { file, data });
         }
-        let data = std::fs::read(&file).map_err(|e| BagError::io(&file, e))?;
-        if !data.starts_with(MAGIC) {
-            return Err(BagError::NotMcap(file));
-        }
-        Ok(Self { file, data })
+        Ok(Self {
+            file: parts[0].file.clone(),
+            parts,
+        })
     }
 
-    /// Size of the MCAP file, bytes.
+    /// Size of the MCAP files, bytes.
     pub fn len(&self) -> usize {
-        self.data.len()
+        self.parts.iter().map(|p| p.data.len()).sum()
     }
 
     pub fn is_empty(&self) -> bool {
-        self.data.is_empty()
+        self.len() == 0
     }
 
-    /// The `profile` of the MCAP header.
+    /// The MCAP files, in recording order.
+    pub fn files(&self) -> Vec<&Path> {
+        self.parts.iter().map(|p| p.file.as_path()).collect()
+    }
+
+    /// The `profile` of the (first file's) MCAP header.
     pub fn profile(&self) -> Result<String, BagError> {
-        let mut records =
-            mcap::read::LinearReader::new(&self.data).map_err(|e| BagError::mcap(&self.file, e))?;
+        let first = &self.parts[0];
+        let mut records = mcap::read::LinearReader::new(&first.data)
+            .map_err(|e| BagError::mcap(&first.file, e))?;
         match records.next() {
             Some(Ok(mcap::records::Record::Header(h))) => Ok(h.profile),
-            Some(Err(e)) => Err(BagError::mcap(&self.file, e)),
+            Some(Err(e)) => Err(BagError::mcap(&first.file, e)),
             _ => Err(BagError::Invalid(
-                self.file.clone(),
+                first.file.clone(),
                 "no header record".into(),
             )),
         }
@@ -146,45 +185,77 @@ impl Bag {
         &self,
         lenient: bool,
     ) -> Result<impl Iterator<Item = Result<BagMessage<'_>, BagError>> + '_, BagError> {
-        let reader = mcap::sans_io::LinearReader::new_with_options(
-            mcap::sans_io::LinearReaderOptions::default()
-                .with_skip_end_magic(lenient)
-                // A damaged length field must be an error, not an allocation of exabytes.
-                .with_record_length_limit(RECORD_LENGTH_LIMIT),
-        );
-        Ok(Messages {
-            bag: self,
-            reader,
-            fed: 0,
-            channels: mcap::read::ChannelAccumulator::default(),
-            lenient,
-            past_data_end: false,
-            done: false,
-        })
+        Ok(self
+            .parts
+            .iter()
+            .enumerate()
+            .flat_map(move |(file_index, part)| Messages {
+                part,
+                file_index,
+                reader: mcap::sans_io::LinearReader::new_with_options(
+                    mcap::sans_io::LinearReaderOptions::default()
+                        .with_skip_end_magic(lenient)
+                        // A damaged length field must be an error, not an allocation of exabytes.
+                        .with_record_length_limit(RECORD_LENGTH_LIMIT),
+                ),
+                fed: 0,
+                channels: mcap::read::ChannelAccumulator::default(),
+                lenient,
+                past_data_end: false,
+                done: false,
+            }))
     }
 
-    /// The summary section.
-    pub fn summary(&self) -> Result<mcap::Summary, BagError> {
-        mcap::Summary::read(&self.data)
-            .map_err(|e| BagError::mcap(&self.file, e))?
-            .ok_or_else(|| BagError::Unfinished(self.file.clone()))
+    /// The summary section of each file, in order.
+    fn summaries(&self) -> Result<Vec<mcap::Summary>, BagError> {
+        self.parts
+            .iter()
+            .map(|p| {
+                mcap::Summary::read(&p.data)
+                    .map_err(|e| BagError::mcap(&p.file, e))?
+                    .ok_or_else(|| BagError::Unfinished(p.file.clone()))
+            })
+            .collect()
     }
 
-    /// Every topic with its type, QoS, schema and message count, by name.
+    /// The statistics of the whole bag (every file's summed; times from first to last).
+    pub fn stats(&self) -> Result<mcap::records::Statistics, BagError> {
+        let mut all: Option<mcap::records::Statistics> = None;
+        for s in self.summaries()? {
+            let s = s.stats.unwrap_or_default();
+            if s.message_count == 0 && all.is_some() {
+                continue; // an empty file has no times to take
+            }
+            all = Some(match all {
+                None => s,
+                Some(a) => mcap::records::Statistics {
+                    message_count: a.message_count + s.message_count,
+                    message_start_time: a.message_start_time.min(s.message_start_time),
+                    message_end_time: a.message_end_time.max(s.message_end_time),
+                    chunk_count: a.chunk_count + s.chunk_count,
+                    ..a
+                },
+            });
+        }
+        Ok(all.unwrap_or_default())
+    }
+
+    /// Every topic with its type, QoS, schema and message count (over every file), by name.
     pub fn topics(&self) -> Result<Vec<BagTopic>, BagError> {
-        let summary = self.summary()?;
-        let counts = summary
-            .stats
-            .as_ref()
-            .map(|s| s.channel_message_counts.clone())
-            .unwrap_or_default();
         let mut topics: BTreeMap<String, BagTopic> = BTreeMap::new();
-        for (id, ch) in &summary.channels {
-            let count = counts.get(id).copied().unwrap_or(0);
-            let entry = topics
-                .entry(ch.topic.clone())
-                .or_insert_with(|| topic_of(ch));
-            entry.count += count;
+        for summary in self.summaries()? {
+            let counts = summary
+                .stats
+                .as_ref()
+                .map(|s| s.channel_message_counts.clone())
+                .unwrap_or_default();
+            for (id, ch) in &summary.channels {
+                let count = counts.get(id).copied().unwrap_or(0);
+                let entry = topics
+                    .entry(ch.topic.clone())
+                    .or_insert_with(|| topic_of(ch));
+                entry.count += count;
+            }
         }
         Ok(topics.into_values().collect())
     }
@@ -251,12 +322,12 @@ impl Bag {
     ) -> Result<Vec<u64>, BagError> {
         self.check_topics(topics)?;
         let mut undecodable = vec![0; topics.len()];
-        // Channel id → index of its topic and its decoder, made at its first message.
-        let mut channels: std::collections::HashMap<u16, Option<(usize, Decoder)>> =
+        // (File, channel id) → index of its topic and its decoder, made at its first message.
+        let mut channels: std::collections::HashMap<(usize, u16), Option<(usize, Decoder)>> =
             std::collections::HashMap::new();
         for m in self.messages()? {
             let m = m?;
-            let entry = match channels.entry(m.channel.id) {
+            let entry = match channels.entry((m.file_index, m.channel.id)) {
                 std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
                 std::collections::hash_map::Entry::Vacant(e) => {
                     let wanted = topics.iter().position(|t| t == m.topic());
@@ -296,9 +367,10 @@ type Decoded = (Vec<(u64, Value)>, u64);
 /// Longest record a bag may hold: far beyond any message, far below a damaged length.
 const RECORD_LENGTH_LIMIT: usize = 256 << 20;
 
-/// The messages of a bag in file order, from MCAP's sans-io reader.
+/// The messages of one file of a bag in file order, from MCAP's sans-io reader.
 struct Messages<'a> {
-    bag: &'a Bag,
+    part: &'a Part,
+    file_index: usize,
     reader: mcap::sans_io::LinearReader,
     /// Bytes of the file handed to the reader so far.
     fed: usize,
@@ -316,7 +388,7 @@ impl<'a> Iterator for Messages<'a> {
         if self.done {
             return None;
         }
-        let err = |e| Some(Err(BagError::mcap(&self.bag.file, e)));
+        let err = |e| Some(Err(BagError::mcap(&self.part.file, e)));
         while let Some(event) = self.reader.next_event() {
             let event = match event {
                 Ok(e) => e,
@@ -327,7 +399,7 @@ impl<'a> Iterator for Messages<'a> {
             };
             match event {
                 mcap::sans_io::LinearReadEvent::ReadRequest(need) => {
-                    let rest = &self.bag.data[self.fed..];
+                    let rest = &self.part.data[self.fed..];
                     let n = need.min(rest.len());
                     self.reader.insert(n).copy_from_slice(&rest[..n]);
                     self.reader.notify_read(n);
@@ -358,6 +430,7 @@ impl<'a> Iterator for Messages<'a> {
                                 ));
                             };
                             return Some(Ok(BagMessage {
+                                file_index: self.file_index,
                                 channel,
                                 log_ns: header.log_time,
                                 publish_ns: header.publish_time,

@@ -31,7 +31,7 @@ pub fn recover(file: &Path, out: &Path) -> Result<Recovered, BagError> {
                 break;
             }
         };
-        let id = match ids.get(&m.channel.id) {
+        let id = match ids.get(&(m.file_index, m.channel.id)) {
             Some(&id) => id,
             None => {
                 let t = topic_of(&m.channel);
@@ -42,7 +42,7 @@ pub fn recover(file: &Path, out: &Path) -> Result<Recovered, BagError> {
                     schema: t.schema,
                 };
                 let id = writer.add_topic(&info)?;
-                ids.insert(m.channel.id, id);
+                ids.insert((m.file_index, m.channel.id), id);
                 id
             }
         };

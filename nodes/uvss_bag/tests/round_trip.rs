@@ -170,3 +170,102 @@ fn an_unfinished_file_recovers_to_its_last_flush() {
         let _ = std::fs::remove_file(&p);
     }
 }
+
+#[test]
+fn a_split_recording_reads_as_one_bag_here_and_in_python() {
+    let dir = tmp("split");
+    let mut w = BagWriter::create(&dir).unwrap();
+    w.set_split(uvss_bag::write::Split {
+        max_duration_ns: Some(1_000_000_000),
+        max_bytes: None,
+    });
+    let t = w.add_topic(&topic()).unwrap();
+    // 3 s of messages 10 ms apart, flushed every 0.5 s as the recorder flushes each second.
+    let sent: Vec<TuningState> = (0..300).map(state).collect();
+    for (k, m) in sent.iter().enumerate() {
+        let ns = k as u64 * 10_000_000;
+        w.write(t, ns, ns, &cdr(m)).unwrap();
+        if (k + 1) % 50 == 0 {
+            w.flush().unwrap();
+        }
+    }
+    let summary = w.finish().unwrap();
+    // A new file each time the open one spans a second: 0–1, 1–2, 2–2.99 s.
+    let names: Vec<String> = summary
+        .files
+        .iter()
+        .map(|f| f.path.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    let stem = dir.file_name().unwrap().to_string_lossy().into_owned();
+    let want: Vec<String> = (0..3).map(|i| format!("{stem}_{i}.mcap")).collect();
+    assert_eq!(names, want);
+    assert_eq!(
+        summary.files.iter().map(|f| f.messages).collect::<Vec<_>>(),
+        [100, 100, 100]
+    );
+    assert_eq!(summary.files[1].start_ns, 1_000_000_000);
+    let meta = std::fs::read_to_string(dir.join("metadata.yaml")).unwrap();
+    for n in &names {
+        assert_eq!(
+            meta.matches(n.as_str()).count(),
+            2,
+            "{n} in relative_file_paths and files"
+        );
+    }
+
+    // Read back as one bag: every message in order, counts over every file.
+    let bag = Bag::open(&dir).unwrap();
+    assert_eq!(bag.files().len(), 3);
+    assert_eq!(bag.topics().unwrap()[0].count, 300);
+    let stats = bag.stats().unwrap();
+    assert_eq!(
+        (
+            stats.message_count,
+            stats.message_start_time,
+            stats.message_end_time
+        ),
+        (300, 0, 2_990_000_000)
+    );
+    let back: Vec<TuningState> = bag
+        .decoded(&topic().name)
+        .unwrap()
+        .iter()
+        .map(|(_, v)| tuning_state(v).unwrap())
+        .collect();
+    assert_eq!(back.len(), 300);
+    for (a, b) in back.iter().zip(&sent) {
+        assert_eq!(
+            (a.header.stamp, a.c, a.cycles),
+            (b.header.stamp, b.c, b.cycles)
+        );
+    }
+
+    // Python: rosbags on the directory and on the files, mcap on each file.
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/peer/read_bag.py");
+    let mut args = vec![dir.to_str().unwrap().to_string(), topic().name];
+    args.extend(
+        summary
+            .files
+            .iter()
+            .map(|f| f.path.to_str().unwrap().to_string()),
+    );
+    let out = std::process::Command::new("python3")
+        .arg(script)
+        .args(&args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for reader in ["mcap_file", "rosbags_dir", "rosbags_file"] {
+        assert_eq!(json[reader]["counts"][&topic().name], 300, "{reader}");
+        let rows = json[reader]["tuning"].as_array().unwrap();
+        let stamps: Vec<u64> = rows.iter().map(|r| r[0].as_u64().unwrap()).collect();
+        let want: Vec<u64> = sent.iter().map(|m| m.header.stamp.nanos()).collect();
+        assert_eq!(stamps, want, "{reader}: every message once, in order");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -128,7 +128,8 @@ struct LaunchArgs {
     /// Record the run into this bag directory.
     #[arg(long)]
     record: Option<PathBuf>,
-    /// An argument for the recorder (repeatable): a topic, `-e`, a pattern, `--flush-interval`.
+    /// An argument for the recorder (repeatable): a topic, `-e`, a pattern, `--flush-interval`,
+    /// `--max-bag-duration`, `--max-bag-size`.
     #[arg(long = "record-arg", allow_hyphen_values = true)]
     record_args: Vec<String>,
     /// Restart a node that dies; velocity controllers resume with the C they had.

@@ -14,7 +14,7 @@ use std::sync::{mpsc, Arc};
 use std::thread::JoinHandle;
 
 use anyhow::{anyhow, Result};
-use uvss_bag::write::{BagSummary, BagWriter, TopicId, TopicInfo};
+use uvss_bag::write::{BagSummary, BagWriter, Split, TopicId, TopicInfo};
 
 /// One message to write: its bytes are `bytes` of its [`Batch`].
 struct Message {
@@ -69,9 +69,11 @@ pub struct BagThread {
 }
 
 impl BagThread {
-    /// Start a bag in `dir` (see [`BagWriter::create`]); errors in creating it come at once.
-    pub fn create(dir: &Path) -> Result<Self> {
-        let writer = BagWriter::create(dir)?;
+    /// Start a bag in `dir` (see [`BagWriter::create`]), split as `split` says; errors in
+    /// creating it come at once.
+    pub fn create(dir: &Path, split: Split) -> Result<Self> {
+        let mut writer = BagWriter::create(dir)?;
+        writer.set_split(split);
         let (commands, rx) = mpsc::channel();
         let (give_back, emptied) = mpsc::channel();
         let flushed = Arc::new(AtomicU64::new(0));

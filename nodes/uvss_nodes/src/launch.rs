@@ -1054,7 +1054,8 @@ fn recorded_pattern(args: &[String]) -> Option<String> {
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
-            "--flush-interval" => {
+            // Options with a value that is not a topic.
+            "--flush-interval" | "-d" | "--max-bag-duration" | "-b" | "--max-bag-size" => {
                 it.next();
             }
             "-e" | "--regex" => parts.extend(it.next().map(|re| format!("(?:{re})"))),

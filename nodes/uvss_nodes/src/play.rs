@@ -112,7 +112,7 @@ pub async fn play_with(
             }
         }
     }
-    let start_ns = bag.summary()?.stats.map_or(0, |s| s.message_start_time);
+    let start_ns = bag.stats()?.message_start_time;
     let wall_start = tokio::time::Instant::now();
     let at = |ns: u64| {
         wall_start + Duration::from_secs_f64(ns.saturating_sub(start_ns) as f64 * 1e-9 / opts.rate)

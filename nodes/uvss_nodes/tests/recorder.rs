@@ -185,8 +185,8 @@ fn a_recorded_run_reads_in_python_with_every_message_and_the_published_bytes() {
         "read_bag.py",
         &[
             dir.to_str().unwrap(),
-            file.to_str().unwrap(),
             "/uuv/surge/tuning_state",
+            file.to_str().unwrap(),
         ],
     );
     assert!(

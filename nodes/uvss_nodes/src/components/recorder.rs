@@ -4,8 +4,10 @@
 //! to the namespace), `-e REGEX` (topics whose absolute name matches), `-a` (the default when no
 //! topic or pattern is given: every suite topic under the namespace plus `/clock` and `/tf`),
 //! `--flush-interval SECONDS` (default 1: at most that much is lost to a SIGKILL, and
-//! `uvss bag recover` saves the rest). Topics discovered on the network whose names match a
-//! pattern and whose types uvss knows are added as they appear.
+//! `uvss bag recover` saves the rest), `-d/--max-bag-duration SECONDS` and `-b/--max-bag-size
+//! BYTES` (split into `<dir>_1.mcap`, … as `ros2 bag record` does; an unsplit recording holds
+//! about 1.2 KB of MCAP chunk index a second in memory until it ends). Topics discovered on the
+//! network whose names match a pattern and whose types uvss knows are added as they appear.
 //!
 //! Messages are stored as the CDR bytes received; `log_time` is the receive time (to the
 //! millisecond at which the readers are emptied) in the node's clock (`/clock` when
@@ -46,6 +48,7 @@ impl Selection {
 struct Options {
     output: PathBuf,
     flush_interval: Duration,
+    split: uvss_bag::write::Split,
     topics: Vec<String>,
     pattern: Option<String>,
     all: bool,
@@ -55,6 +58,7 @@ fn parse_options(own: &[String]) -> Result<Options> {
     let mut o = Options {
         output: PathBuf::from(default_name(SystemTime::now())),
         flush_interval: Duration::from_secs(1),
+        split: Default::default(),
         topics: Vec::new(),
         pattern: None,
         all: false,
@@ -71,15 +75,18 @@ fn parse_options(own: &[String]) -> Result<Options> {
             "-e" | "--regex" => o.pattern = Some(value(a)?),
             "-a" | "--all" => o.all = true,
             "--flush-interval" => {
-                let v = value(a)?;
-                let s: f64 = v
-                    .parse()
-                    .ok()
-                    .filter(|s: &f64| s.is_finite() && *s > 0.0 && *s <= 3600.0)
-                    .ok_or_else(|| {
-                        anyhow!("--flush-interval {v}: expected seconds in (0, 3600]")
-                    })?;
+                let s = number_in(a, &value(a)?, 0.0, 3600.0, "seconds")?;
                 o.flush_interval = Duration::from_secs_f64(s);
+            }
+            // As `ros2 bag record`: a new file once the open one spans this many seconds or
+            // holds this many bytes (checked at each flush).
+            "-d" | "--max-bag-duration" => {
+                let s = number_in(a, &value(a)?, 0.0, f64::INFINITY, "seconds")?;
+                o.split.max_duration_ns = Some((s * 1e9) as u64);
+            }
+            "-b" | "--max-bag-size" => {
+                let b = number_in(a, &value(a)?, 0.0, f64::INFINITY, "bytes")?;
+                o.split.max_bytes = Some(b as u64);
             }
             s if s.starts_with('-') => bail!("unknown option {s}"),
             name => o.topics.push(name.to_string()),
@@ -89,6 +96,17 @@ fn parse_options(own: &[String]) -> Result<Options> {
         o.all = true;
     }
     Ok(o)
+}
+
+/// The value `v` of option `flag`: a number in (`lo`, `hi`] of `unit`.
+fn number_in(flag: &str, v: &str, lo: f64, hi: f64, unit: &str) -> Result<f64> {
+    v.parse()
+        .ok()
+        .filter(|x: &f64| x.is_finite() && *x > lo && *x <= hi)
+        .ok_or_else(|| match hi.is_finite() {
+            true => anyhow!("{flag} {v}: expected {unit} in ({lo}, {hi}]"),
+            false => anyhow!("{flag} {v}: expected {unit}, more than {lo}"),
+        })
 }
 
 /// `rosbag2_YYYY_MM_DD-HH_MM_SS` (UTC), as `ros2 bag record` names its bags.
@@ -363,7 +381,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     let r = rosout();
     known.push((r.name, r.type_name.to_string(), r.qos));
     let mut rec = Recording {
-        writer: BagThread::create(&options.output)?,
+        writer: BagThread::create(&options.output, options.split)?,
         topics: Vec::new(),
         readers: Vec::new(),
         dds_state: Vec::new(),
