@@ -789,8 +789,14 @@ impl Shell {
         publisher: &Counted<M>,
         readers: usize,
     ) {
+        // Until stopped too: a recorder that failed in the same container never listens, and
+        // its container, stopping its other nodes, waited for this one for good.
+        let mut stop = std::pin::pin!(shutdown_signal());
         while !self.has_readers(publisher, readers) {
-            tokio::time::sleep(std::time::Duration::from_millis(5)).await;
+            tokio::select! {
+                _ = &mut stop => return,
+                _ = tokio::time::sleep(std::time::Duration::from_millis(5)) => {}
+            }
         }
     }
 

@@ -61,3 +61,34 @@ fn a_dead_child_is_reported_and_the_suite_stopped() {
         String::from_utf8_lossy(&left.stdout)
     );
 }
+
+#[test]
+fn a_recorder_that_cannot_start_fails_a_composed_launch_at_once() {
+    let set = paper(PaperVehicle::Light, DragLaw::Quadratic);
+    let mut opts = common::options(&set, "bag-exists", 60.0, &["surge=-1@0"], Thrusters::Ideal);
+    // A bag is never written over: the recorder fails at its start, and every publisher of the
+    // container was waiting for it to listen (the container then waited for them for good).
+    let dir = opts.log_dir.clone().unwrap().parent().unwrap().join("bag");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("keep.txt"), "x").unwrap();
+    opts.record = Some(dir.clone());
+    let log = opts.log_dir.clone().unwrap().join("container.log");
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let rt = tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()
+            .unwrap();
+        let _ = tx.send(rt.block_on(launch(&opts)).map(|_| ()));
+    });
+    let result = rx
+        .recv_timeout(Duration::from_secs(60))
+        .expect("the launch hung after its recorder failed");
+    let err = format!("{:#}", result.unwrap_err());
+    assert!(err.contains("container died"), "{err}");
+    let log = std::fs::read_to_string(&log).unwrap();
+    assert!(
+        log.contains("component recorder") && log.contains("already exists and is not empty"),
+        "{log}"
+    );
+}
