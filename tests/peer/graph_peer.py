@@ -3,7 +3,11 @@ over Cyclone DDS until every node of the uvss suite is listed, then prints the w
 seconds) at which the last one appeared, as JSON with the nodes seen.
 
 Exit code 0 when every node was listed within the timeout.
-Usage: graph_peer.py [--timeout SECONDS]
+Usage: graph_peer.py [--timeout SECONDS] [--join-on-stdin]
+
+With --join-on-stdin the peer loads, prints {"loaded": ...} and joins the DDS domain only when a
+line comes on stdin: a peer that joins a running suite, timed from its joining, not from the
+interpreter's start (which, beside a suite that keeps both cores busy, took seconds).
 """
 import json
 import sys
@@ -23,6 +27,9 @@ from ros2_types import ParticipantEntitiesInfo  # noqa: E402
 
 def main() -> int:
     timeout = float(sys.argv[sys.argv.index("--timeout") + 1]) if "--timeout" in sys.argv else 60.0
+    if "--join-on-stdin" in sys.argv:
+        print(json.dumps({"loaded": time.time()}), flush=True)
+        sys.stdin.readline()
     dp = DomainParticipant(0)
     qos = Qos(Policy.Reliability.Reliable(max_blocking_time=1), Policy.Durability.TransientLocal,
               Policy.History.KeepLast(100))
