@@ -218,7 +218,9 @@ impl Bag {
             .collect()
     }
 
-    /// The statistics of the whole bag (every file's summed; times from first to last).
+    /// The statistics of the whole bag (every file's summed; times from first to last). Channel
+    /// ids are per file, so a split bag's per-channel counts are left empty: [`Bag::topics`]
+    /// counts by topic.
     pub fn stats(&self) -> Result<mcap::records::Statistics, BagError> {
         let mut all: Option<mcap::records::Statistics> = None;
         for s in self.summaries()? {
@@ -233,6 +235,7 @@ impl Bag {
                     message_start_time: a.message_start_time.min(s.message_start_time),
                     message_end_time: a.message_end_time.max(s.message_end_time),
                     chunk_count: a.chunk_count + s.chunk_count,
+                    channel_message_counts: BTreeMap::new(),
                     ..a
                 },
             });

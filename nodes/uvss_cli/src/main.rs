@@ -297,13 +297,12 @@ fn run(cli: Cli) -> Result<()> {
         Command::Demo { logs, bags } => {
             // Two demos in one second would share a name, and a bag is never written over.
             let stamp = utc_stamp();
-            let dir = (1..)
-                .map(|n| match n {
-                    1 => bags.join(format!("demo_{stamp}")),
-                    n => bags.join(format!("demo_{stamp}_{n}")),
-                })
-                .find(|d| !d.exists())
-                .unwrap_or_else(|| bags.join(format!("demo_{stamp}")));
+            let mut dir = bags.join(format!("demo_{stamp}"));
+            let mut n = 1;
+            while dir.exists() {
+                n += 1;
+                dir = bags.join(format!("demo_{stamp}_{n}"));
+            }
             std::fs::create_dir_all(&bags)
                 .with_context(|| format!("cannot create {}", bags.display()))?;
             launch_and_report(LaunchArgs {
