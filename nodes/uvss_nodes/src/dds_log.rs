@@ -1,6 +1,7 @@
-//! RustDDS's own log records on stderr, for chasing DDS problems: `RUST_LOG=warn` (or error,
-//! info, debug, trace; `rustdds=debug` works too, the level is what counts). Off by default:
-//! RustDDS logs every dropped best-effort sample at info.
+//! Console lines on stderr in ROS 2's format, the nodes' own and RustDDS's log records, which are
+//! for chasing DDS problems: `RUST_LOG=warn` (or error, info, debug, trace; `rustdds=debug` works
+//! too, the level is what counts). RustDDS's are off by default: it logs every dropped best-effort
+//! sample at info.
 
 use log::{Level, LevelFilter, Log, Metadata, Record};
 
@@ -26,11 +27,25 @@ impl Log for Stderr {
                 Level::Debug => "DEBUG",
                 Level::Trace => "TRACE",
             };
-            eprintln!("[{level}] [{}]: {text}", record.target());
+            console(level, record.target(), &text);
         }
     }
 
     fn flush(&self) {}
+}
+
+/// One line on stderr in ROS 2's default console format, `[LEVEL] [seconds.nanoseconds] [name]:
+/// message`, with the wall clock's time as rcutils gives it: a log read beside another's (or a
+/// launcher's events) lines up by time.
+pub fn console(level: &str, name: &str, message: &str) {
+    let now = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap_or_default();
+    eprintln!(
+        "[{level}] [{}.{:09}] [{name}]: {message}",
+        now.as_secs(),
+        now.subsec_nanos()
+    );
 }
 
 /// The level `RUST_LOG` asks for; `None` when unset or unreadable.

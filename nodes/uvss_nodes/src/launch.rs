@@ -513,12 +513,32 @@ fn members(
     out
 }
 
+/// Flags (each with one value) that hold a node's first step until its readers listen, so that
+/// a bag or an observer started with the suite has the run from step 0.
+const START_WAITS: [&str; 4] = [
+    "--wait-recorders",
+    "--wait-recorders-for",
+    "--wait-state-readers",
+    "--wait-readers",
+];
+
 /// The plan of a process to start again after it died at `at` s of wall time, when the plant
-/// had reached `sim_s` of sim time: a new bag beside the one a dead recorder left, and a new
-/// plant (at rest, step 0) for what is left of the run.
+/// had reached `sim_s` of sim time: a new bag beside the one a dead recorder left, a new plant
+/// (at rest, step 0) for what is left of the run. A process without the plant rejoins a running
+/// vehicle: its nodes do not wait for readers before they step (the vehicle needs its controller
+/// back at once; a recorder that was itself restarting held a respawned controller for seconds).
+/// A process with the plant starts the run afresh, and waits as at the start.
 fn respawn_plan(plan: &ProcessPlan, duration_s: f64, at: f64, sim_s: f64) -> ProcessPlan {
     let mut plan = plan.clone();
+    let rejoins = !plan.has("plant_simulator");
     for m in &mut plan.members {
+        while let Some(i) = m
+            .own
+            .iter()
+            .position(|a| rejoins && START_WAITS.contains(&a.as_str()))
+        {
+            m.own.drain(i..(i + 2).min(m.own.len()));
+        }
         let (flag, value) = match m.kind.as_str() {
             "recorder" => ("-o", None),
             "plant_simulator" => (
@@ -1115,7 +1135,49 @@ pub fn sibling_bin_dir() -> Result<PathBuf> {
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
-    use super::published_counts;
+    use super::{published_counts, respawn_plan};
+    use crate::layout::{Member, ProcessPlan};
+
+    fn plan(kinds: &[&str]) -> ProcessPlan {
+        let own = |kind: &str| {
+            let mut own = vec!["--dof".to_string(), "surge".into()];
+            own.extend(["--wait-recorders", "1", "--wait-state-readers", "1"].map(String::from));
+            if kind == "plant_simulator" {
+                own.extend(["--duration", "10"].map(String::from));
+            }
+            own
+        };
+        ProcessPlan {
+            name: "p".into(),
+            members: kinds
+                .iter()
+                .map(|k| Member {
+                    kind: (*k).into(),
+                    name: (*k).into(),
+                    own: own(k),
+                    params: vec![],
+                })
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn a_node_rejoining_a_running_vehicle_waits_for_no_readers() {
+        let again = respawn_plan(&plan(&["velocity_controller"]), 10.0, 4.0, 4.0);
+        assert_eq!(again.members[0].own, ["--dof", "surge"]);
+        // With the plant the run starts afresh: the waits stay, the plant runs what is left.
+        let again = respawn_plan(
+            &plan(&["velocity_controller", "plant_simulator"]),
+            10.0,
+            4.0,
+            3.0,
+        );
+        assert_eq!(
+            again.members[0].own,
+            plan(&["velocity_controller"]).members[0].own
+        );
+        assert_eq!(again.members[1].own.last().unwrap(), "7");
+    }
 
     #[test]
     fn publish_counts_come_from_this_runs_logs_only() {

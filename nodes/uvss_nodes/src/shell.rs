@@ -834,7 +834,7 @@ impl Shell {
     }
 
     pub fn info(&self, msg: &str) {
-        eprintln!("[INFO] [{}]: {msg}", self.name);
+        crate::dds_log::console("INFO", &self.name, msg);
         ros2_client::rosout!(
             *self.node.borrow(),
             ros2_client::ros2::LogLevel::Info,
@@ -843,7 +843,7 @@ impl Shell {
     }
 
     pub fn warn(&self, msg: &str) {
-        eprintln!("[WARN] [{}]: {msg}", self.name);
+        crate::dds_log::console("WARN", &self.name, msg);
         ros2_client::rosout!(
             *self.node.borrow(),
             ros2_client::ros2::LogLevel::Warn,
@@ -852,7 +852,7 @@ impl Shell {
     }
 
     pub fn error(&self, msg: &str) {
-        eprintln!("[ERROR] [{}]: {msg}", self.name);
+        crate::dds_log::console("ERROR", &self.name, msg);
         ros2_client::rosout!(
             *self.node.borrow(),
             ros2_client::ros2::LogLevel::Error,
