@@ -168,7 +168,7 @@ def run(args):
     b = Bridge(args.vehicle)
     m = model(args.vehicle)
     steps = [parse_step(s) for s in args.step]
-    findings = {"late_steps": 0, "odometry_sent": 0, "nonfinite": False}
+    findings = {"late_steps": 0, "odometry_sent": 0, "nonfinite": False, "slowest_answer_s": 0.0}
     if not b.wait_for_suite(60):
         findings["error"] = "the suite did not appear within 60 s"
         print(json.dumps(findings))
@@ -200,7 +200,9 @@ def run(args):
             b.clock.write(Clock(clock=stamp(t)))
             b.odom.write(odometry(t, m.eta, m.nu))
             findings["odometry_sent"] += 1
+            asked = time.time()
             answer = wait_answer(b, t, args.wait)
+            findings["slowest_answer_s"] = max(findings["slowest_answer_s"], time.time() - asked)
             if answer is None:
                 findings["late_steps"] += 1
             else:
@@ -316,7 +318,10 @@ def main():
     p.add_argument("--rate", type=float, default=1000.0)
     p.add_argument("--duration", type=float, default=4.0)
     p.add_argument("--step", action="append", default=[])
-    p.add_argument("--wait", type=float, default=0.5)
+    # Above RustDDS's slow heartbeat period (1 s): a reliable sample lost on the way is resent only
+    # after the writer's next heartbeat, and a bridge waiting for that answer sends nothing that
+    # would show the gap sooner.
+    p.add_argument("--wait", type=float, default=2.0)
     p.add_argument("--hostile-at", type=float, default=None,
                    help="at this sim time send bad odometry, then pause 1 s (hostile())")
     args = p.parse_args()
