@@ -532,12 +532,8 @@ fn respawn_plan(plan: &ProcessPlan, duration_s: f64, at: f64, sim_s: f64) -> Pro
     let mut plan = plan.clone();
     let rejoins = !plan.has("plant_simulator");
     for m in &mut plan.members {
-        while let Some(i) = m
-            .own
-            .iter()
-            .position(|a| rejoins && START_WAITS.contains(&a.as_str()))
-        {
-            m.own.drain(i..(i + 2).min(m.own.len()));
+        if rejoins {
+            m.own = without_flags(&m.own, &START_WAITS);
         }
         let (flag, value) = match m.kind.as_str() {
             "recorder" => ("-o", None),
@@ -554,6 +550,20 @@ fn respawn_plan(plan: &ProcessPlan, duration_s: f64, at: f64, sim_s: f64) -> Pro
         }
     }
     plan
+}
+
+/// `args` without each of `flags` and the value that follows it.
+fn without_flags(args: &[String], flags: &[&str]) -> Vec<String> {
+    let mut out = Vec::with_capacity(args.len());
+    let mut args = args.iter();
+    while let Some(a) = args.next() {
+        if flags.contains(&a.as_str()) {
+            args.next();
+        } else {
+            out.push(a.clone());
+        }
+    }
+    out
 }
 
 /// The plant's progress from its `/diagnostics`: step and missed steps.
