@@ -311,12 +311,7 @@ pub struct Counted<M: serde::Serialize> {
     context: Context,
     /// When the readers outside were last counted (coarse clock), and whether there were any.
     outside: Cell<(std::time::Duration, bool)>,
-    /// When the readers of other types were last counted, and how many there were.
-    foreign: Cell<(std::time::Instant, usize)>,
 }
-
-/// How long a publisher trusts its count of readers of other types on its topic name.
-const FOREIGN_CHECK: std::time::Duration = std::time::Duration::from_millis(100);
 
 /// The CDR bytes of `m` as a DDS sample carries them: the little-endian encapsulation header,
 /// then the body.
@@ -345,9 +340,6 @@ impl<M: RosMessage + Clone + 'static> Counted<M> {
     pub fn outside_readers(&self) -> usize {
         let matched = matched(|n| self.inner.get_subscription_count(n));
         let mut outside = matched.saturating_sub(self.topic.local_dds_readers());
-        if outside > 0 {
-            outside = outside.saturating_sub(self.foreign_typed_readers());
-        }
         if outside == 0 && self.outside.get().1 {
             // ros2-client keeps the matches per node, filled by whichever node's spinner took
             // the participant's match event, so a node that ended (a plant done with its run)
@@ -360,37 +352,17 @@ impl<M: RosMessage + Clone + 'static> Counted<M> {
         outside
     }
 
-    /// Readers on this topic name with another type: RustDDS matches them by name alone, and
-    /// every ros2-client node has one on `/clock` (of `builtin_interfaces/Time`), which would
-    /// otherwise look like fifteen listeners of the plant's clock. Looked up in the discovery
-    /// data at most every [`FOREIGN_CHECK`], and only while readers beyond this process's match.
-    fn foreign_typed_readers(&self) -> usize {
-        let (at, n) = self.foreign.get();
-        if at.elapsed() < FOREIGN_CHECK {
-            return n;
-        }
-        let n = self.discovered_readers(|same_type, _| !same_type);
-        self.foreign.set((std::time::Instant::now(), n));
-        n
-    }
-
-    /// Readers of this topic and type in other participants, from the discovery data.
+    /// Readers of this topic and type in other participants, from the discovery data (RustDDS
+    /// matches a reader by topic and type name; a reader of another type on the name is not
+    /// one).
     fn discovered_outside_readers(&self) -> usize {
-        self.discovered_readers(|same_type, outside| same_type && outside)
-    }
-
-    /// Readers on this topic's DDS name in the discovery data that `keep(same type, in another
-    /// participant)` keeps.
-    fn discovered_readers(&self, keep: impl Fn(bool, bool) -> bool) -> usize {
         let dds_name = format!("rt{}", self.name);
         let dds_type = format!("{}::msg::dds_::{}_", M::PACKAGE, M::NAME);
         let participant = self.context.domain_participant();
         let own = rustdds::RTPSEntity::guid(&participant).prefix;
         participant.count_discovered_readers(&dds_name, |r| {
-            keep(
-                *r.subscription_topic_data.type_name() == dds_type,
-                r.reader_proxy.remote_reader_guid.prefix != own,
-            )
+            *r.subscription_topic_data.type_name() == dds_type
+                && r.reader_proxy.remote_reader_guid.prefix != own
         })
     }
 
@@ -705,7 +677,6 @@ impl Shell {
             // Counted at the first publish.
             // Zero: due at once.
             outside: Cell::new((std::time::Duration::ZERO, false)),
-            foreign: Cell::new((stale_by(FOREIGN_CHECK), 0)),
         })
     }
 
@@ -936,12 +907,6 @@ fn type_name<M: RosMessage>() -> String {
 /// Resolves when this node is to stop: SIGINT or SIGTERM, or its container's shutdown.
 pub async fn shutdown_signal() {
     crate::host::stopped(crate::host::Stage::Nodes).await
-}
-
-/// An instant `age` ago (now, early after boot): a cached look that is due at once.
-fn stale_by(age: std::time::Duration) -> std::time::Instant {
-    let now = std::time::Instant::now();
-    now.checked_sub(age).unwrap_or(now)
 }
 
 #[cfg(test)]
