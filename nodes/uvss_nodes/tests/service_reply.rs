@@ -1,5 +1,5 @@
 //! A service's reply reaches its client even when the server answered before it had matched
-//! the client's reply reader (RustDDS's ninth patch, `vendor/rustdds/PATCHED.md`). A client
+//! the client's reply reader (RustDDS's eighth patch, `vendor/rustdds/PATCHED.md`). A client
 //! sends its request once its own side has matched the server; the server's discovery of the
 //! client's reader can come later, and a volatile writer sends a newly matched reader nothing
 //! written before the match: the reply was lost and the call timed out (a parameter service
