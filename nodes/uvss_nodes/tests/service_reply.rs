@@ -8,33 +8,23 @@
 
 #![allow(clippy::unwrap_used)] // test helpers: a failed unwrap is a failed test
 
-use std::net::Ipv4Addr;
+mod common;
+
 use std::time::{Duration, Instant};
 
 use rustdds::no_key::{DataReader, DataWriter};
-use rustdds::policy::{Durability, History, Reliability};
 use rustdds::{
-    CDRDeserializerAdapter, CDRSerializerAdapter, DataWriterStatus, DomainParticipant,
-    DomainParticipantBuilder, QosPolicies, QosPolicyBuilder, RTPSEntity, ReadCondition,
-    SampleIdentity, SequenceNumber, StatusEvented, TopicKind, WriteOptionsBuilder, GUID,
+    CDRDeserializerAdapter, CDRSerializerAdapter, DataWriterStatus, DomainParticipant, QosPolicies,
+    RTPSEntity, ReadCondition, SampleIdentity, SequenceNumber, StatusEvented, TopicKind,
+    WriteOptionsBuilder, GUID,
 };
 
 fn participant() -> DomainParticipant {
-    DomainParticipantBuilder::new(0)
-        .with_only_networks([Ipv4Addr::LOCALHOST])
-        .build()
-        .unwrap()
+    common::loopback_participant()
 }
 
-/// A ROS 2 service topic's QoS: reliable, volatile.
 fn qos() -> QosPolicies {
-    QosPolicyBuilder::new()
-        .reliability(Reliability::Reliable {
-            max_blocking_time: rustdds::Duration::from_millis(100),
-        })
-        .durability(Durability::Volatile)
-        .history(History::KeepLast { depth: 10 })
-        .build()
+    common::reliable_volatile_qos(10)
 }
 
 fn write(writer: &DataWriter<u32, CDRSerializerAdapter<u32>>, value: u32, to: Option<GUID>) {

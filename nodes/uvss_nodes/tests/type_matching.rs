@@ -5,34 +5,25 @@
 
 #![allow(clippy::unwrap_used)] // test helpers: a failed unwrap is a failed test
 
-use std::net::Ipv4Addr;
+mod common;
+
 use std::time::{Duration, Instant};
 
 use rustdds::no_key::DataReader;
-use rustdds::policy::{Durability, History, Reliability};
 use rustdds::{
-    CDRDeserializerAdapter, CDRSerializerAdapter, DomainParticipant, DomainParticipantBuilder,
-    QosPolicies, QosPolicyBuilder, ReadCondition, TopicKind,
+    CDRDeserializerAdapter, CDRSerializerAdapter, DomainParticipant, QosPolicies, ReadCondition,
+    TopicKind,
 };
 
 const CLOCK: &str = "rosgraph_msgs::msg::dds_::Clock_";
 const TIME: &str = "builtin_interfaces::msg::dds_::Time_";
 
 fn participant() -> DomainParticipant {
-    DomainParticipantBuilder::new(0)
-        .with_only_networks([Ipv4Addr::LOCALHOST])
-        .build()
-        .unwrap()
+    common::loopback_participant()
 }
 
 fn qos() -> QosPolicies {
-    QosPolicyBuilder::new()
-        .reliability(Reliability::Reliable {
-            max_blocking_time: rustdds::Duration::from_millis(100),
-        })
-        .durability(Durability::Volatile)
-        .history(History::KeepLast { depth: 100 })
-        .build()
+    common::reliable_volatile_qos(100)
 }
 
 fn reader(p: &DomainParticipant, type_name: &str) -> DataReader<u32, CDRDeserializerAdapter<u32>> {

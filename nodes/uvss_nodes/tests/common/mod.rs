@@ -93,3 +93,23 @@ pub fn python_peer(script: &str, args: &[&str]) -> std::process::Output {
         .output()
         .unwrap()
 }
+
+/// A DDS participant on domain 0 restricted to loopback, for tests of RustDDS itself.
+pub fn loopback_participant() -> rustdds::DomainParticipant {
+    rustdds::DomainParticipantBuilder::new(0)
+        .with_only_networks([std::net::Ipv4Addr::LOCALHOST])
+        .build()
+        .unwrap()
+}
+
+/// Reliable, volatile, keep-last `depth`: a ROS 2 service topic's QoS and the default one.
+pub fn reliable_volatile_qos(depth: i32) -> rustdds::QosPolicies {
+    use rustdds::policy::{Durability, History, Reliability};
+    rustdds::QosPolicyBuilder::new()
+        .reliability(Reliability::Reliable {
+            max_blocking_time: rustdds::Duration::from_millis(100),
+        })
+        .durability(Durability::Volatile)
+        .history(History::KeepLast { depth })
+        .build()
+}
