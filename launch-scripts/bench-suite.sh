@@ -4,9 +4,9 @@
 #   1. lockstep real-time factor at 1 kHz with no reader outside the suite (--no-observe);
 #   2. the same while the suite's recorder takes every topic;
 #   3. realtime 1 kHz for REALTIME_SECONDS (default 60) with the recorder: missed steps (the six
-#      commands of a step not all in before the next tick), feedback publish -> thruster command
-#      arrival p50/p99, recorded of published, the suite's CPU (share of one core), peak resident
-#      memory of the suite's processes.
+#      commands of a step not all in within one period of its feedback), feedback publish ->
+#      thruster command arrival p50/p99, recorded of published, the suite's CPU (share of one
+#      core), peak resident memory of the suite's processes.
 #   4. under load: a composed realtime surge step while two CPU-bound processes compete for the
 #      two cores (a stand-in for the rest of a vehicle's software): overshoot, C, μ, missed steps.
 # Prints Markdown tables (and the raw JSON into out/bench/).

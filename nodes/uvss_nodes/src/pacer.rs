@@ -4,7 +4,7 @@
 //! the tick to the loop.
 
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use tokio::sync::watch;
@@ -13,9 +13,31 @@ use tokio::sync::watch;
 /// was stopped or starved): missed ticks are not replayed at once.
 const STALL: Duration = Duration::from_millis(50);
 
+/// What the pacer thread has counted, as it hands it to the loop.
+#[derive(Debug, Clone, Copy)]
+struct Counts {
+    ticks: u64,
+    /// When the newest tick was due.
+    tick_at: Instant,
+    /// Wake-ups asked for with [`Pacer::wake_at`] that have come.
+    wakes: u64,
+}
+
+/// What the loop is woken for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Paced {
+    /// Tick number `count` since the start, due at `at` (ticks missed meanwhile are one).
+    Tick { count: u64, at: Instant },
+    /// The instant asked for with [`Pacer::wake_at`].
+    Wake,
+}
+
 /// Ticks every `period` from its start.
 pub struct Pacer {
-    ticks: watch::Receiver<u64>,
+    counts: watch::Receiver<Counts>,
+    seen: (u64, u64),
+    wake: Arc<Mutex<Option<Instant>>>,
+    thread: std::thread::Thread,
     stop: Arc<AtomicBool>,
 }
 
@@ -23,46 +45,93 @@ impl Pacer {
     /// Ticks every `period`, from a thread at realtime `priority` where the system allows it
     /// (0: normal; see [`crate::priority`]; a refusal was reported by the node's own thread).
     pub fn start(period: Duration, priority: u32) -> std::io::Result<Self> {
-        let (tx, ticks) = watch::channel(0u64);
+        let start = Instant::now();
+        let (tx, counts) = watch::channel(Counts {
+            ticks: 0,
+            tick_at: start,
+            wakes: 0,
+        });
         let stop = Arc::new(AtomicBool::new(false));
-        let stopped = Arc::clone(&stop);
-        std::thread::Builder::new()
+        let wake = Arc::new(Mutex::new(None::<Instant>));
+        let (stopped, wake_asked) = (Arc::clone(&stop), Arc::clone(&wake));
+        let thread = std::thread::Builder::new()
             .name("uvss pacer".into())
             .spawn(move || {
                 let _ = crate::priority::make_this_thread_realtime(priority);
-                let mut next = Instant::now();
-                let mut n = 0u64;
+                let mut next = start + period;
                 while !stopped.load(Ordering::Relaxed) {
-                    next += period;
                     let now = Instant::now();
+                    let asked = *wake_asked.lock().unwrap_or_else(|e| e.into_inner());
+                    if asked.is_some_and(|w| w <= now) {
+                        *wake_asked.lock().unwrap_or_else(|e| e.into_inner()) = None;
+                        tx.send_modify(|c| c.wakes += 1);
+                        continue;
+                    }
                     if now > next + STALL {
                         next = now;
-                    } else if next > now {
-                        std::thread::sleep(next - now);
                     }
-                    n += 1;
-                    if tx.send(n).is_err() {
-                        break;
+                    if now >= next {
+                        tx.send_modify(|c| {
+                            c.ticks += 1;
+                            c.tick_at = next;
+                        });
+                        if tx.is_closed() {
+                            break;
+                        }
+                        next += period;
+                        continue;
                     }
+                    // Until the next tick or the wake-up asked for; `wake_at` unparks to move it.
+                    let until = asked.map_or(next, |w| w.min(next));
+                    std::thread::park_timeout(until - now);
                 }
-            })?;
-        Ok(Self { ticks, stop })
+            })?
+            .thread()
+            .clone();
+        Ok(Self {
+            counts,
+            seen: (0, 0),
+            wake,
+            thread,
+            stop,
+        })
     }
 
-    /// The next tick (at once if one came since the last call; ticks missed meanwhile are one):
-    /// the number of periods the pacer has counted since its start.
-    pub async fn tick(&mut self) -> u64 {
-        if self.ticks.changed().await.is_err() {
-            // The pacer thread is gone: nothing will tick again.
-            std::future::pending::<()>().await;
+    /// The next tick or asked-for wake-up (at once if one came since the last call). A wake-up
+    /// that came with a tick comes first.
+    pub async fn next(&mut self) -> Paced {
+        loop {
+            let c = *self.counts.borrow_and_update();
+            if c.wakes > self.seen.1 {
+                self.seen.1 = c.wakes;
+                return Paced::Wake;
+            }
+            if c.ticks > self.seen.0 {
+                self.seen.0 = c.ticks;
+                return Paced::Tick {
+                    count: c.ticks,
+                    at: c.tick_at,
+                };
+            }
+            if self.counts.changed().await.is_err() {
+                // The pacer thread is gone: nothing will tick again.
+                std::future::pending::<()>().await;
+            }
         }
-        *self.ticks.borrow_and_update()
+    }
+
+    /// Also wake the loop at `at`, to the microsecond (tokio's timers round up to the next
+    /// millisecond).
+    pub fn wake_at(&self, at: Instant) {
+        *self.wake.lock().unwrap_or_else(|e| e.into_inner()) = Some(at);
+        self.thread.unpark();
     }
 }
 
 impl Drop for Pacer {
     fn drop(&mut self) {
         self.stop.store(true, Ordering::Relaxed);
+        self.thread.unpark();
     }
 }
 
@@ -81,7 +150,9 @@ mod tests {
             let start = Instant::now();
             let mut counted = 0;
             while start.elapsed() < Duration::from_millis(500) {
-                counted = p.tick().await;
+                if let Paced::Tick { count, .. } = p.next().await {
+                    counted = count;
+                }
             }
             (counted, start.elapsed())
         });
@@ -94,5 +165,29 @@ mod tests {
             (counted as f64 - periods).abs() <= 5.0,
             "{counted} ticks counted in {periods:.1} ms"
         );
+    }
+
+    #[test]
+    fn a_wake_up_asked_for_comes_between_ticks_to_the_microsecond() {
+        let rt = tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()
+            .unwrap_or_else(|e| panic!("{e}"));
+        rt.block_on(async {
+            let mut p = Pacer::start(Duration::from_millis(10), 0).unwrap_or_else(|e| panic!("{e}"));
+            let Paced::Tick { count: 1, at } = p.next().await else {
+                panic!("the first tick first");
+            };
+            let asked = at + Duration::from_micros(3_300);
+            p.wake_at(asked);
+            assert_eq!(p.next().await, Paced::Wake);
+            let woke = Instant::now();
+            // Not early; late only by a wake-up (a tokio timer would round to 4 ms or more).
+            assert!(woke >= asked, "woken {:?} early", asked - woke);
+            assert!(
+                matches!(p.next().await, Paced::Tick { count: 2, at: next } if next == at + Duration::from_millis(10)),
+                "the ticks go on"
+            );
+        });
     }
 }

@@ -5,7 +5,8 @@
 //!
 //! Lockstep: step k → k+1 only once all six commands of step k have arrived; a command missing
 //! for `step_timeout_s` is warned about, counted, and the last one is used. Realtime: paced by
-//! the wall clock, using the newest commands.
+//! the wall clock from step 1 on (step 0 is taken as in lockstep), using the newest commands; a
+//! step is missed when its six commands have not all come within one period of its feedback.
 //!
 //! Own arguments: `--duration SECONDS` (sim time, then exit), `--wait-readers N` (start once
 //! every feedback topic has N readers, its velocity and thruster controller, and `odometry` the
@@ -124,17 +125,83 @@ async fn publish_step(
         .await;
 }
 
-/// When the current step ends: its lockstep deadline, or the pacer's next tick in realtime
-/// (after a stall the pacer goes on from now rather than replaying the missed ticks).
+/// The six commands of the current step: which have come since its feedback went out, and
+/// whether a realtime tick is waiting out the rest of the step's period.
+struct StepCommands {
+    arrived: [bool; 6],
+    published_at: Instant,
+    waiting: bool,
+}
+
+/// What a realtime tick does with the current step.
+#[derive(Debug, PartialEq)]
+enum Tick {
+    /// Every command is in: advance.
+    Advance,
+    /// The tick was due less than a period after the step's feedback, so the plant's own
+    /// wake-up for the step was late (on a VM, most misses were such ticks, 50–300 µs after
+    /// the feedback): wait for the commands until then, so that the controllers get their
+    /// period. The end is before the next tick, so the pace holds.
+    WaitUntil(Instant),
+    /// The period is over without these DOFs' commands: the step is missed.
+    Missed(String),
+}
+
+impl StepCommands {
+    fn new(published_at: Instant) -> Self {
+        Self {
+            arrived: [false; 6],
+            published_at,
+            waiting: false,
+        }
+    }
+
+    fn all_in(&self) -> bool {
+        self.arrived.iter().all(|a| *a)
+    }
+
+    /// DOF `i`'s command of this step came; false if it had already.
+    fn arrive(&mut self, i: usize) -> bool {
+        !std::mem::replace(&mut self.arrived[i], true)
+    }
+
+    /// The DOFs whose command has not come, named; `None` when all have.
+    fn late(&self) -> Option<String> {
+        let late: Vec<&str> = (0..6)
+            .filter(|i| !self.arrived[*i])
+            .map(|i| DOF_NAMES[i])
+            .collect();
+        (!late.is_empty()).then(|| late.join(", "))
+    }
+
+    /// A tick due `at`, with `period` per step. Only a tick due after the feedback went out can
+    /// wait: one due before it (the loop was stalled) belongs to a period already over.
+    fn tick(&mut self, at: Instant, period: Duration) -> Tick {
+        let period_end = self.published_at + period;
+        match self.late() {
+            None => Tick::Advance,
+            Some(_) if self.published_at < at && at < period_end => {
+                self.waiting = true;
+                Tick::WaitUntil(period_end)
+            }
+            Some(late) => Tick::Missed(late),
+        }
+    }
+}
+
+/// When the current step ends: its deadline in lockstep (and for realtime's step 0), or the
+/// pacer's next tick or asked-for wake-up in realtime (after a stall the pacer goes on from now
+/// rather than replaying the missed ticks). `None`: the deadline.
 async fn due(
     pacer: &mut Option<crate::pacer::Pacer>,
     deadline: std::pin::Pin<&mut tokio::time::Sleep>,
-) {
+) -> Option<crate::pacer::Paced> {
     match pacer {
-        Some(p) => {
-            p.tick().await;
+        Some(p) => Some(p.next().await),
+        None => {
+            deadline.await;
+            None
         }
-        None => deadline.await,
     }
 }
 
@@ -269,21 +336,16 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     let timeout = Duration::from_secs_f64(suite.step_timeout_s);
     let started = Instant::now();
     let period = Duration::from_secs_f64(dt);
-    let mut published_at = Instant::now();
+    let mut step_commands = StepCommands::new(Instant::now());
     publish_step(&outputs, &plant, &applied, k, rate).await;
     // Lockstep: the deadline of a step's commands. Realtime: paced by the wall clock.
     // One timer each, reset once a step: a timer made anew for every message was a visible
     // share of a lockstep step.
     let deadline = tokio::time::sleep(timeout);
     tokio::pin!(deadline);
-    let mut pacer = match suite.run_mode {
-        RunMode::Lockstep => None,
-        RunMode::Realtime => Some(
-            crate::pacer::Pacer::start(period, suite.thread_priority)
-                .map_err(|e| anyhow!("cannot start the realtime pacer: {e}"))?,
-        ),
-    };
-    let mut arrived_this_step = [false; 6];
+    // Realtime starts its pacer after step 0, taken as in lockstep: the wall clock runs once
+    // the loop is closed (the first commands of a run took 15 ms, one missed step each run).
+    let mut pacer: Option<crate::pacer::Pacer> = None;
     // Realtime watchdog: when each DOF's last command came, and which thrusters it zeroed.
     let mut command_age: [Staleness; 6] = std::array::from_fn(|_| Staleness::new(&suite));
     let mut zeroed = [false; 6];
@@ -297,11 +359,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     tokio::pin!(resend);
 
     loop {
-        let all_in = arrived_this_step.iter().all(|x| *x);
-        let advance = match suite.run_mode {
-            RunMode::Lockstep => all_in,
-            RunMode::Realtime => false,
-        };
+        let advance = step_commands.all_in() && (pacer.is_none() || step_commands.waiting);
         if !advance {
             tokio::select! {
                 _ = &mut shutdown => break,
@@ -311,9 +369,8 @@ pub async fn run(args: Vec<String>) -> Result<()> {
                             shell.reject(&format!("{}/thruster_command: `command` = {} is not finite", DOF_NAMES[i], m.command));
                         }
                         Ok((m, _)) => {
-                            if m.step == k && !arrived_this_step[i] {
-                                arrived_this_step[i] = true;
-                                latencies.saturating_record(published_at.elapsed().as_nanos() as u64);
+                            if m.step == k && step_commands.arrive(i) {
+                                latencies.saturating_record(step_commands.published_at.elapsed().as_nanos() as u64);
                             }
                             if received[i].is_none_or(|r| m.step >= r) && m.step <= k {
                                 received[i] = Some(m.step);
@@ -331,7 +388,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
                     }
                     continue;
                 }
-                _ = &mut resend, if suite.run_mode == RunMode::Lockstep => {
+                _ = &mut resend, if pacer.is_none() => {
                     // A best-effort sample of this step went missing (typically while the
                     // graph settles): send the step again; the controllers answer repeats.
                     publish_step(&outputs, &plant, &applied, k, rate).await;
@@ -358,20 +415,38 @@ pub async fn run(args: Vec<String>) -> Result<()> {
                     ]).await;
                     continue;
                 }
-                _ = due(&mut pacer, deadline.as_mut()) => {
-                    for i in 0..6 {
-                        if !zeroed[i] && command_age[i].is_stale() {
-                            zeroed[i] = true;
-                            applied[i] = 0.0;
-                            watchdog_trips += 1;
-                            shell.warn(&format!("{} thruster: no command for {:?}; zeroed (watchdog trips: {watchdog_trips})", DOF_NAMES[i], command_age[i].timeout()));
+                woken = due(&mut pacer, deadline.as_mut()) => {
+                    use crate::pacer::Paced;
+                    let late = match woken {
+                        None => step_commands.late(),
+                        // The period waited out is over (see `Tick::WaitUntil`).
+                        Some(Paced::Wake) if step_commands.waiting => step_commands.late(),
+                        Some(Paced::Wake) => continue,
+                        Some(Paced::Tick { at, .. }) => {
+                            for i in 0..6 {
+                                if !zeroed[i] && command_age[i].is_stale() {
+                                    zeroed[i] = true;
+                                    applied[i] = 0.0;
+                                    watchdog_trips += 1;
+                                    shell.warn(&format!("{} thruster: no command for {:?}; zeroed (watchdog trips: {watchdog_trips})", DOF_NAMES[i], command_age[i].timeout()));
+                                }
+                            }
+                            match step_commands.tick(at, period) {
+                                Tick::Advance => None,
+                                Tick::WaitUntil(end) => {
+                                    if let Some(p) = &pacer {
+                                        p.wake_at(end);
+                                    }
+                                    continue;
+                                }
+                                Tick::Missed(late) => Some(late),
+                            }
                         }
-                    }
-                    let late: Vec<&str> = (0..6).filter(|i| !arrived_this_step[*i]).map(|i| DOF_NAMES[i]).collect();
-                    if !late.is_empty() {
+                    };
+                    if let Some(late) = late {
                         missed += 1;
-                        if suite.run_mode == RunMode::Lockstep {
-                            shell.warn(&format!("step {k}: no thruster command from {} within {:?}; using the last (missed steps: {missed})", late.join(", "), timeout));
+                        if pacer.is_none() {
+                            shell.warn(&format!("step {k}: no thruster command from {late} within {timeout:?}; using the last (missed steps: {missed})"));
                         }
                     }
                 }
@@ -380,8 +455,13 @@ pub async fn run(args: Vec<String>) -> Result<()> {
         // Advance one step with the commands held.
         plant.step(&applied, dt, suite.plant_substeps);
         k += 1;
-        arrived_this_step = [false; 6];
-        published_at = Instant::now();
+        if pacer.is_none() && suite.run_mode == RunMode::Realtime {
+            pacer = Some(
+                crate::pacer::Pacer::start(period, suite.thread_priority)
+                    .map_err(|e| anyhow!("cannot start the realtime pacer: {e}"))?,
+            );
+        }
+        step_commands = StepCommands::new(Instant::now());
         publish_step(&outputs, &plant, &applied, k, rate).await;
         let now = tokio::time::Instant::now();
         resend.as_mut().reset(now + RESEND);
@@ -404,4 +484,62 @@ pub async fn run(args: Vec<String>) -> Result<()> {
         std::fs::write(&f, summary + "\n").map_err(|e| anyhow!("cannot write --stats {f}: {e}"))?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const PERIOD: Duration = Duration::from_millis(1);
+
+    #[test]
+    fn a_tick_soon_after_the_feedback_waits_out_the_period() {
+        let published = Instant::now();
+        let mut step = StepCommands::new(published);
+        assert!(
+            step.arrive(0) && !step.arrive(0),
+            "a repeat is not a new arrival"
+        );
+        // The plant woke late for this step: the next tick comes 100 µs after its feedback.
+        let early = published + Duration::from_micros(100);
+        assert_eq!(
+            step.tick(early, PERIOD),
+            Tick::WaitUntil(published + PERIOD)
+        );
+        assert!(step.waiting);
+        for i in 1..6 {
+            step.arrive(i);
+        }
+        assert!(step.all_in() && step.late().is_none());
+    }
+
+    #[test]
+    fn a_tick_a_period_after_the_feedback_misses_the_late_dofs() {
+        let published = Instant::now();
+        let mut step = StepCommands::new(published);
+        for i in 0..4 {
+            step.arrive(i);
+        }
+        let late = published + PERIOD + Duration::from_micros(1);
+        assert_eq!(
+            step.tick(late, PERIOD),
+            Tick::Missed("pitch, yaw".to_string())
+        );
+        for i in [4, 5] {
+            step.arrive(i);
+        }
+        assert_eq!(step.tick(late, PERIOD), Tick::Advance);
+    }
+
+    #[test]
+    fn a_tick_due_before_the_feedback_went_out_does_not_wait() {
+        // The loop was stalled: the tick handled now was due before this step's feedback.
+        let due = Instant::now();
+        let mut step = StepCommands::new(due + Duration::from_micros(10));
+        assert_eq!(
+            step.tick(due, PERIOD),
+            Tick::Missed("surge, sway, heave, roll, pitch, yaw".to_string())
+        );
+        assert!(!step.waiting);
+    }
 }
