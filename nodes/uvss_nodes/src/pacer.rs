@@ -174,7 +174,8 @@ mod tests {
             .build()
             .unwrap_or_else(|e| panic!("{e}"));
         rt.block_on(async {
-            let mut p = Pacer::start(Duration::from_millis(10), 0).unwrap_or_else(|e| panic!("{e}"));
+            let period = Duration::from_millis(50);
+            let mut p = Pacer::start(period, 0).unwrap_or_else(|e| panic!("{e}"));
             let Paced::Tick { count: 1, at } = p.next().await else {
                 panic!("the first tick first");
             };
@@ -182,10 +183,12 @@ mod tests {
             p.wake_at(asked);
             assert_eq!(p.next().await, Paced::Wake);
             let woke = Instant::now();
-            // Not early; late only by a wake-up (a tokio timer would round to 4 ms or more).
+            // Not early, and not at the next tick: the sleeping pacer thread was woken to
+            // sleep until the instant asked for instead.
             assert!(woke >= asked, "woken {:?} early", asked - woke);
+            assert!(woke < at + period, "woken {:?} late", woke - asked);
             assert!(
-                matches!(p.next().await, Paced::Tick { count: 2, at: next } if next == at + Duration::from_millis(10)),
+                matches!(p.next().await, Paced::Tick { count: 2, at: next } if next == at + period),
                 "the ticks go on"
             );
         });
