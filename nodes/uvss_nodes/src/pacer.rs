@@ -61,9 +61,16 @@ impl Pacer {
                 let mut next = start + period;
                 while !stopped.load(Ordering::Relaxed) {
                     let now = Instant::now();
-                    let asked = *wake_asked.lock().unwrap_or_else(|e| e.into_inner());
-                    if asked.is_some_and(|w| w <= now) {
-                        *wake_asked.lock().unwrap_or_else(|e| e.into_inner()) = None;
+                    // Read and cleared under one lock: a wake-up asked for meanwhile stays.
+                    let (due, asked) = {
+                        let mut asked = wake_asked.lock().unwrap_or_else(|e| e.into_inner());
+                        let due = asked.is_some_and(|w| w <= now);
+                        if due {
+                            *asked = None;
+                        }
+                        (due, *asked)
+                    };
+                    if due {
                         tx.send_modify(|c| c.wakes += 1);
                         continue;
                     }
@@ -139,13 +146,18 @@ impl Drop for Pacer {
 mod tests {
     use super::*;
 
-    #[test]
-    fn ticks_keep_the_wall_clock_rate() {
-        let rt = tokio::runtime::Builder::new_current_thread()
+    /// `f` on a single-threaded runtime, as a node's loop runs.
+    fn block_on<F: std::future::Future>(f: F) -> F::Output {
+        tokio::runtime::Builder::new_current_thread()
             .enable_all()
             .build()
-            .unwrap_or_else(|e| panic!("{e}"));
-        let (counted, elapsed) = rt.block_on(async {
+            .unwrap_or_else(|e| panic!("{e}"))
+            .block_on(f)
+    }
+
+    #[test]
+    fn ticks_keep_the_wall_clock_rate() {
+        let (counted, elapsed) = block_on(async {
             let mut p = Pacer::start(Duration::from_millis(1), 0).unwrap_or_else(|e| panic!("{e}"));
             let start = Instant::now();
             let mut counted = 0;
@@ -169,11 +181,7 @@ mod tests {
 
     #[test]
     fn a_wake_up_asked_for_comes_between_ticks_to_the_microsecond() {
-        let rt = tokio::runtime::Builder::new_current_thread()
-            .enable_all()
-            .build()
-            .unwrap_or_else(|e| panic!("{e}"));
-        rt.block_on(async {
+        block_on(async {
             let period = Duration::from_millis(50);
             let mut p = Pacer::start(period, 0).unwrap_or_else(|e| panic!("{e}"));
             let Paced::Tick { count: 1, at } = p.next().await else {

@@ -139,8 +139,8 @@ enum Tick {
     /// Every command is in: advance.
     Advance,
     /// The tick was due less than a period after the step's feedback, so the plant's own
-    /// wake-up for the step was late (on a VM, most misses were such ticks, 50–300 µs after
-    /// the feedback): wait for the commands until then, so that the controllers get their
+    /// wake-up for the step was late (on a VM, 28 of a run's 31 misses were such ticks,
+    /// most under 320 µs after the feedback): wait for the commands until then, so that the controllers get their
     /// period. The end is before the next tick, so the pace holds.
     WaitUntil(Instant),
     /// The period is over without these DOFs' commands: the step is missed.
