@@ -133,9 +133,9 @@ struct StepCommands {
     waiting: bool,
 }
 
-/// What a realtime tick does with the current step.
+/// What a realtime tick does with the current step (the pacer's `Paced::Tick` is the tick).
 #[derive(Debug, PartialEq)]
-enum Tick {
+enum Verdict {
     /// Every command is in: advance.
     Advance,
     /// The tick was due less than a period after the step's feedback, so the plant's own
@@ -176,15 +176,15 @@ impl StepCommands {
 
     /// A tick due `at`, with `period` per step. Only a tick due after the feedback went out can
     /// wait: one due before it (the loop was stalled) belongs to a period already over.
-    fn tick(&mut self, at: Instant, period: Duration) -> Tick {
+    fn tick(&mut self, at: Instant, period: Duration) -> Verdict {
         let period_end = self.published_at + period;
         match self.late() {
-            None => Tick::Advance,
+            None => Verdict::Advance,
             Some(_) if self.published_at < at && at < period_end => {
                 self.waiting = true;
-                Tick::WaitUntil(period_end)
+                Verdict::WaitUntil(period_end)
             }
-            Some(late) => Tick::Missed(late),
+            Some(late) => Verdict::Missed(late),
         }
     }
 }
@@ -419,7 +419,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
                     use crate::pacer::Paced;
                     let late = match woken {
                         None => step_commands.late(),
-                        // The period waited out is over (see `Tick::WaitUntil`).
+                        // The period waited out is over (see `Verdict::WaitUntil`).
                         Some(Paced::Wake) if step_commands.waiting => step_commands.late(),
                         Some(Paced::Wake) => continue,
                         Some(Paced::Tick { at, .. }) => {
@@ -432,14 +432,14 @@ pub async fn run(args: Vec<String>) -> Result<()> {
                                 }
                             }
                             match step_commands.tick(at, period) {
-                                Tick::Advance => None,
-                                Tick::WaitUntil(end) => {
+                                Verdict::Advance => None,
+                                Verdict::WaitUntil(end) => {
                                     if let Some(p) = &pacer {
                                         p.wake_at(end);
                                     }
                                     continue;
                                 }
-                                Tick::Missed(late) => Some(late),
+                                Verdict::Missed(late) => Some(late),
                             }
                         }
                     };
@@ -504,7 +504,7 @@ mod tests {
         let early = published + Duration::from_micros(100);
         assert_eq!(
             step.tick(early, PERIOD),
-            Tick::WaitUntil(published + PERIOD)
+            Verdict::WaitUntil(published + PERIOD)
         );
         assert!(step.waiting);
         for i in 1..6 {
@@ -523,12 +523,12 @@ mod tests {
         let late = published + PERIOD + Duration::from_micros(1);
         assert_eq!(
             step.tick(late, PERIOD),
-            Tick::Missed("pitch, yaw".to_string())
+            Verdict::Missed("pitch, yaw".to_string())
         );
         for i in [4, 5] {
             step.arrive(i);
         }
-        assert_eq!(step.tick(late, PERIOD), Tick::Advance);
+        assert_eq!(step.tick(late, PERIOD), Verdict::Advance);
     }
 
     #[test]
@@ -538,7 +538,7 @@ mod tests {
         let mut step = StepCommands::new(due + Duration::from_micros(10));
         assert_eq!(
             step.tick(due, PERIOD),
-            Tick::Missed("surge, sway, heave, roll, pitch, yaw".to_string())
+            Verdict::Missed("surge, sway, heave, roll, pitch, yaw".to_string())
         );
         assert!(!step.waiting);
     }
