@@ -79,11 +79,42 @@ impl Drop for Hosts {
     }
 }
 
+/// A run whose plant missed more than this share of its steps tells of the machine, not of the
+/// controllers: it did not carry the two processes at 1 kHz (CI once missed 3,044 of 6,000 steps
+/// with feedback answered in 718 µs at p50, where this test's runs here answer in 300-450 µs and
+/// miss 10-300). Such a run is made again, up to [`RUNS`] runs.
+const OVERLOADED: f64 = 0.1;
+const RUNS: usize = 3;
+
 #[test]
 fn split_across_two_hosts_meets_the_paper_bounds_in_realtime() {
+    let mut overloaded = Vec::new();
+    for run in 0..RUNS {
+        let (plant, r) = run_split(run);
+        let missed = plant["missed_steps"].as_f64().unwrap();
+        let steps = plant["steps"].as_f64().unwrap();
+        if missed > OVERLOADED * steps {
+            eprintln!(
+                "run {run}: the machine did not keep up ({missed} of {steps} steps missed); again"
+            );
+            overloaded.push(plant);
+            continue;
+        }
+        assert!(r.overshoot < 0.01, "overshoot {}", r.overshoot);
+        assert!(r.static_error < 0.001, "static error {}", r.static_error);
+        assert!((r.mu_final - 0.9).abs() <= 0.05, "μ final {}", r.mu_final);
+        assert!((7.0..=9.5).contains(&r.c_frozen), "C {}", r.c_frozen);
+        return;
+    }
+    panic!("in none of {RUNS} runs did the plant miss at most {OVERLOADED} of its steps: {overloaded:?}");
+}
+
+/// One realtime run of the split suite on two fresh hosts: the plant's closing figures and the
+/// surge step's report from the controllers' bag.
+fn run_split(run: usize) -> (serde_json::Value, uvss_bag::analyze::StepReport) {
     let set = paper(PaperVehicle::Light, DragLaw::Quadratic);
-    let (params, dir) = common::params_file(&set, "two-hosts");
-    let hosts = Hosts::new(&format!("uvss{}", std::process::id()));
+    let (params, dir) = common::params_file(&set, &format!("two-hosts-{run}"));
+    let hosts = Hosts::new(&format!("uvss{}r{run}", std::process::id()));
     let ros = |extra: &[&str]| -> Vec<String> {
         let mut a = vec![
             "--ros-args".to_string(),
@@ -168,10 +199,11 @@ fn split_across_two_hosts_meets_the_paper_bounds_in_realtime() {
         .unwrap_or_default();
     eprintln!("{done}");
     let report = uvss_bag::analyze::analyze(&uvss_bag::Bag::open(&bag).unwrap()).unwrap();
-    let r = report.iter().find(|r| r.dof == "surge").unwrap();
+    let r = report.into_iter().find(|r| r.dof == "surge").unwrap();
     eprintln!("{r:?}");
-    assert!(r.overshoot < 0.01, "overshoot {}", r.overshoot);
-    assert!(r.static_error < 0.001, "static error {}", r.static_error);
-    assert!((r.mu_final - 0.9).abs() <= 0.05, "μ final {}", r.mu_final);
-    assert!((7.0..=9.5).contains(&r.c_frozen), "C {}", r.c_frozen);
+    let figures = done
+        .split_once("done: ")
+        .expect("the plant logged no `done:` line")
+        .1;
+    (serde_json::from_str(figures).unwrap(), r)
 }
