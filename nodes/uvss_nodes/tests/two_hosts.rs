@@ -71,6 +71,24 @@ impl Hosts {
     }
 }
 
+impl Hosts {
+    /// UDP datagrams sent from host `ns` so far (its namespace's `/proc/net/snmp`).
+    fn udp_datagrams_sent(&self, ns: &str) -> u64 {
+        let out = Command::new("ip")
+            .args(["netns", "exec", ns, "cat", "/proc/net/snmp"])
+            .output()
+            .unwrap();
+        let snmp = String::from_utf8_lossy(&out.stdout);
+        let mut udp = snmp.lines().filter(|l| l.starts_with("Udp:"));
+        let (names, values) = (udp.next().unwrap(), udp.next().unwrap());
+        let at = names
+            .split_whitespace()
+            .position(|n| n == "OutDatagrams")
+            .unwrap();
+        values.split_whitespace().nth(at).unwrap().parse().unwrap()
+    }
+}
+
 impl Drop for Hosts {
     fn drop(&mut self) {
         for ns in [&self.sim, &self.vc] {
@@ -104,6 +122,14 @@ fn split_across_two_hosts_meets_the_paper_bounds_in_realtime() {
         assert!(r.static_error < 0.001, "static error {}", r.static_error);
         assert!((r.mu_final - 0.9).abs() <= 0.05, "μ final {}", r.mu_final);
         assert!((7.0..=9.5).contains(&r.c_frozen), "C {}", r.c_frozen);
+        // A step's nine samples (six feedbacks, clock, odometry, tf) leave the plant's host
+        // together: one datagram per destination (RustDDS's eleventh patch), not one per sample.
+        let per_step = plant["udp_datagrams_sent"].as_f64().unwrap() / steps;
+        eprintln!("the plant's host sent {per_step:.2} UDP datagrams a step");
+        assert!(
+            per_step < 3.0,
+            "the plant sent {per_step:.2} datagrams a step"
+        );
         return;
     }
     panic!("in none of {RUNS} runs did the plant miss at most {OVERLOADED} of its steps: {overloaded:?}");
@@ -182,6 +208,7 @@ fn run_split(run: usize) -> (serde_json::Value, uvss_bag::analyze::StepReport) {
         &dir.join("plant.log"),
     );
     let plant_status = plant.wait().unwrap();
+    let sent = hosts.udp_datagrams_sent(&hosts.sim);
     let _ = Command::new("kill")
         .args(["-TERM", &controllers.id().to_string()])
         .status();
@@ -205,5 +232,7 @@ fn run_split(run: usize) -> (serde_json::Value, uvss_bag::analyze::StepReport) {
         .split_once("done: ")
         .expect("the plant logged no `done:` line")
         .1;
-    (serde_json::from_str(figures).unwrap(), r)
+    let mut plant: serde_json::Value = serde_json::from_str(figures).unwrap();
+    plant["udp_datagrams_sent"] = sent.into();
+    (plant, r)
 }
