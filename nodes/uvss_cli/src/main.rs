@@ -1,6 +1,6 @@
 //! `uvss`: run the paper's experiment, benchmark the core, manage parameter files.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
@@ -14,7 +14,7 @@ use uvss_core::plant::DOF_NAMES;
 use uvss_core::presets::{by_name, PRESET_NAMES};
 use uvss_core::sim::metrics::{split_steps, step_metrics};
 use uvss_core::sim::paper::PaperCase;
-use uvss_nodes::launch::{launch, sibling_bin_dir, LaunchOptions, Thrusters};
+use uvss_nodes::launch::{launch, sibling_bin_dir, LaunchOptions, LaunchReport, Thrusters};
 
 #[derive(Parser)]
 #[command(
@@ -238,95 +238,17 @@ fn run(cli: Cli) -> Result<()> {
             json,
             light,
             heavy,
-        } => {
-            if !(rate.is_finite() && rate >= 10.0) {
-                bail!("--rate {rate}: the control rate must be a number of at least 10 Hz");
-            }
-            let sets = paper_sets(light.as_deref(), heavy.as_deref())?;
-            let start = std::time::Instant::now();
-            let bar = uvss_cli::progress::bar(PaperCase::all().len() as u64, "paper cases");
-            let runs = run_paper(&sets, rate, &mut || bar.inc(1))?;
-            bar.finish_and_clear();
-            std::fs::create_dir_all(&out)
-                .with_context(|| format!("cannot create {}", out.display()))?;
-            for r in &runs {
-                write_csv(&out.join(format!("{}.csv", r.case.file_stem())), r)?;
-            }
-            write_figures(
-                &out,
-                &runs,
-                [sets[0].velocity[0].mu_max, sets[1].velocity[0].mu_max],
-            )?;
-            let rows: Vec<PaperRow> = runs.iter().map(PaperRow::from).collect();
-            if json {
-                println!("{}", serde_json::to_string_pretty(&rows)?);
-            } else {
-                print!("{}", render_table(&rows));
-                println!(
-                    "{} runs at {rate} Hz in {:.2} s; CSV, PNG and SVG in {}",
-                    runs.len(),
-                    start.elapsed().as_secs_f64(),
-                    out.display()
-                );
-            }
-        }
+        } => paper_cmd(&out, rate, json, light.as_deref(), heavy.as_deref())?,
         Command::Bench {
             steps,
             rate,
             vehicle,
             json,
-        } => {
-            let set = if PRESET_NAMES.contains(&vehicle.as_str()) {
-                preset(&vehicle)?
-            } else {
-                load_vehicle(std::path::Path::new(&vehicle), &preset("paper_light")?)?
-            };
-            let r = bench_vehicle(&set, rate, steps)?;
-            if json {
-                println!("{}", serde_json::to_string_pretty(&r)?);
-            } else {
-                println!(
-                    "{} control steps (6-DOF plant, 6 velocity + 6 adaptive thruster controllers, {rate} Hz) in {:.3} s: {:.0} steps/s, {:.0}x real time",
-                    r.steps, r.seconds, r.steps_per_second, r.real_time_factor
-                );
-            }
-        }
+        } => bench_cmd(&vehicle, rate, steps, json)?,
         Command::Launch(args) => {
             launch_and_report(*args)?;
         }
-        Command::Demo { logs, bags } => {
-            // Two demos in one second would share a name, and a bag is never written over.
-            let stamp = utc_stamp();
-            let mut dir = bags.join(format!("demo_{stamp}"));
-            let mut n = 1;
-            while dir.exists() {
-                n += 1;
-                dir = bags.join(format!("demo_{stamp}_{n}"));
-            }
-            std::fs::create_dir_all(&bags)
-                .with_context(|| format!("cannot create {}", bags.display()))?;
-            launch_and_report(LaunchArgs {
-                params: vec![],
-                mode: Some("lockstep".into()),
-                duration: Some(5.0),
-                layout: "composed".into(),
-                vehicle: "simulated".into(),
-                remaps: vec![],
-                // The table comes from the bag.
-                no_observe: true,
-                namespace: None,
-                steps: vec!["surge=-1.0@0.0".into()],
-                cmd_vel: vec![],
-                thrusters: Some("ideal".into()),
-                record: Some(dir.clone()),
-                record_args: vec![],
-                respawn: false,
-                logs,
-                json: false,
-            })?;
-            println!("\nbag: {}\n", dir.display());
-            uvss_cli::bag_cmd::analyze_cmd(&dir, false)?;
-        }
+        Command::Demo { logs, bags } => demo_cmd(&bags, logs)?,
         Command::Bag { command } => match command {
             BagCommand::Info { bag, json } => uvss_cli::bag_cmd::info(&bag, json)?,
             BagCommand::Analyze { bag, json } => uvss_cli::bag_cmd::analyze_cmd(&bag, json)?,
@@ -349,32 +271,16 @@ fn run(cli: Cli) -> Result<()> {
                 clock,
                 wait_readers,
                 ros_args,
-            } => {
-                let opts = uvss_nodes::play::PlayOptions {
+            } => play_cmd(
+                &bag,
+                uvss_nodes::play::PlayOptions {
                     rate,
                     topics,
                     clock_hz: clock,
                     wait_readers,
                     ros_args,
-                };
-                let runtime = tokio::runtime::Builder::new_current_thread()
-                    .enable_all()
-                    .build()?;
-                let bar = uvss_cli::progress::bar(0, "playing");
-                let r = runtime.block_on(uvss_nodes::play::play_with(
-                    &bag,
-                    &opts,
-                    &mut |n, total| {
-                        bar.set_length(total);
-                        bar.set_position(n);
-                    },
-                ))?;
-                bar.finish_and_clear();
-                println!("played {} messages in {:.3} s", r.messages, r.wall_s);
-                for (t, n) in r.per_topic {
-                    println!("  {t}: {n}");
-                }
-            }
+                },
+            )?,
             BagCommand::Recover { file, out } => uvss_cli::bag_cmd::recover(&file, out.as_deref())?,
         },
         Command::Params { command } => match command {
@@ -398,6 +304,118 @@ fn run(cli: Cli) -> Result<()> {
                 }
             }
         },
+    }
+    Ok(())
+}
+
+/// `uvss paper`: the paper's table in process, with its CSV and figures.
+fn paper_cmd(
+    out: &Path,
+    rate: f64,
+    json: bool,
+    light: Option<&Path>,
+    heavy: Option<&Path>,
+) -> Result<()> {
+    if !(rate.is_finite() && rate >= 10.0) {
+        bail!("--rate {rate}: the control rate must be a number of at least 10 Hz");
+    }
+    let sets = paper_sets(light, heavy)?;
+    let start = std::time::Instant::now();
+    let bar = uvss_cli::progress::bar(PaperCase::all().len() as u64, "paper cases");
+    let runs = run_paper(&sets, rate, &mut || bar.inc(1))?;
+    bar.finish_and_clear();
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    for r in &runs {
+        write_csv(&out.join(format!("{}.csv", r.case.file_stem())), r)?;
+    }
+    write_figures(
+        out,
+        &runs,
+        [sets[0].velocity[0].mu_max, sets[1].velocity[0].mu_max],
+    )?;
+    let rows: Vec<PaperRow> = runs.iter().map(PaperRow::from).collect();
+    if json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+    } else {
+        print!("{}", render_table(&rows));
+        println!(
+            "{} runs at {rate} Hz in {:.2} s; CSV, PNG and SVG in {}",
+            runs.len(),
+            start.elapsed().as_secs_f64(),
+            out.display()
+        );
+    }
+    Ok(())
+}
+
+/// `uvss bench`: the in-process control loop's speed.
+fn bench_cmd(vehicle: &str, rate: f64, steps: u64, json: bool) -> Result<()> {
+    let set = if PRESET_NAMES.contains(&vehicle) {
+        preset(vehicle)?
+    } else {
+        load_vehicle(Path::new(vehicle), &preset("paper_light")?)?
+    };
+    let r = bench_vehicle(&set, rate, steps)?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&r)?);
+    } else {
+        println!(
+            "{} control steps (6-DOF plant, 6 velocity + 6 adaptive thruster controllers, {rate} Hz) in {:.3} s: {:.0} steps/s, {:.0}x real time",
+            r.steps, r.seconds, r.steps_per_second, r.real_time_factor
+        );
+    }
+    Ok(())
+}
+
+/// `uvss demo`: the paper light vehicle's surge step, composed, recorded and analysed.
+fn demo_cmd(bags: &Path, logs: PathBuf) -> Result<()> {
+    // Two demos in one second would share a name, and a bag is never written over.
+    let stamp = utc_stamp();
+    let mut dir = bags.join(format!("demo_{stamp}"));
+    let mut n = 1;
+    while dir.exists() {
+        n += 1;
+        dir = bags.join(format!("demo_{stamp}_{n}"));
+    }
+    std::fs::create_dir_all(bags).with_context(|| format!("cannot create {}", bags.display()))?;
+    launch_and_report(LaunchArgs {
+        params: vec![],
+        mode: Some("lockstep".into()),
+        duration: Some(5.0),
+        layout: "composed".into(),
+        vehicle: "simulated".into(),
+        remaps: vec![],
+        // The table comes from the bag.
+        no_observe: true,
+        namespace: None,
+        steps: vec!["surge=-1.0@0.0".into()],
+        cmd_vel: vec![],
+        thrusters: Some("ideal".into()),
+        record: Some(dir.clone()),
+        record_args: vec![],
+        respawn: false,
+        logs,
+        json: false,
+    })?;
+    println!("\nbag: {}\n", dir.display());
+    uvss_cli::bag_cmd::analyze_cmd(&dir, false)?;
+    Ok(())
+}
+
+/// `uvss bag play`: a bag back onto DDS.
+fn play_cmd(bag: &Path, opts: uvss_nodes::play::PlayOptions) -> Result<()> {
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()?;
+    let bar = uvss_cli::progress::bar(0, "playing");
+    let r = runtime.block_on(uvss_nodes::play::play_with(bag, &opts, &mut |n, total| {
+        bar.set_length(total);
+        bar.set_position(n);
+    }))?;
+    bar.finish_and_clear();
+    println!("played {} messages in {:.3} s", r.messages, r.wall_s);
+    for (t, n) in r.per_topic {
+        println!("  {t}: {n}");
     }
     Ok(())
 }
@@ -428,6 +446,32 @@ fn parse_cmd_vel(s: &str) -> Result<(f64, [f64; 6])> {
 
 /// Launch the suite, then print each stepped DOF's step response and tuning.
 fn launch_and_report(args: LaunchArgs) -> Result<()> {
+    let json = args.json;
+    let (opts, temp) = launch_options(args)?;
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()?;
+    let report = runtime.block_on(launch(&opts));
+    if let Some(t) = temp {
+        let _ = std::fs::remove_file(t);
+    }
+    let report = report?;
+    let recording = match &opts.record {
+        Some(dir) => recording_summary(dir, &report)?,
+        None => serde_json::Value::Null,
+    };
+    let rows = step_rows(&report, opts.duration_s);
+    if json {
+        print_json(&report, &rows, recording)
+    } else {
+        print_tables(&report, &rows, &recording);
+        Ok(())
+    }
+}
+
+/// The launcher's options from the command line, and the temporary parameter file of the
+/// paper's light vehicle when none was given (to remove after the run).
+fn launch_options(args: LaunchArgs) -> Result<(LaunchOptions, Option<PathBuf>)> {
     let LaunchArgs {
         mut params,
         mode,
@@ -444,7 +488,7 @@ fn launch_and_report(args: LaunchArgs) -> Result<()> {
         record_args,
         respawn,
         logs,
-        json,
+        json: _,
     } = args;
     let duration_s = duration.unwrap_or(f64::INFINITY);
     let layout: uvss_nodes::layout::Layout = layout.parse()?;
@@ -477,7 +521,6 @@ fn launch_and_report(args: LaunchArgs) -> Result<()> {
         params.push(path.clone());
         temp = Some(path);
     }
-    let record_dir = record.clone();
     let opts = LaunchOptions {
         bin_dir: sibling_bin_dir()?,
         params,
@@ -500,40 +543,35 @@ fn launch_and_report(args: LaunchArgs) -> Result<()> {
         respawn,
         faults: vec![],
     };
-    let runtime = tokio::runtime::Builder::new_current_thread()
-        .enable_all()
-        .build()?;
-    let report = runtime.block_on(launch(&opts));
-    if let Some(t) = temp {
-        let _ = std::fs::remove_file(t);
-    }
-    let report = report?;
-    // A recording against what the nodes say they published, topic by topic.
-    let recording = match &record_dir {
-        Some(dir) => {
-            let bag = uvss_bag::Bag::open(dir)?;
-            let topics: Vec<serde_json::Value> = bag
-                .topics()?
-                .iter()
-                .map(|t| {
-                    let sent = report.published.get(&t.name).copied().unwrap_or(0);
-                    serde_json::json!({ "topic": t.name, "recorded": t.count, "published": sent })
-                })
-                .collect();
-            let short: Vec<&serde_json::Value> = topics
-                .iter()
-                .filter(|t| t["recorded"] != t["published"])
-                .collect();
-            serde_json::json!({
-                "bag": dir.display().to_string(),
-                "recorded": topics.iter().filter_map(|t| t["recorded"].as_u64()).sum::<u64>(),
-                "published": topics.iter().filter_map(|t| t["published"].as_u64()).sum::<u64>(),
-                "topics_short": short,
-                "recorder_cpu_share": report.recorder_cpu_share,
-            })
-        }
-        None => serde_json::Value::Null,
-    };
+    Ok((opts, temp))
+}
+
+/// A recording against what the nodes say they published, topic by topic.
+fn recording_summary(dir: &Path, report: &LaunchReport) -> Result<serde_json::Value> {
+    let bag = uvss_bag::Bag::open(dir)?;
+    let topics: Vec<serde_json::Value> = bag
+        .topics()?
+        .iter()
+        .map(|t| {
+            let sent = report.published.get(&t.name).copied().unwrap_or(0);
+            serde_json::json!({ "topic": t.name, "recorded": t.count, "published": sent })
+        })
+        .collect();
+    let short: Vec<&serde_json::Value> = topics
+        .iter()
+        .filter(|t| t["recorded"] != t["published"])
+        .collect();
+    Ok(serde_json::json!({
+        "bag": dir.display().to_string(),
+        "recorded": topics.iter().filter_map(|t| t["recorded"].as_u64()).sum::<u64>(),
+        "published": topics.iter().filter_map(|t| t["published"].as_u64()).sum::<u64>(),
+        "topics_short": short,
+        "recorder_cpu_share": report.recorder_cpu_share,
+    }))
+}
+
+/// Each step of each DOF the launcher observed, measured.
+fn step_rows(report: &LaunchReport, duration_s: f64) -> Vec<serde_json::Value> {
     let mut rows = Vec::new();
     for (i, dof) in DOF_NAMES.iter().enumerate() {
         let samples = report.samples(i);
@@ -548,76 +586,86 @@ fn launch_and_report(args: LaunchArgs) -> Result<()> {
             }));
         }
     }
-    if json {
-        let stats: serde_json::Value = report
-            .plant_stats
-            .as_deref()
-            .and_then(|s| serde_json::from_str(s).ok())
-            .unwrap_or(serde_json::Value::Null);
-        // Memory over the run: the mean of its second minute against that of its last minute.
-        let mean_rss = |from: f64, to: f64| {
-            let v: Vec<f64> = report
-                .rss_samples
-                .iter()
-                .filter(|(t, _)| *t >= from && *t < to)
-                .map(|(_, b)| *b as f64)
-                .collect();
-            (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
-        };
-        let end = report.rss_samples.last().map_or(0.0, |(t, _)| *t);
-        let memory = serde_json::json!({
-            "second_minute_bytes": mean_rss(60.0, 120.0),
-            "last_minute_bytes": mean_rss(end - 60.0, end + 1.0),
-        });
-        // C of each stepped DOF when its adaptation stopped, against C at the end of the run.
-        let c_drift: Vec<serde_json::Value> = (0..6)
-            .filter_map(|i| {
-                let s = report.samples(i);
-                let frozen = s.iter().find(|x| x.stopped)?;
-                let last = s.last()?;
-                Some(serde_json::json!({ "dof": DOF_NAMES[i], "c_frozen": frozen.c, "c_end": last.c }))
-            })
+    rows
+}
+
+/// The whole report as JSON: the steps, the plant's summary, memory, C's drift, the recording.
+fn print_json(
+    report: &LaunchReport,
+    rows: &[serde_json::Value],
+    recording: serde_json::Value,
+) -> Result<()> {
+    let stats: serde_json::Value = report
+        .plant_stats
+        .as_deref()
+        .and_then(|s| serde_json::from_str(s).ok())
+        .unwrap_or(serde_json::Value::Null);
+    // Memory over the run: the mean of its second minute against that of its last minute.
+    let mean_rss = |from: f64, to: f64| {
+        let v: Vec<f64> = report
+            .rss_samples
+            .iter()
+            .filter(|(t, _)| *t >= from && *t < to)
+            .map(|(_, b)| *b as f64)
             .collect();
-        let all = serde_json::json!({ "steps": rows, "plant": stats, "peak_rss_bytes": report.peak_rss_bytes, "cpu_share": report.cpu_share, "memory": memory, "c_drift": c_drift, "recording": recording, "events": report.events });
-        println!("{}", serde_json::to_string_pretty(&all)?);
-    } else {
-        if !rows.is_empty() {
-            println!("| dof | C final | μ final | overshoot | static error | 2 % settling | cycles | steps |");
-            println!("|---|---|---|---|---|---|---|---|");
-        }
-        for r in &rows {
-            println!(
-                "| {} | {:.2} | {:.3} | {:.2} % | {:.3} % | {:.3} s | {} | {} |",
-                r["dof"].as_str().unwrap_or(""),
-                r["c_final"].as_f64().unwrap_or(f64::NAN),
-                r["mu_final"].as_f64().unwrap_or(f64::NAN),
-                100.0 * r["overshoot"].as_f64().unwrap_or(f64::NAN),
-                100.0 * r["static_error"].as_f64().unwrap_or(f64::NAN),
-                r["settle_time"].as_f64().unwrap_or(f64::NAN),
-                r["cycles"],
-                r["steps_recorded"]
-            );
-        }
-        if !recording.is_null() {
-            println!(
-                "recording: {} of {} published messages in {}; topics short: {}; recorder CPU {:.1} % of one core",
-                recording["recorded"],
-                recording["published"],
-                recording["bag"].as_str().unwrap_or(""),
-                recording["topics_short"].as_array().map_or(0, Vec::len),
-                100.0 * recording["recorder_cpu_share"].as_f64().unwrap_or(f64::NAN)
-            );
-        }
-        if let Some(stats) = &report.plant_stats {
-            println!("plant: {}", stats.trim());
-        }
+        (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+    };
+    let end = report.rss_samples.last().map_or(0.0, |(t, _)| *t);
+    let memory = serde_json::json!({
+        "second_minute_bytes": mean_rss(60.0, 120.0),
+        "last_minute_bytes": mean_rss(end - 60.0, end + 1.0),
+    });
+    // C of each stepped DOF when its adaptation stopped, against C at the end of the run.
+    let c_drift: Vec<serde_json::Value> = (0..6)
+        .filter_map(|i| {
+            let s = report.samples(i);
+            let frozen = s.iter().find(|x| x.stopped)?;
+            let last = s.last()?;
+            Some(serde_json::json!({ "dof": DOF_NAMES[i], "c_frozen": frozen.c, "c_end": last.c }))
+        })
+        .collect();
+    let all = serde_json::json!({ "steps": rows, "plant": stats, "peak_rss_bytes": report.peak_rss_bytes, "cpu_share": report.cpu_share, "memory": memory, "c_drift": c_drift, "recording": recording, "events": report.events });
+    println!("{}", serde_json::to_string_pretty(&all)?);
+    Ok(())
+}
+
+/// The report as Markdown tables and lines.
+fn print_tables(report: &LaunchReport, rows: &[serde_json::Value], recording: &serde_json::Value) {
+    if !rows.is_empty() {
+        println!("| dof | C final | μ final | overshoot | static error | 2 % settling | cycles | steps |");
+        println!("|---|---|---|---|---|---|---|---|");
+    }
+    for r in rows {
         println!(
-            "resident memory of the fourteen nodes, peak: {:.1} MB; their CPU {:.1} % of one core",
-            report.peak_rss_bytes as f64 / 1e6,
-            100.0 * report.cpu_share.unwrap_or(f64::NAN)
+            "| {} | {:.2} | {:.3} | {:.2} % | {:.3} % | {:.3} s | {} | {} |",
+            r["dof"].as_str().unwrap_or(""),
+            r["c_final"].as_f64().unwrap_or(f64::NAN),
+            r["mu_final"].as_f64().unwrap_or(f64::NAN),
+            100.0 * r["overshoot"].as_f64().unwrap_or(f64::NAN),
+            100.0 * r["static_error"].as_f64().unwrap_or(f64::NAN),
+            r["settle_time"].as_f64().unwrap_or(f64::NAN),
+            r["cycles"],
+            r["steps_recorded"]
         );
     }
-    Ok(())
+    if !recording.is_null() {
+        println!(
+            "recording: {} of {} published messages in {}; topics short: {}; recorder CPU {:.1} % of one core",
+            recording["recorded"],
+            recording["published"],
+            recording["bag"].as_str().unwrap_or(""),
+            recording["topics_short"].as_array().map_or(0, Vec::len),
+            100.0 * recording["recorder_cpu_share"].as_f64().unwrap_or(f64::NAN)
+        );
+    }
+    if let Some(stats) = &report.plant_stats {
+        println!("plant: {}", stats.trim());
+    }
+    println!(
+        "resident memory of the fourteen nodes, peak: {:.1} MB; their CPU {:.1} % of one core",
+        report.peak_rss_bytes as f64 / 1e6,
+        100.0 * report.cpu_share.unwrap_or(f64::NAN)
+    );
 }
 
 fn main() -> ExitCode {

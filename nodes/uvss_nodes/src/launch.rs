@@ -2,21 +2,25 @@
 //! tuning state and odometry, clean shutdown, and a report of any child that died.
 
 use std::path::{Path, PathBuf};
-use std::pin::pin;
 use std::process::Stdio;
-use std::time::Duration;
 
-use crate::fault_schedule::FaultSchedule;
 use anyhow::{anyhow, bail, Context as _, Result};
-use futures::stream::{select_all, StreamExt};
 use tokio::process::{Child, Command};
 use uvss_core::param_file::RunMode;
 use uvss_core::plant::DOF_NAMES;
 use uvss_core::sim::metrics::Sample;
-use uvss_msgs::{DiagnosticStatus, Header, Log, Odometry, Pose, PoseStamped, TuningState};
+use uvss_msgs::{Odometry, TuningState};
 
 use crate::layout::{self, Layout, Member, ProcessPlan};
-use crate::shell::{self, Diagnostics, Shell};
+use crate::shell;
+
+mod observer;
+mod progress;
+mod run;
+mod supervision;
+
+use observer::Observer;
+use run::{Run, Suite};
 
 /// What drives the thrust in a launched suite.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -203,79 +207,6 @@ impl Process {
     }
 }
 
-/// What the launcher tells `/diagnostics` about the nodes it supervises: every death, respawn
-/// and injected fault as it happens, and once a second a summary (ERROR while a node is dead).
-#[derive(Default)]
-struct Supervision {
-    /// Events not yet published, with their levels.
-    pending: Vec<(u8, String)>,
-    deaths: u64,
-    respawns: u64,
-    /// Nodes dead and not respawned.
-    dead: std::collections::BTreeSet<String>,
-}
-
-impl Supervision {
-    /// Note an event for the report and for `/diagnostics`.
-    fn event(&mut self, events: &mut Vec<String>, level: u8, text: String) {
-        events.push(text.clone());
-        self.pending.push((level, text));
-    }
-
-    fn died(
-        &mut self,
-        events: &mut Vec<String>,
-        at: f64,
-        node: &str,
-        status: impl std::fmt::Display,
-    ) {
-        self.deaths += 1;
-        self.event(
-            events,
-            DiagnosticStatus::ERROR,
-            format!("{at:.3} s: {node} died: {status}"),
-        );
-    }
-
-    fn respawned(&mut self, events: &mut Vec<String>, at: f64, node: &str) {
-        self.respawns += 1;
-        self.event(
-            events,
-            DiagnosticStatus::OK,
-            format!("{at:.3} s: {node} respawned"),
-        );
-    }
-
-    fn summary(&self, nodes: usize) -> (u8, String) {
-        if self.dead.is_empty() {
-            (DiagnosticStatus::OK, format!("{nodes} nodes running"))
-        } else {
-            let dead: Vec<&str> = self.dead.iter().map(String::as_str).collect();
-            (
-                DiagnosticStatus::ERROR,
-                format!("dead: {}", dead.join(", ")),
-            )
-        }
-    }
-
-    fn values(&self) -> Vec<(&'static str, String)> {
-        vec![
-            ("deaths", self.deaths.to_string()),
-            ("respawns", self.respawns.to_string()),
-        ]
-    }
-
-    /// Publish the pending events, each as its own status.
-    async fn publish_pending(&mut self, diagnostics: &Diagnostics, shell: &Shell) {
-        let values = self.values();
-        for (level, text) in self.pending.drain(..) {
-            diagnostics
-                .publish(shell, crate::stamp::wall(), level, &text, &values)
-                .await;
-        }
-    }
-}
-
 /// The environment of the children: the caller's, with loopback-only discovery unless the ROS
 /// variables already say what to do.
 fn child_env(cmd: &mut Command) {
@@ -337,33 +268,6 @@ fn namespace_args(opts: &LaunchOptions) -> Vec<String> {
         .collect()
 }
 
-/// Sends a fault's signal to the process its node runs in, and reports it.
-fn inject(
-    fault: &Fault,
-    processes: &[Process],
-    supervision: &mut Supervision,
-    events: &mut Vec<String>,
-    failure: &mut Option<String>,
-) {
-    match processes
-        .iter()
-        .find(|p| p.plan.members.iter().any(|m| m.name == fault.node))
-    {
-        Some(p) => {
-            signal(p, fault.signal.signal());
-            let text = format!("{}: {:?} {}", fault.when, fault.signal, fault.node);
-            supervision.event(events, DiagnosticStatus::WARN, text);
-        }
-        None => *failure = Some(format!("fault for {}: no such running node", fault.node)),
-    }
-}
-
-fn signal(process: &Process, signal: rustix::process::Signal) {
-    if let Some(pid) = process.pid() {
-        let _ = rustix::process::kill_process(pid, signal);
-    }
-}
-
 /// The observed DOFs: surge and every DOF with a scheduled step.
 fn observed_dofs(opts: &LaunchOptions) -> [bool; 6] {
     let mut observed = [false; 6];
@@ -388,64 +292,16 @@ fn members(
     state_dir: Option<&Path>,
     external: Option<([bool; 6], bool)>,
 ) -> Vec<Member> {
-    let mut common: Vec<String> = Vec::new();
-    if let Some(mode) = opts.run_mode {
-        common.push(format!(
-            "run_mode:={}",
-            match mode {
-                RunMode::Lockstep => "lockstep",
-                RunMode::Realtime => "realtime",
-            }
-        ));
-    }
-    if opts.layout == layout::Layout::Isolated {
-        // Fifteen participants whose DDS traffic is most of two cores: at realtime priority
-        // they took the machine from everything else (a Cyclone peer listed no node within
-        // 5 s; under load the launcher saw a death 3 s late).
-        common.push("thread_priority:=0".into());
-    }
-    let mut plant_params = common.clone();
-    let mut thruster_params = common.clone();
-    match opts.thrusters.filter(|_| external.is_none()) {
-        Some(Thrusters::Ideal) => {
-            for d in DOF_NAMES {
-                plant_params.push(format!("thrusters.{d}.model:=first_order"));
-            }
-            thruster_params.push("mode:=pass_through".into());
-        }
-        Some(Thrusters::Adaptive) => thruster_params.push("mode:=adaptive".into()),
-        Some(Thrusters::Nonadaptive) => thruster_params.push("mode:=nonadaptive".into()),
-        None => {}
-    }
-    let member = |kind: &str, name: &str, own: Vec<String>, params: &[String]| Member {
-        kind: kind.into(),
-        name: name.into(),
-        own,
-        params: params.to_vec(),
-    };
+    let params = NodeParams::new(opts, external.is_some());
+    let waits = RecorderWait::new(opts);
     let mut out = Vec::new();
-    // Publishers wait for the recorder only when it records everything: a node cannot tell
-    // which of its topics a selection leaves out (and would wait for ever on those).
-    let recorded = recorded_pattern(&opts.record_args);
-    let wait_recorders = |mut own: Vec<String>| {
-        if opts.record.is_some() {
-            own.extend(["--wait-recorders".to_string(), "1".to_string()]);
-            if let Some(re) = &recorded {
-                own.extend(["--wait-recorders-for".to_string(), re.clone()]);
-            }
-        }
-        own
-    };
     if let Some(dir) = &opts.record {
         let mut own = vec!["-o".to_string(), dir.display().to_string()];
         own.extend(opts.record_args.iter().cloned());
-        out.push(member("recorder", "recorder", own, &common));
+        out.push(member("recorder", "recorder", own, &params.common));
     }
     let controlled = external.map_or([true; 6], |(c, _)| c);
-    for (i, d) in DOF_NAMES.iter().enumerate() {
-        if !controlled[i] {
-            continue;
-        }
+    for (i, d) in DOF_NAMES.iter().enumerate().filter(|(i, _)| controlled[*i]) {
         let readers = if observed[i] { "1" } else { "0" };
         let mut own = vec![
             "--dof".to_string(),
@@ -459,58 +315,137 @@ fn members(
         out.push(member(
             "velocity_controller",
             &format!("velocity_controller_{d}"),
-            wait_recorders(own),
-            &common,
+            waits.add(own),
+            &params.common,
         ));
         out.push(member(
             "thruster_controller",
             &format!("thruster_controller_{d}"),
-            wait_recorders(vec!["--dof".into(), (*d).into()]),
-            &thruster_params,
+            waits.add(vec!["--dof".into(), (*d).into()]),
+            &params.thruster,
         ));
     }
-    let mut sac_params = common.clone();
-    if !opts.steps.is_empty() {
-        let list: Vec<String> = opts.steps.iter().map(|s| format!("\"{s}\"")).collect();
-        sac_params.push(format!("schedule:=[{}]", list.join(", ")));
-    }
+    let dofs = controlled.iter().filter(|c| **c).count().to_string();
     out.push(member(
         "spatial_attitude_controller",
         "spatial_attitude_controller",
-        wait_recorders(vec![
-            "--wait-readers".into(),
-            controlled.iter().filter(|c| **c).count().to_string(),
-        ]),
-        &sac_params,
+        waits.add(vec!["--wait-readers".into(), dofs]),
+        &params.spatial,
     ));
-    if let Some((_, allocate)) = external {
-        if allocate {
+    match external {
+        Some((_, allocate)) => {
+            if allocate {
+                let kind = "thruster_allocator";
+                out.push(member(kind, kind, waits.add(vec![]), &params.common));
+            }
+            let kind = "vehicle_interface";
+            out.push(member(kind, kind, waits.add(vec![]), &params.common));
+        }
+        None => {
+            let mut own = vec!["--stats".to_string(), stats.display().to_string()];
+            if opts.duration_s.is_finite() {
+                own.extend(["--duration".to_string(), format!("{}", opts.duration_s)]);
+            }
             out.push(member(
-                "thruster_allocator",
-                "thruster_allocator",
-                wait_recorders(vec![]),
-                &common,
+                "plant_simulator",
+                "plant_simulator",
+                waits.add(own),
+                &params.plant,
             ));
         }
-        out.push(member(
-            "vehicle_interface",
-            "vehicle_interface",
-            wait_recorders(vec![]),
-            &common,
-        ));
-        return out;
     }
-    let mut plant_own = vec!["--stats".to_string(), stats.display().to_string()];
-    if opts.duration_s.is_finite() {
-        plant_own.extend(["--duration".to_string(), format!("{}", opts.duration_s)]);
-    }
-    out.push(member(
-        "plant_simulator",
-        "plant_simulator",
-        wait_recorders(plant_own),
-        &plant_params,
-    ));
     out
+}
+
+fn member(kind: &str, name: &str, own: Vec<String>, params: &[String]) -> Member {
+    Member {
+        kind: kind.into(),
+        name: name.into(),
+        own,
+        params: params.to_vec(),
+    }
+}
+
+/// The `-p` parameters of the suite's nodes: what every node gets, and the plant's, thruster
+/// controllers' and spatial controller's on top of it.
+struct NodeParams {
+    common: Vec<String>,
+    plant: Vec<String>,
+    thruster: Vec<String>,
+    spatial: Vec<String>,
+}
+
+impl NodeParams {
+    fn new(opts: &LaunchOptions, external: bool) -> Self {
+        let mut common: Vec<String> = Vec::new();
+        if let Some(mode) = opts.run_mode {
+            common.push(format!(
+                "run_mode:={}",
+                match mode {
+                    RunMode::Lockstep => "lockstep",
+                    RunMode::Realtime => "realtime",
+                }
+            ));
+        }
+        if opts.layout == layout::Layout::Isolated {
+            // Fifteen participants whose DDS traffic is most of two cores: at realtime priority
+            // they took the machine from everything else (a Cyclone peer listed no node within
+            // 5 s; under load the launcher saw a death 3 s late).
+            common.push("thread_priority:=0".into());
+        }
+        let mut plant = common.clone();
+        let mut thruster = common.clone();
+        match opts.thrusters.filter(|_| !external) {
+            Some(Thrusters::Ideal) => {
+                for d in DOF_NAMES {
+                    plant.push(format!("thrusters.{d}.model:=first_order"));
+                }
+                thruster.push("mode:=pass_through".into());
+            }
+            Some(Thrusters::Adaptive) => thruster.push("mode:=adaptive".into()),
+            Some(Thrusters::Nonadaptive) => thruster.push("mode:=nonadaptive".into()),
+            None => {}
+        }
+        let mut spatial = common.clone();
+        if !opts.steps.is_empty() {
+            let list: Vec<String> = opts.steps.iter().map(|s| format!("\"{s}\"")).collect();
+            spatial.push(format!("schedule:=[{}]", list.join(", ")));
+        }
+        Self {
+            common,
+            plant,
+            thruster,
+            spatial,
+        }
+    }
+}
+
+/// What holds a publisher's first step until the recorder listens. Only when it records
+/// everything, or with the pattern of what it records: a node cannot tell which of its topics
+/// a selection leaves out (and would wait for ever on those).
+struct RecorderWait {
+    recording: bool,
+    recorded: Option<String>,
+}
+
+impl RecorderWait {
+    fn new(opts: &LaunchOptions) -> Self {
+        Self {
+            recording: opts.record.is_some(),
+            recorded: recorded_pattern(&opts.record_args),
+        }
+    }
+
+    /// `own`, a node's own arguments, with the wait added when the run records.
+    fn add(&self, mut own: Vec<String>) -> Vec<String> {
+        if self.recording {
+            own.extend(["--wait-recorders".to_string(), "1".to_string()]);
+            if let Some(re) = &self.recorded {
+                own.extend(["--wait-recorders-for".to_string(), re.clone()]);
+            }
+        }
+        own
+    }
 }
 
 /// Flags (each with one value) that hold a node's first step until its readers listen, so that
@@ -566,47 +501,45 @@ fn without_flags(args: &[String], flags: &[&str]) -> Vec<String> {
     out
 }
 
-/// The plant's progress from its `/diagnostics`: step and missed steps.
-fn plant_progress(status: &uvss_msgs::DiagnosticStatus, namespace: &str) -> Option<(u64, u64)> {
-    if status.name != format!("{}/plant_simulator", namespace.trim_end_matches('/')) {
-        return None;
-    }
-    let value = |k: &str| {
-        status
-            .values
-            .iter()
-            .find(|v| v.key == k)
-            .and_then(|v| v.value.parse::<u64>().ok())
-    };
-    Some((value("step")?, value("missed_steps")?))
-}
-
-/// Keep at most `cap` of the newest entries of `v` (an unbounded run keeps a window).
-fn keep_newest<T>(v: &mut Vec<T>, cap: usize) {
-    if v.len() > cap {
-        v.drain(..v.len() - cap / 2);
-    }
-}
-
-/// After the plant is done, how long the observer waits at most for the controllers' last
-/// tuning states.
-const TUNING_DRAIN: Duration = Duration::from_secs(3);
-
-/// The sim time of the plant's last step, from the summary it writes when done, ns.
-fn plant_final_ns(stats: &std::path::Path) -> Option<u64> {
-    let text = std::fs::read_to_string(stats).ok()?;
-    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
-    let s = v.get("sim_seconds")?.as_f64()?;
-    // Stamps are whole nanoseconds of k / rate; the summary prints six decimals.
-    Some((s * 1e9 - 1e3).max(0.0) as u64)
-}
-
 /// Start the suite, run it for `opts.duration_s` sim seconds (or until SIGINT/SIGTERM when it is
 /// infinite), shut it down and report.
 pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
+    check(opts)?;
     if let Some(dir) = &opts.log_dir {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     }
+    if std::env::var_os("ROS_LOCALHOST_ONLY").is_none()
+        && std::env::var_os("ROS_AUTOMATIC_DISCOVERY_RANGE").is_none()
+    {
+        // Only this process and its children read it; set before any thread starts DDS.
+        std::env::set_var("ROS_LOCALHOST_ONLY", "1");
+    }
+    let external = match opts.vehicle {
+        Vehicle::Simulated => None,
+        Vehicle::External => Some(external_setup(&opts.params)?),
+    };
+    let mut observed = observed_dofs(opts);
+    if let Some((controlled, _)) = external {
+        // Every controlled DOF, and only these, has a tuning state: an external vehicle's steps
+        // come on cmd_vel from anywhere, not from a schedule.
+        observed = controlled.map(|c| c && opts.observe);
+    }
+    // Odometry, when something is timed by it or the run is observed.
+    // (An external vehicle's run of a set duration ends by the odometry's sim time.)
+    let needs_odometry = opts.observe
+        || opts.goal.is_some()
+        || !opts.cmd_vel.is_empty()
+        || !opts.faults.is_empty()
+        || (external.is_some() && opts.duration_s.is_finite());
+    let observer = Observer::open(opts, &observed, needs_odometry)?;
+    let mut suite = Suite::start(opts, &observed, external)?;
+    let mut run = Run::new(opts, external.is_some(), &observer, &suite);
+    run.until_done(&observer, &mut suite).await;
+    run.finish(&observer, suite).await
+}
+
+/// The options' own errors, found before anything starts.
+fn check(opts: &LaunchOptions) -> Result<()> {
     for s in &opts.steps {
         uvss_core::control::spatial::parse_step(s).map_err(|e| anyhow!("--step: {e}"))?;
     }
@@ -624,456 +557,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
             opts.duration_s
         );
     }
-    let until_stopped = opts.duration_s.is_infinite();
-    // The observer: a node of our own that records what the controllers publish.
-    if std::env::var_os("ROS_LOCALHOST_ONLY").is_none()
-        && std::env::var_os("ROS_AUTOMATIC_DISCOVERY_RANGE").is_none()
-    {
-        // Only this process and its children read it; set before any thread starts DDS.
-        std::env::set_var("ROS_LOCALHOST_ONLY", "1");
-    }
-    let mut own_args = vec!["--ros-args".to_string()];
-    own_args.extend(namespace_args(opts));
-    // A participant of this launch's own, closed with the observer: what an earlier launch in
-    // this process observed stays with that one's (see `release_context`).
-    shell::release_context();
-    let (mut observer, _) = Shell::start("uvss_launcher", own_args)?;
-    shell::release_context();
-    // Each observed tuning state is one more delivery out of the suite's process per step.
-    let external = match opts.vehicle {
-        Vehicle::Simulated => None,
-        Vehicle::External => Some(external_setup(&opts.params)?),
-    };
-    let mut observed = observed_dofs(opts);
-    if let Some((controlled, _)) = external {
-        // Every controlled DOF, and only these, has a tuning state: an external vehicle's steps
-        // come on cmd_vel from anywhere, not from a schedule.
-        observed = controlled.map(|c| c && opts.observe);
-    }
-    let subs: Vec<(usize, shell::Sub<TuningState>)> = DOF_NAMES
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| observed[*i])
-        .map(|(i, d)| {
-            observer
-                .subscription(&format!("{d}/tuning_state"))
-                .map(|s| (i, s))
-        })
-        .collect::<Result<_>>()?;
-    let rosout_sub = observer.subscription_with::<Log>(
-        "/rosout",
-        shell::reliable_qos().history(ros2_client::qos::History::KeepLast { depth: 1000 }),
-    )?;
-    // Odometry, when something is timed by it or the run is observed.
-    // (An external vehicle's run of a set duration ends by the odometry's sim time.)
-    let needs_odometry = opts.observe
-        || opts.goal.is_some()
-        || !opts.cmd_vel.is_empty()
-        || !opts.faults.is_empty()
-        || (external.is_some() && !until_stopped);
-    let odometry_sub = needs_odometry
-        .then(|| observer.subscription::<Odometry>("odometry"))
-        .transpose()?;
-    let diagnostics_sub = observer.subscription_with::<uvss_msgs::DiagnosticArray>(
-        "/diagnostics",
-        shell::reliable_qos().history(ros2_client::qos::History::KeepLast { depth: 100 }),
-    )?;
-    let goal_pub = observer.publisher::<PoseStamped>("goal_pose")?;
-    let cmd_pub = observer.publisher::<uvss_msgs::Twist>("cmd_vel")?;
-    let launch_diagnostics = observer.diagnostics()?;
-    observer.spawn_spinner()?;
-
-    let stats = std::env::temp_dir().join(format!("uvss-plant-stats-{}.json", std::process::id()));
-    let _ = std::fs::remove_file(&stats);
-    // With respawn, velocity controllers keep their C in a state directory fresh for this run.
-    let state_dir = opts.respawn.then(|| {
-        opts.log_dir
-            .clone()
-            .unwrap_or_else(std::env::temp_dir)
-            .join(format!("state-{}", std::process::id()))
-    });
-    if let Some(dir) = &state_dir {
-        let _ = std::fs::remove_dir_all(dir);
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create the state directory {}", dir.display()))?;
-    }
-    let plans = layout::plan(
-        opts.layout,
-        members(opts, &observed, &stats, state_dir.as_deref(), external),
-    );
-    let node_count: usize = plans.iter().map(|p| p.members.len()).sum();
-    let mut processes: Vec<Process> = plans
-        .iter()
-        .map(|p| spawn(opts, p))
-        .collect::<Result<_>>()?;
-    let suite_started = tokio::time::Instant::now();
-    let cpu_at_start: f64 = processes
-        .iter()
-        .filter_map(|p| p.child.id())
-        .filter_map(cpu_seconds)
-        .sum();
-
-    let mut report = LaunchReport::default();
-    let mut streams = pin!(select_all(subs.iter().map(|(i, s)| {
-        let i = *i;
-        s.async_stream().map(move |r| (i, r)).boxed_local()
-    })));
-    let mut rosout = pin!(rosout_sub.async_stream());
-    let mut odometry: shell::SubStream<'_, Odometry> = match &odometry_sub {
-        Some(s) => Box::pin(s.async_stream()),
-        None => Box::pin(futures::stream::pending()),
-    };
-    let mut diagnostics = pin!(diagnostics_sub.async_stream());
-    let mut faults = FaultSchedule::new(&opts.faults);
-    let realtime = opts.run_mode == Some(RunMode::Realtime);
-    // Realtime, no respawn: when the plant died, the run still lasts until then.
-    let mut plant_dead_until: Option<tokio::time::Instant> = None;
-    let mut goal_pending = opts.goal;
-    let mut cmd_pending: std::collections::VecDeque<(f64, [f64; 6])> =
-        opts.cmd_vel.iter().copied().collect();
-    let mut shutdown = pin!(shell::shutdown_signal());
-    let mut failure: Option<String> = None;
-    let mut plant_done = false;
-    // The newest sim time the odometry showed (when the launcher reads it).
-    let mut sim_s: Option<f64> = None;
-    // Once the plant is done: until when the observer waits for the last tuning states, and
-    // the stamp of the plant's last step (from its summary, read until read whole).
-    let mut drain_until: Option<tokio::time::Instant> = None;
-    let mut last_ns: Option<u64> = None;
-    let mut newest_tuning_ns: [Option<u64>; 6] = [None; 6];
-    let mut progress = Progress::new(opts.progress, opts.run_mode, observer.suite.control_rate_hz);
-    // One timer for the whole run: a sleep made anew in every turn of the loop would never
-    // fire while messages keep arriving.
-    let mut housekeeping = tokio::time::interval(Duration::from_millis(200));
-    housekeeping.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
-    // The plant's end is looked for more often: the 200 ms tick made every run end about
-    // 100 ms late (a tenth of `uvss demo`).
-    let mut done_check = tokio::time::interval(Duration::from_millis(20));
-    done_check.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
-    let mut supervision = Supervision::default();
-    let mut summary_tick = Diagnostics::interval();
-    // An unbounded run keeps a window of what it observed, not all of it.
-    let caps = Caps::new(until_stopped, observer.suite.control_rate_hz, node_count);
-    loop {
-        supervision
-            .publish_pending(&launch_diagnostics, &observer)
-            .await;
-        tokio::select! {
-            _ = summary_tick.tick() => {
-                let (level, message) = supervision.summary(node_count);
-                launch_diagnostics.publish(&observer, crate::stamp::wall(), level, &message, &supervision.values()).await;
-                progress.show();
-            }
-            _ = &mut shutdown => {
-                if !until_stopped {
-                    failure = Some("interrupted".into());
-                }
-                break;
-            }
-            _ = tokio::time::sleep_until(plant_dead_until.unwrap_or_else(tokio::time::Instant::now)), if plant_dead_until.is_some() => break,
-            Some((i, r)) = streams.next() => {
-                if let Ok((m, _)) = r {
-                    newest_tuning_ns[i] = newest_tuning_ns[i].max(Some(m.header.stamp.nanos()));
-                    report.tuning[i].push(m);
-                    report.tuning_received[i] += 1;
-                    keep_newest(&mut report.tuning[i], caps.tuning);
-                }
-            }
-            Some(Ok((m, _))) = diagnostics.next() => {
-                for s in &m.status {
-                    if let Some((step, missed)) = plant_progress(s, observer.resolver.namespace()) {
-                        progress.plant = Some((step, missed, suite_started.elapsed().as_secs_f64()));
-                    }
-                }
-                for s in &m.status {
-                    for f in faults.diagnosed(&s.name, &s.message) {
-                        inject(&f, &processes, &mut supervision, &mut report.events, &mut failure);
-                    }
-                }
-                report.diagnostics.extend(m.status);
-                keep_newest(&mut report.diagnostics, caps.diagnostics);
-            }
-            Some(r) = rosout.next() => {
-                if let Ok((m, _)) = r {
-                    for f in faults.logged(&m.name, &m.msg) {
-                        inject(&f, &processes, &mut supervision, &mut report.events, &mut failure);
-                    }
-                    report.rosout.push((m.name, m.level, m.msg));
-                    keep_newest(&mut report.rosout, caps.rosout);
-                }
-            }
-            Some(r) = odometry.next() => {
-                if let Ok((m, _)) = r {
-                    sim_s = Some(m.header.stamp.seconds());
-                    if external.is_some() && m.header.stamp.seconds() >= opts.duration_s && !plant_done {
-                        // The vehicle's sim time is the run's: done at its duration.
-                        plant_done = true;
-                        last_ns = Some(m.header.stamp.nanos());
-                    }
-                    for f in faults.at_sim_time(m.header.stamp.seconds()) {
-                        inject(&f, &processes, &mut supervision, &mut report.events, &mut failure);
-                    }
-                    let ready = stamp_ms(&m) >= 100 && goal_pub.readers() > 0;
-                    if let Some(g) = goal_pending.filter(|_| ready) {
-                        goal_pending = None;
-                        let (s, c) = (0.5 * g[3]).sin_cos();
-                        let pose = Pose {
-                            position: uvss_msgs::Point { x: g[0], y: g[1], z: g[2] },
-                            orientation: uvss_msgs::Quaternion { x: 0.0, y: 0.0, z: s, w: c },
-                        };
-                        let _ = goal_pub.publish(PoseStamped { header: Header { stamp: m.header.stamp, frame_id: "odom".into() }, pose }).await;
-                    }
-                    while let Some((at, v)) = cmd_pending.front().copied() {
-                        if m.header.stamp.seconds() < at || cmd_pub.readers() == 0 {
-                            break;
-                        }
-                        cmd_pending.pop_front();
-                        let _ = cmd_pub.publish(crate::node_util::array_twist(&v)).await;
-                    }
-                    if opts.observe && stamp_ms(&m).is_multiple_of(10) {
-                        report.odometry.push(m);
-                        keep_newest(&mut report.odometry, caps.odometry);
-                    }
-                }
-            }
-            _ = housekeeping.tick() => {
-                let rss: u64 = processes.iter().filter_map(|p| p.child.id()).map(rss_bytes).sum();
-                report.peak_rss_bytes = report.peak_rss_bytes.max(rss);
-                report.rss_samples.push((suite_started.elapsed().as_secs_f64(), rss));
-                keep_newest(&mut report.rss_samples, caps.rss);
-                for p in processes.iter_mut() {
-                    // (A dead process stays dead: report it once.)
-                    if supervision.dead.contains(&p.plan.name) {
-                        continue;
-                    }
-                    let Ok(Some(status)) = p.child.try_wait() else { continue };
-                    let plant_only = p.plan.members.iter().all(|m| m.kind == "plant_simulator");
-                    if status.success() && plant_only {
-                        plant_done = true;
-                        supervision.dead.insert(p.plan.name.clone());
-                        continue;
-                    }
-                    let at = suite_started.elapsed().as_secs_f64();
-                    supervision.died(&mut report.events, at, &p.plan.name, status);
-                    if !realtime {
-                        // Lockstep cannot go on without it.
-                        failure.get_or_insert(format!("{} died: {status}", p.plan.name));
-                    } else if opts.respawn {
-                        match spawn(opts, &respawn_plan(&p.plan, opts.duration_s, at, sim_s.unwrap_or(at))) {
-                            Ok(again) => {
-                                *p = again;
-                                supervision.respawned(&mut report.events, at, &p.plan.name);
-                            }
-                            Err(e) => failure = Some(format!("cannot respawn {}: {e:#}", p.plan.name)),
-                        }
-                    } else {
-                        // The rest keep running (their watchdogs see it) until the run's end.
-                        supervision.dead.insert(p.plan.name.clone());
-                        if p.plan.has("plant_simulator") {
-                            plant_dead_until = Some(suite_started + Duration::from_secs_f64(opts.duration_s.min(1e6) + 2.0));
-                        }
-                    }
-                }
-                if failure.is_some() { break; }
-            }
-            _ = done_check.tick() => {
-                // The plant writes its summary when it has run its duration.
-                plant_done |= stats.exists();
-                if plant_done {
-                    // Done when every observed controller's tuning state of the plant's last
-                    // step is in (a reliable sample lost on the way waits for its writer's next
-                    // heartbeat), or after a bounded wait (a controller may be dead or stopped).
-                    let deadline = *drain_until.get_or_insert_with(|| tokio::time::Instant::now() + TUNING_DRAIN);
-                    last_ns = last_ns.or_else(|| plant_final_ns(&stats));
-                    let all_in = last_ns.is_some_and(|last| subs.iter().all(|(i, _)| newest_tuning_ns[*i].is_some_and(|n| n >= last)));
-                    if all_in || tokio::time::Instant::now() >= deadline {
-                        break;
-                    }
-                }
-            }
-        }
-    }
-    progress.finish();
-    supervision
-        .publish_pending(&launch_diagnostics, &observer)
-        .await;
-    let wall = suite_started.elapsed().as_secs_f64();
-    let cpu: f64 = processes
-        .iter()
-        .filter_map(|p| p.child.id())
-        .filter_map(cpu_seconds)
-        .sum();
-    report.cpu_share = Some((cpu - cpu_at_start) / wall);
-    report.recorder_cpu_share = processes
-        .iter()
-        .find(|p| p.plan.members.len() == 1 && p.plan.has("recorder"))
-        .and_then(|p| p.child.id())
-        .and_then(cpu_seconds)
-        .map(|c| c / wall);
-    if let Some(f) = faults.unfired().next() {
-        failure.get_or_insert(format!(
-            "fault never fired ({}): {:?} {}",
-            f.when, f.signal, f.node
-        ));
-    }
-    stop(&mut processes, &mut failure).await;
-    if let Some(dir) = &opts.log_dir {
-        report.published = published_counts(dir, processes.iter().map(|p| p.plan.name.as_str()));
-    }
-    // The launcher's own publications (its /diagnostics, cmd_vel, goal_pose) count too.
-    for (topic, n) in observer.published_counts() {
-        *report.published.entry(topic).or_insert(0) += n;
-    }
-    report.plant_stats = std::fs::read_to_string(&stats).ok();
-    let _ = std::fs::remove_file(&stats);
-    for t in report.tuning.iter_mut() {
-        t.sort_by_key(|m| m.header.stamp.nanos());
-        t.dedup_by_key(|m| m.header.stamp.nanos());
-    }
-    if let Some(f) = failure {
-        bail!(
-            "{f}{}",
-            opts.log_dir
-                .as_ref()
-                .map(|d| format!(" (node logs in {})", d.display()))
-                .unwrap_or_default()
-        );
-    }
-    Ok(report)
-}
-
-/// How much of each observed series an unbounded run keeps: its last two minutes.
-const WINDOW_S: f64 = 120.0;
-
-/// The most entries of each observed series the launcher keeps (a window of [`WINDOW_S`] at
-/// each series' rate, in an unbounded run; everything otherwise). One count for all series
-/// kept twenty minutes of odometry (stored every 10 ms) and hours of diagnostics: the launcher
-/// grew by 5 MB a minute after its first two.
-struct Caps {
-    tuning: usize,
-    odometry: usize,
-    diagnostics: usize,
-    rosout: usize,
-    rss: usize,
-}
-
-impl Caps {
-    fn new(until_stopped: bool, control_rate_hz: f64, nodes: usize) -> Self {
-        let window = |hz: f64| (WINDOW_S * hz).ceil() as usize;
-        if !until_stopped {
-            return Self {
-                tuning: usize::MAX,
-                odometry: usize::MAX,
-                diagnostics: usize::MAX,
-                rosout: usize::MAX,
-                rss: usize::MAX,
-            };
-        }
-        let diagnostics_hz = 1.0 / shell::DIAGNOSTICS_PERIOD.as_secs_f64();
-        Self {
-            tuning: window(control_rate_hz),
-            odometry: window(100.0), // every 10 ms of sim time
-            // A status per node and the launcher's summary per period.
-            diagnostics: window(diagnostics_hz * (nodes + 1) as f64),
-            rosout: 10_000,   // log lines: no rate; the newest ten thousand
-            rss: window(5.0), // the 200 ms housekeeping tick
-        }
-    }
-}
-
-/// SIGTERM to every process: those without a recorder first, then those with one, once every
-/// publisher outside them is gone, so that it drains what they sent and finishes the bag.
-async fn stop(processes: &mut [Process], failure: &mut Option<String>) {
-    for recorders in [false, true] {
-        let group = |p: &Process| p.plan.has("recorder") == recorders;
-        for p in processes.iter().filter(|p| group(p)) {
-            signal(p, rustix::process::Signal::TERM);
-            // A process a fault left stopped handles its SIGTERM only once continued.
-            signal(p, rustix::process::Signal::CONT);
-        }
-        let patience = Duration::from_secs(if recorders { 20 } else { 5 });
-        for p in processes.iter_mut().filter(|p| group(p)) {
-            match tokio::time::timeout(patience, p.child.wait()).await {
-                Ok(Ok(status))
-                    if !status.success() && failure.is_none() && status.code().is_some() =>
-                {
-                    *failure = Some(format!("{} exited with {status}", p.plan.name));
-                }
-                Ok(_) => {}
-                Err(_) => {
-                    let _ = p.child.start_kill();
-                    failure.get_or_insert(format!(
-                        "{} did not stop within {patience:?} of SIGTERM; killed",
-                        p.plan.name
-                    ));
-                }
-            }
-        }
-    }
-}
-
-/// The run's progress as the plant reports it on `/diagnostics`: sim time, real-time factor,
-/// missed steps. On a terminal one status line rewritten each second; otherwise a line every
-/// ten seconds (for logs).
-struct Progress {
-    enabled: bool,
-    terminal: bool,
-    rate_hz: f64,
-    /// The plant's newest (step, missed steps, wall seconds when it came).
-    plant: Option<(u64, u64, f64)>,
-    /// Wall seconds and step of the first report, for the real-time factor.
-    first: Option<(f64, u64)>,
-    shown: u64,
-}
-
-impl Progress {
-    fn new(enabled: bool, _mode: Option<RunMode>, rate_hz: f64) -> Self {
-        use std::io::IsTerminal;
-        Self {
-            enabled,
-            terminal: std::io::stderr().is_terminal(),
-            rate_hz,
-            plant: None,
-            first: None,
-            shown: 0,
-        }
-    }
-
-    fn show(&mut self) {
-        let Some((step, missed, wall_s)) = self.plant else {
-            return;
-        };
-        let (t0, k0) = *self.first.get_or_insert((wall_s, step));
-        self.shown += 1;
-        if !self.enabled || (!self.terminal && self.shown % 10 != 1) {
-            return;
-        }
-        let sim = step as f64 / self.rate_hz;
-        let rtf = if wall_s > t0 {
-            (step - k0) as f64 / self.rate_hz / (wall_s - t0)
-        } else {
-            f64::NAN
-        };
-        let share = if step > 0 {
-            100.0 * missed as f64 / step as f64
-        } else {
-            0.0
-        };
-        let line = format!(
-            "sim {sim:.1} s | real-time factor {rtf:.2} | missed steps {missed} ({share:.2} %)"
-        );
-        if self.terminal {
-            eprint!("\r{line}   ");
-        } else {
-            eprintln!("{line}");
-        }
-    }
-
-    fn finish(&self) {
-        if self.enabled && self.terminal && self.shown > 0 {
-            eprintln!();
-        }
-    }
+    Ok(())
 }
 
 /// The topics a recorder with arguments `args` records, as one regular expression over
@@ -1103,32 +587,6 @@ fn recorded_pattern(args: &[String]) -> Option<String> {
     (!parts.is_empty()).then(|| parts.join("|"))
 }
 
-/// The `published: topic=N …` lines of the logs of this run's processes (`NAME.log` in `dir`),
-/// summed per topic. Only theirs: a log directory used before by another layout holds logs of
-/// processes this run did not start (`uvss demo` after a split run counted 1,265,595 published
-/// messages, 170,070 of them its own).
-fn published_counts<'a>(
-    dir: &Path,
-    processes: impl Iterator<Item = &'a str>,
-) -> std::collections::BTreeMap<String, u64> {
-    let mut out = std::collections::BTreeMap::new();
-    for name in processes {
-        let Ok(text) = std::fs::read_to_string(dir.join(format!("{name}.log"))) else {
-            continue;
-        };
-        for line in text.lines().filter_map(|l| l.strip_prefix("published: ")) {
-            for (topic, n) in line.split_whitespace().filter_map(|w| w.rsplit_once('=')) {
-                *out.entry(topic.to_string()).or_insert(0) += n.parse::<u64>().unwrap_or(0);
-            }
-        }
-    }
-    out
-}
-
-fn stamp_ms(m: &Odometry) -> u64 {
-    m.header.stamp.nanos() / 1_000_000
-}
-
 /// The directory of the running executable, where cargo puts the node binaries.
 pub fn sibling_bin_dir() -> Result<PathBuf> {
     let exe = std::env::current_exe().context("cannot find the running executable")?;
@@ -1145,7 +603,8 @@ pub fn sibling_bin_dir() -> Result<PathBuf> {
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
-    use super::{published_counts, respawn_plan};
+    use super::respawn_plan;
+    use super::run::published_counts;
     use crate::layout::{Member, ProcessPlan};
 
     fn plan(kinds: &[&str]) -> ProcessPlan {

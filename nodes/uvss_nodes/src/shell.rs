@@ -813,6 +813,23 @@ impl Shell {
         );
     }
 
+    /// A part rebuilt from changed parameters (`rebuilt`) takes the place of the old one in
+    /// `slot`, said with `taken`; or the change is refused, naming why.
+    pub fn replace_on_change<T, E: std::fmt::Display>(
+        &self,
+        slot: &mut T,
+        rebuilt: Result<T, E>,
+        taken: &str,
+    ) {
+        match rebuilt {
+            Ok(new) => {
+                *slot = new;
+                self.info(taken);
+            }
+            Err(e) => self.warn(&format!("parameter change refused: {e}")),
+        }
+    }
+
     pub fn warn(&self, msg: &str) {
         crate::dds_log::console("WARN", &self.name, msg);
         ros2_client::rosout!(

@@ -13,16 +13,19 @@
 //! spatial-attitude controller; default 2, 0 starts at once), `--stats FILE` (timing summary,
 //! JSON).
 
-use std::pin::pin;
+use std::future::Future;
+use std::pin::{pin, Pin};
 use std::time::{Duration, Instant};
 
 use crate::frames::{self, BODY_SIGN};
 use crate::node_util::Staleness;
 use crate::node_util::{array_twist, flag_value};
-use crate::shell::{internal_qos, shutdown_signal, Counted, Shell};
+use crate::pacer::Paced;
+use crate::shell::{internal_qos, shutdown_signal, Counted, Shell, Sub};
 use crate::stamp;
 use anyhow::{anyhow, Result};
 use futures::stream::StreamExt;
+use ros2_client::ReadResult;
 use uvss_core::param_file::RunMode;
 use uvss_core::plant::{SixDofPlant, Thruster, DOF_NAMES};
 use uvss_core::presets::{paper, DragLaw, PaperVehicle};
@@ -221,23 +224,36 @@ fn quantile_us(h: &hdrhistogram::Histogram<u64>, q: f64) -> f64 {
     h.value_at_quantile(q) as f64 / 1e3
 }
 
-/// Run the node with its command line `args` (program name left out) until shut down.
-pub async fn run(args: Vec<String>) -> Result<()> {
-    let (mut shell, own) = Shell::start("plant_simulator", args)?;
-    let parse = |name: &str, default: f64| -> Result<f64> {
-        match flag_value(&own, name) {
-            None => Ok(default),
-            Some(v) => v
-                .parse::<f64>()
-                .ok()
-                .filter(|x| x.is_finite() && *x >= 0.0)
-                .ok_or_else(|| anyhow!("{name} {v}: expected a number >= 0")),
-        }
-    };
-    let duration_s = parse("--duration", f64::INFINITY)?;
-    let wait_readers = parse("--wait-readers", 2.0)? as usize;
-    let stats_file = flag_value(&own, "--stats").map(String::from);
+/// The node's own arguments (see the module's doc).
+struct Options {
+    duration_s: f64,
+    wait_readers: usize,
+    stats_file: Option<String>,
+}
 
+impl Options {
+    fn parse(own: &[String]) -> Result<Self> {
+        let parse = |name: &str, default: f64| -> Result<f64> {
+            match flag_value(own, name) {
+                None => Ok(default),
+                Some(v) => v
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|x| x.is_finite() && *x >= 0.0)
+                    .ok_or_else(|| anyhow!("{name} {v}: expected a number >= 0")),
+            }
+        };
+        Ok(Self {
+            duration_s: parse("--duration", f64::INFINITY)?,
+            wait_readers: parse("--wait-readers", 2.0)? as usize,
+            stats_file: flag_value(own, "--stats").map(String::from),
+        })
+    }
+}
+
+/// The vehicle of the node's parameters with its six thrusters (the paper's light vehicle by
+/// default), and its name.
+fn vehicle(shell: &Shell) -> Result<(SixDofPlant, String)> {
     let set = shell
         .params
         .vehicle_set(&paper(PaperVehicle::Light, DragLaw::Quadratic))?;
@@ -247,7 +263,252 @@ pub async fn run(args: Vec<String>) -> Result<()> {
         .map(|t| Thruster::new(t.clone()))
         .collect::<Result<_, _>>()?;
     let thrusters: [Thruster; 6] = thrusters.try_into().map_err(|_| anyhow!("six thrusters"))?;
-    let mut plant = SixDofPlant::new(set.vehicle.clone(), thrusters)?;
+    Ok((SixDofPlant::new(set.vehicle.clone(), thrusters)?, set.name))
+}
+
+/// What still holds step 0 back, named, so that a start that never happens says why. Every
+/// controller's readers must be matched before it: each feedback topic's (velocity and
+/// thruster controller), odometry's (spatial-attitude controller), and a writer on each command
+/// topic; and a recorder (`--wait-recorders`) on each topic it records.
+fn missing_peers(
+    shell: &Shell,
+    outputs: &Outputs,
+    commands: &[Sub<ThrusterCommand>],
+    wait_readers: usize,
+) -> Vec<String> {
+    let controllers = usize::from(wait_readers > 0);
+    let readers = [
+        (&outputs.clock.name, shell.has_readers(&outputs.clock, 0)),
+        (&outputs.tf.name, shell.has_readers(&outputs.tf, 0)),
+        (
+            &outputs.odometry.name,
+            shell.has_readers(&outputs.odometry, controllers),
+        ),
+    ]
+    .into_iter()
+    .chain(
+        outputs
+            .feedback
+            .iter()
+            .map(|t| (&t.name, shell.has_readers(t, wait_readers))),
+    );
+    let mut missing: Vec<String> = readers
+        .filter(|(_, ok)| !ok)
+        .map(|(name, _)| format!("readers of {name}"))
+        .collect();
+    if wait_readers > 0 {
+        missing.extend(
+            commands
+                .iter()
+                .zip(DOF_NAMES)
+                .filter(|(s, _)| s.publishers() == 0)
+                .map(|(_, d)| format!("a writer of {d}/thruster_command")),
+        );
+    }
+    missing
+}
+
+/// Start once the controllers are listening, so that step 0 reaches all of them; false when
+/// shut down first.
+async fn wait_for_controllers(
+    shell: &Shell,
+    outputs: &Outputs,
+    commands: &[Sub<ThrusterCommand>],
+    wait_readers: usize,
+    mut shutdown: Pin<&mut impl Future<Output = ()>>,
+) -> Result<bool> {
+    let since = Instant::now();
+    while !missing_peers(shell, outputs, commands, wait_readers).is_empty() {
+        tokio::select! {
+            _ = shutdown.as_mut() => return Ok(false),
+            _ = tokio::time::sleep(Duration::from_millis(20)) => {}
+        }
+        if since.elapsed() > Duration::from_secs(60) {
+            return Err(anyhow!(
+                "the controllers did not appear within 60 s; missing: {}",
+                missing_peers(shell, outputs, commands, wait_readers).join(", ")
+            ));
+        }
+    }
+    Ok(true)
+}
+
+/// The run so far: the step, the commands held, and the account of what came late or not at
+/// all.
+struct Run {
+    k: u64,
+    /// The commands applied, FRD.
+    applied: [f64; 6],
+    /// The newest step whose command each DOF sent.
+    received: [Option<u64>; 6],
+    step: StepCommands,
+    missed: u64,
+    missed_reported: u64,
+    resends: u64,
+    latencies: hdrhistogram::Histogram<u64>,
+    /// Realtime watchdog: when each DOF's last command came, and which thrusters it zeroed.
+    command_age: [Staleness; 6],
+    zeroed: [bool; 6],
+    watchdog_trips: u64,
+}
+
+impl Run {
+    fn new(suite: &uvss_core::param_file::SuiteParams) -> Result<Self> {
+        Ok(Self {
+            k: 0,
+            applied: [0.0; 6],
+            received: [None; 6],
+            step: StepCommands::new(Instant::now()),
+            missed: 0,
+            missed_reported: 0,
+            resends: 0,
+            latencies: latency_histogram()?,
+            command_age: std::array::from_fn(|_| Staleness::new(suite)),
+            zeroed: [false; 6],
+            watchdog_trips: 0,
+        })
+    }
+
+    /// DOF `i`'s thruster command: counted for its step, and held if it is the newest.
+    fn on_command(&mut self, shell: &Shell, i: usize, r: ReadResult<(ThrusterCommand, ())>) {
+        let m = match r {
+            Ok((m, _)) if !m.command.is_finite() => {
+                let (dof, c) = (DOF_NAMES[i], m.command);
+                shell.reject(&format!(
+                    "{dof}/thruster_command: `command` = {c} is not finite"
+                ));
+                return;
+            }
+            Ok((m, _)) => m,
+            Err(e) => {
+                let dof = DOF_NAMES[i];
+                shell.reject(&format!(
+                    "{dof}/thruster_command: undecodable message: {e:?}"
+                ));
+                return;
+            }
+        };
+        if m.step == self.k && self.step.arrive(i) {
+            let latency = self.step.published_at.elapsed().as_nanos() as u64;
+            self.latencies.saturating_record(latency);
+        }
+        if self.received[i].is_none_or(|r| m.step >= r) && m.step <= self.k {
+            self.received[i] = Some(m.step);
+            self.applied[i] = BODY_SIGN[i] * m.command;
+            self.command_age[i].seen();
+            if self.zeroed[i] {
+                self.zeroed[i] = false;
+                let dof = DOF_NAMES[i];
+                shell.info(&format!("{dof} thruster: commands again; watchdog cleared"));
+            }
+        }
+    }
+
+    /// The realtime watchdog: a thruster without a command for its timeout is zeroed.
+    fn watchdog(&mut self, shell: &Shell) {
+        for (i, dof) in DOF_NAMES.iter().enumerate() {
+            if !self.zeroed[i] && self.command_age[i].is_stale() {
+                self.zeroed[i] = true;
+                self.applied[i] = 0.0;
+                self.watchdog_trips += 1;
+                shell.warn(&format!(
+                    "{dof} thruster: no command for {:?}; zeroed (watchdog trips: {})",
+                    self.command_age[i].timeout(),
+                    self.watchdog_trips
+                ));
+            }
+        }
+    }
+
+    /// The step's time is up (`woken` by the pacer, or the lockstep deadline when `None`):
+    /// true when the plant advances now, false when it waits on. A step that ends without all
+    /// its commands is missed.
+    fn on_due(
+        &mut self,
+        woken: Option<Paced>,
+        shell: &Shell,
+        pacer: Option<&crate::pacer::Pacer>,
+        period: Duration,
+        timeout: Duration,
+    ) -> bool {
+        let late = match woken {
+            None => self.step.late(),
+            // The period waited out is over (see `Verdict::WaitUntil`).
+            Some(Paced::Wake) if self.step.waiting => self.step.late(),
+            Some(Paced::Wake) => return false,
+            Some(Paced::Tick { at, .. }) => {
+                self.watchdog(shell);
+                match self.step.tick(at, period) {
+                    Verdict::Advance => None,
+                    Verdict::WaitUntil(end) => {
+                        if let Some(p) = pacer {
+                            p.wake_at(end);
+                        }
+                        return false;
+                    }
+                    Verdict::Missed(late) => Some(late),
+                }
+            }
+        };
+        if let Some(late) = late {
+            self.missed += 1;
+            if pacer.is_none() {
+                let (k, missed) = (self.k, self.missed);
+                shell.warn(&format!("step {k}: no thruster command from {late} within {timeout:?}; using the last (missed steps: {missed})"));
+            }
+        }
+        true
+    }
+
+    /// The plant's `/diagnostics` status: level, message and values.
+    fn status(&mut self) -> (u8, String, Vec<(&'static str, String)>) {
+        let zeroed: Vec<&str> = (0..6)
+            .filter(|i| self.zeroed[*i])
+            .map(|i| DOF_NAMES[i])
+            .collect();
+        let (level, message) = if !zeroed.is_empty() {
+            let names = zeroed.join(", ");
+            let message = format!("thrusters zeroed by the watchdog: {names}");
+            (DiagnosticStatus::ERROR, message)
+        } else if self.missed > self.missed_reported {
+            let n = self.missed - self.missed_reported;
+            let message = format!("{n} steps missed in the last period");
+            (DiagnosticStatus::WARN, message)
+        } else {
+            (DiagnosticStatus::OK, "running".to_string())
+        };
+        self.missed_reported = self.missed;
+        let values = vec![
+            ("step", self.k.to_string()),
+            ("missed_steps", self.missed.to_string()),
+            ("resent_steps", self.resends.to_string()),
+            ("watchdog_trips", self.watchdog_trips.to_string()),
+            ("zeroed_thrusters", zeroed.join(" ")),
+        ];
+        (level, message, values)
+    }
+
+    /// The timing summary (JSON) of a run of `wall` seconds.
+    fn summary(&self, dt: f64, wall: f64, rejected: u64) -> String {
+        let k = self.k;
+        format!(
+            "{{\"steps\": {k}, \"sim_seconds\": {:.6}, \"wall_seconds\": {wall:.6}, \"real_time_factor\": {:.4}, \"missed_steps\": {}, \"resent_steps\": {}, \"watchdog_trips\": {}, \"rejected_inputs\": {rejected}, \"latency_us_p50\": {:.1}, \"latency_us_p99\": {:.1}}}",
+            k as f64 * dt,
+            k as f64 * dt / wall,
+            self.missed,
+            self.resends,
+            self.watchdog_trips,
+            quantile_us(&self.latencies, 0.5),
+            quantile_us(&self.latencies, 0.99),
+        )
+    }
+}
+
+/// Run the node with its command line `args` (program name left out) until shut down.
+pub async fn run(args: Vec<String>) -> Result<()> {
+    let (mut shell, own) = Shell::start("plant_simulator", args)?;
+    let options = Options::parse(&own)?;
+    let (mut plant, vehicle_name) = vehicle(&shell)?;
     let suite = shell.suite.clone();
     let rate = suite.control_rate_hz;
     let dt = 1.0 / rate;
@@ -261,83 +522,39 @@ pub async fn run(args: Vec<String>) -> Result<()> {
         clock: shell.publisher("/clock")?,
         tf: shell.publisher("/tf")?,
     };
-    let command_subs: Vec<crate::shell::Sub<ThrusterCommand>> = DOF_NAMES
+    let command_subs: Vec<Sub<ThrusterCommand>> = DOF_NAMES
         .iter()
         .map(|d| shell.subscription_with(&format!("{d}/thruster_command"), internal_qos()))
         .collect::<Result<_>>()?;
     shell.spawn_spinner()?;
 
     let mut shutdown = pin!(shutdown_signal());
-    // Start once the controllers are listening, so that step 0 reaches all of them.
-    let waiting_since = Instant::now();
-    // Every controller's readers must be matched before step 0: each feedback topic's
-    // (velocity and thruster controller), odometry's (spatial-attitude controller), and a writer
-    // on each command topic.
-    // And a recorder (`--wait-recorders`) on each topic it records.
-    let controllers = usize::from(wait_readers > 0);
-    // What is still missing, named, so that a start that never happens says why.
-    let missing = |shell: &Shell| {
-        let readers = [
-            (&outputs.clock.name, shell.has_readers(&outputs.clock, 0)),
-            (&outputs.tf.name, shell.has_readers(&outputs.tf, 0)),
-            (
-                &outputs.odometry.name,
-                shell.has_readers(&outputs.odometry, controllers),
-            ),
-        ]
-        .into_iter()
-        .chain(
-            outputs
-                .feedback
-                .iter()
-                .map(|t| (&t.name, shell.has_readers(t, wait_readers))),
-        );
-        let mut m: Vec<String> = readers
-            .filter(|(_, ok)| !ok)
-            .map(|(name, _)| format!("readers of {name}"))
-            .collect();
-        if wait_readers > 0 {
-            m.extend(
-                command_subs
-                    .iter()
-                    .zip(DOF_NAMES)
-                    .filter(|(s, _)| s.publishers() == 0)
-                    .map(|(_, d)| format!("a writer of {d}/thruster_command")),
-            );
-        }
-        m
-    };
-    while !missing(&shell).is_empty() {
-        tokio::select! {
-            _ = &mut shutdown => return Ok(()),
-            _ = tokio::time::sleep(Duration::from_millis(20)) => {}
-        }
-        if waiting_since.elapsed() > Duration::from_secs(60) {
-            return Err(anyhow!(
-                "the controllers did not appear within 60 s; missing: {}",
-                missing(&shell).join(", ")
-            ));
-        }
+    let wait_readers = options.wait_readers;
+    if !wait_for_controllers(
+        &shell,
+        &outputs,
+        &command_subs,
+        wait_readers,
+        shutdown.as_mut(),
+    )
+    .await?
+    {
+        return Ok(());
     }
     shell.info(&format!(
-        "vehicle {} ({:?} at {rate} Hz), starting",
-        set.name, suite.run_mode
+        "vehicle {vehicle_name} ({:?} at {rate} Hz), starting",
+        suite.run_mode
     ));
 
     let mut commands =
         pin!(crate::merge::merge(command_subs.iter().enumerate().map(
             |(i, s)| { s.async_stream().map(move |r| (i, r)).boxed_local() }
         )));
-    let mut k: u64 = 0;
-    let mut applied = [0.0f64; 6]; // FRD
-    let mut received: [Option<u64>; 6] = [None; 6];
-    let mut missed: u64 = 0;
-    let mut latencies = latency_histogram()?;
+    let mut run = Run::new(&suite)?;
     let timeout = Duration::from_secs_f64(suite.step_timeout_s);
     let started = Instant::now();
     let period = Duration::from_secs_f64(dt);
-    let mut step_commands = StepCommands::new(Instant::now());
-    publish_step(&outputs, &plant, &applied, k, rate).await;
+    publish_step(&outputs, &plant, &run.applied, run.k, rate).await;
     // Lockstep: the deadline of a step's commands. Realtime: paced by the wall clock.
     // One timer each, reset once a step: a timer made anew for every message was a visible
     // share of a lockstep step.
@@ -346,141 +563,63 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     // Realtime starts its pacer after step 0, taken as in lockstep: the wall clock runs once
     // the loop is closed (the first commands of a run took 15 ms, one missed step each run).
     let mut pacer: Option<crate::pacer::Pacer> = None;
-    // Realtime watchdog: when each DOF's last command came, and which thrusters it zeroed.
-    let mut command_age: [Staleness; 6] = std::array::from_fn(|_| Staleness::new(&suite));
-    let mut zeroed = [false; 6];
-    let mut watchdog_trips: u64 = 0;
     let diagnostics = shell.diagnostics()?;
     diagnostics.wait_for_recorders(&shell).await;
     let mut diagnostics_tick = crate::shell::Diagnostics::interval();
-    let mut missed_reported: u64 = 0;
-    let mut resends: u64 = 0;
     let resend = tokio::time::sleep(RESEND);
     tokio::pin!(resend);
 
     loop {
-        let advance = step_commands.all_in() && (pacer.is_none() || step_commands.waiting);
+        let advance = run.step.all_in() && (pacer.is_none() || run.step.waiting);
         if !advance {
             tokio::select! {
-                _ = &mut shutdown => break,
+                _ = shutdown.as_mut() => break,
                 Some((i, r)) = commands.next() => {
-                    match r {
-                        Ok((m, _)) if !m.command.is_finite() => {
-                            shell.reject(&format!("{}/thruster_command: `command` = {} is not finite", DOF_NAMES[i], m.command));
-                        }
-                        Ok((m, _)) => {
-                            if m.step == k && step_commands.arrive(i) {
-                                latencies.saturating_record(step_commands.published_at.elapsed().as_nanos() as u64);
-                            }
-                            if received[i].is_none_or(|r| m.step >= r) && m.step <= k {
-                                received[i] = Some(m.step);
-                                applied[i] = BODY_SIGN[i] * m.command;
-                                command_age[i].seen();
-                                if zeroed[i] {
-                                    zeroed[i] = false;
-                                    shell.info(&format!("{} thruster: commands again; watchdog cleared", DOF_NAMES[i]));
-                                }
-                            }
-                        }
-                        Err(e) => {
-                            shell.reject(&format!("{}/thruster_command: undecodable message: {e:?}", DOF_NAMES[i]));
-                        }
-                    }
+                    run.on_command(&shell, i, r);
                     continue;
                 }
                 _ = &mut resend, if pacer.is_none() => {
                     // A best-effort sample of this step went missing (typically while the
                     // graph settles): send the step again; the controllers answer repeats.
-                    publish_step(&outputs, &plant, &applied, k, rate).await;
-                    resends += 1;
+                    publish_step(&outputs, &plant, &run.applied, run.k, rate).await;
+                    run.resends += 1;
                     resend.as_mut().reset(tokio::time::Instant::now() + RESEND);
                     continue;
                 }
                 _ = diagnostics_tick.tick() => {
-                    let zeroed_names: Vec<&str> = (0..6).filter(|i| zeroed[*i]).map(|i| DOF_NAMES[i]).collect();
-                    let (level, message) = if !zeroed_names.is_empty() {
-                        (DiagnosticStatus::ERROR, format!("thrusters zeroed by the watchdog: {}", zeroed_names.join(", ")))
-                    } else if missed > missed_reported {
-                        (DiagnosticStatus::WARN, format!("{} steps missed in the last period", missed - missed_reported))
-                    } else {
-                        (DiagnosticStatus::OK, "running".to_string())
-                    };
-                    missed_reported = missed;
-                    diagnostics.publish(&shell, stamp::header(k, rate, "").stamp, level, &message, &[
-                        ("step", k.to_string()),
-                        ("missed_steps", missed.to_string()),
-                        ("resent_steps", resends.to_string()),
-                        ("watchdog_trips", watchdog_trips.to_string()),
-                        ("zeroed_thrusters", zeroed_names.join(" ")),
-                    ]).await;
+                    let (level, message, values) = run.status();
+                    let stamp = stamp::header(run.k, rate, "").stamp;
+                    diagnostics.publish(&shell, stamp, level, &message, &values).await;
                     continue;
                 }
                 woken = due(&mut pacer, deadline.as_mut()) => {
-                    use crate::pacer::Paced;
-                    let late = match woken {
-                        None => step_commands.late(),
-                        // The period waited out is over (see `Verdict::WaitUntil`).
-                        Some(Paced::Wake) if step_commands.waiting => step_commands.late(),
-                        Some(Paced::Wake) => continue,
-                        Some(Paced::Tick { at, .. }) => {
-                            for i in 0..6 {
-                                if !zeroed[i] && command_age[i].is_stale() {
-                                    zeroed[i] = true;
-                                    applied[i] = 0.0;
-                                    watchdog_trips += 1;
-                                    shell.warn(&format!("{} thruster: no command for {:?}; zeroed (watchdog trips: {watchdog_trips})", DOF_NAMES[i], command_age[i].timeout()));
-                                }
-                            }
-                            match step_commands.tick(at, period) {
-                                Verdict::Advance => None,
-                                Verdict::WaitUntil(end) => {
-                                    if let Some(p) = &pacer {
-                                        p.wake_at(end);
-                                    }
-                                    continue;
-                                }
-                                Verdict::Missed(late) => Some(late),
-                            }
-                        }
-                    };
-                    if let Some(late) = late {
-                        missed += 1;
-                        if pacer.is_none() {
-                            shell.warn(&format!("step {k}: no thruster command from {late} within {timeout:?}; using the last (missed steps: {missed})"));
-                        }
+                    if !run.on_due(woken, &shell, pacer.as_ref(), period, timeout) {
+                        continue;
                     }
                 }
             }
         }
         // Advance one step with the commands held.
-        plant.step(&applied, dt, suite.plant_substeps);
-        k += 1;
+        plant.step(&run.applied, dt, suite.plant_substeps);
+        run.k += 1;
         if pacer.is_none() && suite.run_mode == RunMode::Realtime {
             pacer = Some(
                 crate::pacer::Pacer::start(period, suite.thread_priority)
                     .map_err(|e| anyhow!("cannot start the realtime pacer: {e}"))?,
             );
         }
-        step_commands = StepCommands::new(Instant::now());
-        publish_step(&outputs, &plant, &applied, k, rate).await;
+        run.step = StepCommands::new(Instant::now());
+        publish_step(&outputs, &plant, &run.applied, run.k, rate).await;
         let now = tokio::time::Instant::now();
         resend.as_mut().reset(now + RESEND);
         deadline.as_mut().reset(now + timeout);
-        if k as f64 * dt >= duration_s - 1e-9 {
+        if run.k as f64 * dt >= options.duration_s - 1e-9 {
             break;
         }
     }
-    let wall = started.elapsed().as_secs_f64();
-    let summary = format!(
-        "{{\"steps\": {k}, \"sim_seconds\": {:.6}, \"wall_seconds\": {wall:.6}, \"real_time_factor\": {:.4}, \"missed_steps\": {missed}, \"resent_steps\": {resends}, \"watchdog_trips\": {watchdog_trips}, \"rejected_inputs\": {}, \"latency_us_p50\": {:.1}, \"latency_us_p99\": {:.1}}}",
-        k as f64 * dt,
-        k as f64 * dt / wall,
-        shell.rejected(),
-        quantile_us(&latencies, 0.5),
-        quantile_us(&latencies, 0.99),
-    );
+    let summary = run.summary(dt, started.elapsed().as_secs_f64(), shell.rejected());
     shell.info(&format!("done: {summary}"));
-    if let Some(f) = stats_file {
+    if let Some(f) = options.stats_file {
         std::fs::write(&f, summary + "\n").map_err(|e| anyhow!("cannot write --stats {f}: {e}"))?;
     }
     Ok(())

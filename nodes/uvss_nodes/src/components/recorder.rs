@@ -16,14 +16,14 @@
 //! SIGINT/SIGTERM drain what has arrived and finish the bag (summary and metadata.yaml).
 
 use std::path::PathBuf;
-use std::pin::pin;
+use std::pin::{pin, Pin};
 use std::time::{Duration, SystemTime};
 
 use crate::raw;
 use crate::shell::{best_effort_qos, Shell};
 use crate::topics::{rosout, schema, suite_topics};
 use anyhow::{anyhow, bail, Result};
-use futures::stream::StreamExt;
+use futures::stream::{Stream, StreamExt};
 use futures::FutureExt;
 use uvss_bag::{Qos, TopicId, TopicInfo};
 
@@ -338,67 +338,156 @@ fn take_dds(
     taken
 }
 
+impl Selection {
+    /// The topics `options` ask for, resolved in the node's namespace.
+    fn of(options: &Options, shell: &Shell) -> Result<Self> {
+        Ok(Self {
+            names: options
+                .topics
+                .iter()
+                .map(|t| shell.resolver.resolve(t))
+                .collect(),
+            pattern: options
+                .pattern
+                .as_deref()
+                .map(regex_lite::Regex::new)
+                .transpose()
+                .map_err(|e| anyhow!("-e: not a regular expression: {e}"))?,
+            all: options.all,
+        })
+    }
+
+    /// Whether a known topic is recorded: by default every suite topic but `/rosout`, which is
+    /// recorded only when asked for by name or pattern.
+    fn takes_known(&self, name: &str) -> bool {
+        let by_default = self.all && name != "/rosout";
+        let asked = self.names.iter().any(|n| n == name)
+            || self.pattern.as_ref().is_some_and(|p| p.is_match(name));
+        by_default || asked
+    }
+}
+
+impl Recording {
+    /// The bag of `options`, with the selected topics of the suite's own (and `/rosout`).
+    fn open(shell: &Shell, options: &Options, selection: &Selection) -> Result<Self> {
+        // As `ros2 bag record`: the wall clock unless `use_sim_time` is set for this node (the
+        // suite's nodes default to sim time; a recorder in a foreign stack must not wait for a
+        // /clock that never comes).
+        let use_sim_time = shell
+            .params
+            .flat(&shell.name)
+            .iter()
+            .any(|(k, v, _)| k == "use_sim_time" && v.as_bool() == Some(true));
+        let mut rec = Recording {
+            writer: BagThread::create(&options.output, options.split)?,
+            topics: Vec::new(),
+            readers: Vec::new(),
+            dds_state: Vec::new(),
+            local: Vec::new(),
+            seen: Vec::new(),
+            use_sim_time,
+            clock_ns: 0,
+            unreadable: 0,
+        };
+        let r = rosout();
+        let known = suite_topics()
+            .into_iter()
+            .map(|t| (shell.resolver.resolve(&t.name), t.type_name, t.qos))
+            .chain([(r.name, r.type_name, r.qos)]);
+        for (name, type_name, qos) in known {
+            if selection.takes_known(&name) {
+                rec.add(shell, &name, type_name, qos)?;
+            }
+        }
+        Ok(rec)
+    }
+
+    /// Topics of the wider graph that match the selection and that uvss can describe.
+    fn add_discovered(&mut self, shell: &Shell, selection: &Selection) -> Result<()> {
+        if selection.pattern.is_none() && selection.names.is_empty() {
+            return Ok(());
+        }
+        for t in shell.context.discovered_topics() {
+            let Some((name, type_name)) = ros_topic(&t.name, &t.type_name) else {
+                continue;
+            };
+            if selection.wants(&name) && self.add(shell, &name, &type_name, Qos::DEFAULT)? {
+                shell.info(&format!("recording discovered topic {name} ({type_name})"));
+            }
+        }
+        Ok(())
+    }
+
+    /// The node's `/diagnostics` status: level, message and values.
+    fn status(&self) -> (u8, &'static str, Vec<(&'static str, String)>) {
+        let recorded: u64 = self.writer.counts().iter().map(|(_, n)| n).sum();
+        let (level, message) = if self.unreadable > 0 {
+            let message = "some samples could not be read";
+            (uvss_msgs::DiagnosticStatus::WARN, message)
+        } else {
+            (uvss_msgs::DiagnosticStatus::OK, "recording")
+        };
+        let values = vec![
+            ("topics", self.topics.len().to_string()),
+            ("messages", recorded.to_string()),
+            ("flushed_messages", self.writer.flushed().to_string()),
+            ("unreadable_samples", self.unreadable.to_string()),
+        ];
+        (level, message, values)
+    }
+
+    /// Take what has arrived until the readers stay quiet for 100 ms (at most 2 s). With no
+    /// writer outside the process (a composed suite whose nodes have all stopped) nothing more
+    /// can come: one take that finds nothing ends it.
+    async fn drain(
+        &mut self,
+        mut clocks: Pin<&mut impl Stream<Item = ros2_client::ReadResult<(Clock, ())>>>,
+        poll: &mut tokio::time::Interval,
+    ) -> Result<()> {
+        let drain_end = tokio::time::Instant::now() + Duration::from_secs(2);
+        let mut last_sample = tokio::time::Instant::now();
+        while tokio::time::Instant::now() < drain_end
+            && last_sample.elapsed() < Duration::from_millis(100)
+        {
+            while let Some(Some(Ok(c))) = clocks.next().now_or_never() {
+                self.clock_ns = c.0.clock.nanos();
+            }
+            if self.take_all().await? > 0 {
+                last_sample = tokio::time::Instant::now();
+            } else if !self.writers_outside() {
+                break;
+            }
+            poll.tick().await;
+        }
+        Ok(())
+    }
+
+    /// Finish the bag and say what it holds.
+    fn finish(self, shell: &Shell) -> Result<Vec<raw::RawReader>> {
+        let counts = self.writer.counts().to_vec();
+        if self.unreadable > 0 {
+            shell.warn(&format!("{} samples could not be read", self.unreadable));
+        }
+        let summary = self.writer.finish()?;
+        let lines: Vec<String> = counts.iter().map(|(n, c)| format!("{n}: {c}")).collect();
+        shell.info(&format!(
+            "finished {} with {} messages ({})",
+            summary.dir.display(),
+            summary.messages,
+            lines.join(", ")
+        ));
+        Ok(self.readers)
+    }
+}
+
 /// Run the node with its command line `args` (program name left out) until shut down.
 pub async fn run(args: Vec<String>) -> Result<()> {
     let own = crate::node_util::own_args(&args)?;
     let (mut shell, _) = Shell::start("recorder", args)?;
     let options = parse_options(&own)?;
-    let selection = Selection {
-        names: options
-            .topics
-            .iter()
-            .map(|t| shell.resolver.resolve(t))
-            .collect(),
-        pattern: options
-            .pattern
-            .as_deref()
-            .map(regex_lite::Regex::new)
-            .transpose()
-            .map_err(|e| anyhow!("-e: not a regular expression: {e}"))?,
-        all: options.all,
-    };
-    // As `ros2 bag record`: the wall clock unless `use_sim_time` is set for this node (the
-    // suite's nodes default to sim time; a recorder in a foreign stack must not wait for a
-    // /clock that never comes).
-    let use_sim_time = shell
-        .params
-        .flat(&shell.name)
-        .iter()
-        .any(|(k, v, _)| k == "use_sim_time" && v.as_bool() == Some(true));
+    let selection = Selection::of(&options, &shell)?;
     let clock_sub = shell.subscription_with::<Clock>("/clock", best_effort_qos())?;
-
-    // The suite's own topics (and /rosout when asked for by name or pattern).
-    let mut known: Vec<(String, String, Qos)> = suite_topics()
-        .into_iter()
-        .map(|t| {
-            (
-                shell.resolver.resolve(&t.name),
-                t.type_name.to_string(),
-                t.qos,
-            )
-        })
-        .collect();
-    let r = rosout();
-    known.push((r.name, r.type_name.to_string(), r.qos));
-    let mut rec = Recording {
-        writer: BagThread::create(&options.output, options.split)?,
-        topics: Vec::new(),
-        readers: Vec::new(),
-        dds_state: Vec::new(),
-        local: Vec::new(),
-        seen: Vec::new(),
-        use_sim_time,
-        clock_ns: 0,
-        unreadable: 0,
-    };
-    for (name, type_name, qos) in &known {
-        let by_default = selection.all && name != "/rosout";
-        let asked = selection.names.contains(name)
-            || selection.pattern.as_ref().is_some_and(|p| p.is_match(name));
-        if by_default || asked {
-            rec.add(&shell, name, type_name, *qos)?;
-        }
-    }
+    let mut rec = Recording::open(&shell, &options, &selection)?;
     shell.spawn_spinner()?;
     shell.info(&format!(
         "recording {} topics to {}",
@@ -424,69 +513,23 @@ pub async fn run(args: Vec<String>) -> Result<()> {
                 rec.take_all().await?;
             }
             _ = diagnostics_tick.tick() => {
-                let recorded: u64 = rec.writer.counts().iter().map(|(_, n)| n).sum();
                 let stamp = uvss_msgs::Time::from_nanos(rec.now_ns());
-                let (level, message) = if rec.unreadable > 0 {
-                    (uvss_msgs::DiagnosticStatus::WARN, "some samples could not be read")
-                } else {
-                    (uvss_msgs::DiagnosticStatus::OK, "recording")
-                };
-                diagnostics.publish(&shell, stamp, level, message, &[
-                    ("topics", rec.topics.len().to_string()),
-                    ("messages", recorded.to_string()),
-                    ("flushed_messages", rec.writer.flushed().to_string()),
-                    ("unreadable_samples", rec.unreadable.to_string()),
-                ]).await;
+                let (level, message, values) = rec.status();
+                diagnostics.publish(&shell, stamp, level, message, &values).await;
             }
             _ = flush.tick() => {
                 rec.writer.flush()?;
-                // Topics of the wider graph that match and that uvss can describe.
-                if selection.pattern.is_some() || !selection.names.is_empty() {
-                    for t in shell.context.discovered_topics() {
-                        let Some((name, type_name)) = ros_topic(&t.name, &t.type_name) else { continue };
-                        if selection.wants(&name) && rec.add(&shell, &name, &type_name, Qos::DEFAULT)? {
-                            shell.info(&format!("recording discovered topic {name} ({type_name})"));
-                        }
-                    }
-                }
+                rec.add_discovered(&shell, &selection)?;
             }
         }
     }
     shell.info("stopping: taking what has arrived, then finishing the bag");
-    // Drain: take what has arrived until the readers stay quiet for 100 ms (at most 2 s). With
-    // no writer outside the process (a composed suite whose nodes have all stopped) nothing
-    // more can come: one take that finds nothing ends it.
-    let drain_end = tokio::time::Instant::now() + Duration::from_secs(2);
-    let mut last_sample = tokio::time::Instant::now();
-    while tokio::time::Instant::now() < drain_end
-        && last_sample.elapsed() < Duration::from_millis(100)
-    {
-        while let Some(Some(Ok(c))) = clocks.next().now_or_never() {
-            rec.clock_ns = c.0.clock.nanos();
-        }
-        if rec.take_all().await? > 0 {
-            last_sample = tokio::time::Instant::now();
-        } else if !rec.writers_outside() {
-            break;
-        }
-        poll.tick().await;
-    }
-    let counts = rec.writer.counts().to_vec();
-    if rec.unreadable > 0 {
-        shell.warn(&format!("{} samples could not be read", rec.unreadable));
-    }
-    let summary = rec.writer.finish()?;
-    let lines: Vec<String> = counts.iter().map(|(n, c)| format!("{n}: {c}")).collect();
-    shell.info(&format!(
-        "finished {} with {} messages ({})",
-        summary.dir.display(),
-        summary.messages,
-        lines.join(", ")
-    ));
+    rec.drain(clocks.as_mut(), &mut poll).await?;
+    let readers = rec.finish(&shell)?;
     // The bag is complete. Tearing the participant down waits for its event loop, which after
     // an overload may still be working through queued datagrams for many seconds: skip it.
     shell.report_published();
-    std::mem::forget(rec.readers);
+    std::mem::forget(readers);
     std::mem::forget(shell);
     Ok(())
 }

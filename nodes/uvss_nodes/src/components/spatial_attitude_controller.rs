@@ -28,6 +28,173 @@ fn yaw_of(q: &uvss_msgs::Quaternion) -> Option<f64> {
     Some(uq.euler_angles().2)
 }
 
+/// The spatial-attitude controller between its inputs and the setpoints it sends: the time it
+/// goes by, the setpoints of the step last sent, and the odometry watchdog.
+struct Loop {
+    rate: f64,
+    controller: SpatialController,
+    use_sim_time: bool,
+    wall_start: std::time::Instant,
+    /// The sim time of `/clock`, or the wall time since the start without sim time, s.
+    now_s: f64,
+    next_step: Option<u64>,
+    sent: Vec<TwistStamped>,
+    /// Realtime watchdog on the odometry: a goal is aborted when it goes stale.
+    odometry_age: crate::node_util::Staleness,
+    aborted: u64,
+    stale_reported: bool,
+}
+
+impl Loop {
+    fn update_params(&mut self, shell: &Shell, new: SpatialParams) {
+        shell.replace_on_change(
+            &mut self.controller,
+            SpatialController::new(new),
+            "parameters changed; the held command and any goal are cleared",
+        );
+    }
+
+    fn on_cmd_vel(&mut self, shell: &Shell, m: Twist) {
+        if !self.use_sim_time {
+            self.now_s = self.wall_start.elapsed().as_secs_f64();
+        }
+        if let Err(e) = self.controller.command(twist_array(&m), self.now_s) {
+            shell.reject(&format!("cmd_vel: {e}"));
+        }
+    }
+
+    fn on_clock(&mut self, m: Clock) {
+        if self.use_sim_time {
+            self.now_s = m.clock.seconds();
+        }
+    }
+
+    fn on_goal(&mut self, shell: &Shell, m: PoseStamped) {
+        let p = m.pose.position;
+        let goal = Goal {
+            position: [p.x, p.y, p.z],
+            yaw: yaw_of(&m.pose.orientation).unwrap_or(f64::NAN),
+        };
+        match self.controller.set_goal(goal) {
+            Ok(()) => shell.info(&format!(
+                "new goal: position ({}, {}, {}), yaw {:.3}",
+                p.x, p.y, p.z, goal.yaw
+            )),
+            Err(e) => shell.reject(&format!("goal_pose: {e}")),
+        }
+    }
+
+    fn on_watchdog(&mut self, shell: &Shell) {
+        let stale = self.odometry_age.is_stale();
+        if stale && self.controller.goal().is_some() {
+            self.controller.abort_goal();
+            self.aborted += 1;
+            shell.warn(&format!(
+                "odometry stale for {:?}: goal aborted (aborted goals: {})",
+                self.odometry_age.timeout(),
+                self.aborted
+            ));
+        }
+        self.stale_reported = stale;
+    }
+
+    /// The node's `/diagnostics` status: stamp, level, message and values.
+    fn status(
+        &self,
+    ) -> (
+        uvss_msgs::Time,
+        u8,
+        &'static str,
+        Vec<(&'static str, String)>,
+    ) {
+        let stamp = stamp::header(self.next_step.unwrap_or(0), self.rate, "").stamp;
+        let driving = self.controller.goal().is_some();
+        let (level, message) = if self.stale_reported {
+            (DiagnosticStatus::ERROR, "odometry stale")
+        } else if driving {
+            (DiagnosticStatus::OK, "driving to a goal")
+        } else {
+            (DiagnosticStatus::OK, "holding cmd_vel")
+        };
+        let values = vec![
+            ("goal_active", driving.to_string()),
+            ("goals_aborted", self.aborted.to_string()),
+        ];
+        (stamp, level, message, values)
+    }
+
+    /// The odometry of step k: the setpoints to send, of step k+1 (and of k the first time),
+    /// or those of k+1 again when the plant repeats step k.
+    fn on_odometry(&mut self, shell: &Shell, m: Odometry) -> Vec<TwistStamped> {
+        self.odometry_age.seen();
+        let k = stamp::step_of(&m.header.stamp, self.rate);
+        if self.next_step.is_some_and(|n| k + 100 < n) {
+            // The plant restarted: its steps count from 0 again.
+            self.next_step = None;
+            shell.info(&format!("the plant restarted (odometry of step {k})"));
+        }
+        if !self.use_sim_time {
+            self.now_s = self.wall_start.elapsed().as_secs_f64();
+        }
+        let Some(pose) = planar_pose(shell, &m) else {
+            return Vec::new();
+        };
+        if self.next_step == Some(k + 1) {
+            return self.sent.clone();
+        }
+        let first = self.next_step.is_none();
+        self.sent.clear();
+        for step in [k, k + 1] {
+            if step < k + 1 && !first {
+                continue;
+            }
+            let t = step as f64 / self.rate;
+            let (setpoint, event) = self.controller.step(t, &pose);
+            if event == SpatialEvent::Arrived {
+                let [x, y, z] = pose.position;
+                let yaw = pose.yaw;
+                shell.info(&format!(
+                    "goal reached at ({x:.3}, {y:.3}, {z:.3}), yaw {yaw:.3}"
+                ));
+            }
+            self.sent.push(TwistStamped {
+                header: stamp::header(step, self.rate, "base_link"),
+                twist: array_twist(&setpoint),
+            });
+        }
+        self.next_step = Some(k + 1);
+        self.sent.clone()
+    }
+}
+
+/// The odometry's pose in ENU (REP 103); `None`, rejected, when it is not finite or not a
+/// rotation. A pose in `*_ned` is FRD in NED (REP 156).
+fn planar_pose(shell: &Shell, m: &Odometry) -> Option<PlanarPose> {
+    let p = m.pose.pose.position;
+    let position = [("x", p.x), ("y", p.y), ("z", p.z)];
+    if let Some((field, v)) = position.iter().find(|(_, v)| !v.is_finite()) {
+        shell.reject(&format!(
+            "odometry: `pose.pose.position.{field}` = {v} is not finite"
+        ));
+        return None;
+    }
+    let Some(yaw) = yaw_of(&m.pose.pose.orientation) else {
+        shell.reject("odometry: `pose.pose.orientation` is not a rotation");
+        return None;
+    };
+    Some(if m.header.frame_id.ends_with("_ned") {
+        PlanarPose {
+            position: crate::frames::world_position([p.x, p.y, p.z]),
+            yaw: crate::frames::enu_yaw_of_heading(yaw),
+        }
+    } else {
+        PlanarPose {
+            position: [p.x, p.y, p.z],
+            yaw,
+        }
+    })
+}
+
 /// Run the node with its command line `args` (program name left out) until shut down.
 pub async fn run(args: Vec<String>) -> Result<()> {
     let own = crate::node_util::own_args(&args)?;
@@ -37,7 +204,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
         &SpatialParams::default(),
         |p, name| p.validate(name).map(|_| ()),
     )?;
-    let mut controller = SpatialController::new(live.initial.clone())?;
+    let controller = SpatialController::new(live.initial.clone())?;
     let rate = shell.suite.control_rate_hz;
 
     let cmd_sub = shell.subscription::<Twist>("cmd_vel")?;
@@ -46,8 +213,6 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     // Sim time: `/clock` (rosgraph_msgs/Clock, best-effort or reliable writers alike) dates the
     // commands whose hold may time out; without sim time the node uses the wall clock.
     let clock_sub = shell.subscription_with::<Clock>("/clock", best_effort_qos())?;
-    let use_sim_time = shell.suite.use_sim_time;
-    let wall_start = std::time::Instant::now();
     let setpoint_pub = shell.publisher::<TwistStamped>("velocity_setpoint")?;
     shell.spawn_spinner()?;
     // `--wait-readers N`: the setpoint of step 0 must reach all N velocity controllers.
@@ -58,131 +223,49 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     let mut goals = pin!(goal_sub.async_stream());
     let mut odometry = pin!(odometry_sub.async_stream());
     let mut shutdown = pin!(shutdown_signal());
-    let mut now_s = 0.0;
     let mut clock = pin!(clock_sub.async_stream());
-    let mut next_step: Option<u64> = None;
-    let mut sent: Vec<TwistStamped> = Vec::new();
-    // Realtime watchdog on the odometry: a goal is aborted when it goes stale.
-    let mut odometry_age = crate::node_util::Staleness::new(&shell.suite);
+    let odometry_age = crate::node_util::Staleness::new(&shell.suite);
     let mut watchdog = odometry_age.timer();
-    let mut aborted: u64 = 0;
+    let mut node = Loop {
+        rate,
+        controller,
+        use_sim_time: shell.suite.use_sim_time,
+        wall_start: std::time::Instant::now(),
+        now_s: 0.0,
+        next_step: None,
+        sent: Vec::new(),
+        odometry_age,
+        aborted: 0,
+        stale_reported: false,
+    };
     let diagnostics = shell.diagnostics()?;
     diagnostics.wait_for_recorders(&shell).await;
     let mut diagnostics_tick = crate::shell::Diagnostics::interval();
-    let mut stale_reported = false;
     loop {
         if let Some(new) = live.take_update() {
-            match SpatialController::new(new) {
-                Ok(c) => {
-                    controller = c;
-                    shell.info("parameters changed; the held command and any goal are cleared");
-                }
-                Err(e) => shell.warn(&format!("parameter change refused: {e}")),
-            }
+            node.update_params(&shell, new);
         }
         tokio::select! {
             _ = &mut shutdown => break,
             Some(r) = cmds.next() => match r {
-                Ok((m, _)) => if let Err(e) = controller.command(
-                    twist_array(&m),
-                    if use_sim_time { now_s } else { wall_start.elapsed().as_secs_f64() },
-                ) {
-                    shell.reject(&format!("cmd_vel: {e}"));
-                },
+                Ok((m, _)) => node.on_cmd_vel(&shell, m),
                 Err(e) => shell.reject(&format!("cmd_vel: undecodable message: {e:?}")),
             },
-            Some(Ok((m, _))) = clock.next() => {
-                if use_sim_time {
-                    now_s = m.clock.seconds();
-                }
-            }
+            Some(Ok((m, _))) = clock.next() => node.on_clock(m),
             Some(r) = goals.next() => match r {
-                Ok((m, _)) => {
-                    let p = m.pose.position;
-                    let goal = Goal {
-                        position: [p.x, p.y, p.z],
-                        yaw: yaw_of(&m.pose.orientation).unwrap_or(f64::NAN),
-                    };
-                    match controller.set_goal(goal) {
-                        Ok(()) => shell.info(&format!("new goal: position ({}, {}, {}), yaw {:.3}", p.x, p.y, p.z, goal.yaw)),
-                        Err(e) => shell.reject(&format!("goal_pose: {e}")),
-                    }
-                }
+                Ok((m, _)) => node.on_goal(&shell, m),
                 Err(e) => shell.reject(&format!("goal_pose: undecodable message: {e:?}")),
             },
-            _ = watchdog.tick(), if odometry_age.enabled() => {
-                let stale = odometry_age.is_stale();
-                if stale && controller.goal().is_some() {
-                    controller.abort_goal();
-                    aborted += 1;
-                    shell.warn(&format!("odometry stale for {:?}: goal aborted (aborted goals: {aborted})", odometry_age.timeout()));
-                }
-                stale_reported = stale;
-            }
+            _ = watchdog.tick(), if node.odometry_age.enabled() => node.on_watchdog(&shell),
             _ = diagnostics_tick.tick() => {
-                let stamp = stamp::header(next_step.unwrap_or(0), rate, "").stamp;
-                let (level, message) = if stale_reported {
-                    (DiagnosticStatus::ERROR, "odometry stale")
-                } else {
-                    (DiagnosticStatus::OK, if controller.goal().is_some() { "driving to a goal" } else { "holding cmd_vel" })
-                };
-                diagnostics.publish(&shell, stamp, level, message, &[
-                    ("goal_active", controller.goal().is_some().to_string()),
-                    ("goals_aborted", aborted.to_string()),
-                ]).await;
+                let (stamp, level, message, values) = node.status();
+                diagnostics.publish(&shell, stamp, level, message, &values).await;
             }
             Some(r) = odometry.next() => match r {
                 Ok((m, _)) => {
-                    odometry_age.seen();
-                    let k = stamp::step_of(&m.header.stamp, rate);
-                    if next_step.is_some_and(|n| k + 100 < n) {
-                        // The plant restarted: its steps count from 0 again.
-                        next_step = None;
-                        shell.info(&format!("the plant restarted (odometry of step {k})"));
+                    for setpoint in node.on_odometry(&shell, m) {
+                        let _ = setpoint_pub.publish(setpoint).await;
                     }
-                    if !use_sim_time {
-                        now_s = wall_start.elapsed().as_secs_f64();
-                    }
-                    let p = m.pose.pose.position;
-                    if let Some((field, v)) = [("x", p.x), ("y", p.y), ("z", p.z)].iter().find(|(_, v)| !v.is_finite()) {
-                        shell.reject(&format!("odometry: `pose.pose.position.{field}` = {v} is not finite"));
-                        continue;
-                    }
-                    let Some(yaw) = yaw_of(&m.pose.pose.orientation) else {
-                        shell.reject("odometry: `pose.pose.orientation` is not a rotation");
-                        continue;
-                    };
-                    // REP 156: a pose in `*_ned` is FRD in NED; goals are in ENU (REP 103).
-                    let (p, yaw) = if m.header.frame_id.ends_with("_ned") {
-                        let [x, y, z] = crate::frames::world_position([p.x, p.y, p.z]);
-                        (uvss_msgs::Point { x, y, z }, crate::frames::enu_yaw_of_heading(yaw))
-                    } else {
-                        (p, yaw)
-                    };
-                    if next_step == Some(k + 1) {
-                        // The plant repeats step k: repeat the setpoints already sent.
-                        for m in &sent {
-                            let _ = setpoint_pub.publish(m.clone()).await;
-                        }
-                        continue;
-                    }
-                    let pose = PlanarPose { position: [p.x, p.y, p.z], yaw };
-                    let first = next_step.is_none();
-                    sent.clear();
-                    for step in [k, k + 1] {
-                        if step < k + 1 && !first {
-                            continue;
-                        }
-                        let t = step as f64 / rate;
-                        let (setpoint, event) = controller.step(t, &pose);
-                        if event == SpatialEvent::Arrived {
-                            shell.info(&format!("goal reached at ({:.3}, {:.3}, {:.3}), yaw {:.3}", p.x, p.y, p.z, yaw));
-                        }
-                        let m = TwistStamped { header: stamp::header(step, rate, "base_link"), twist: array_twist(&setpoint) };
-                        let _ = setpoint_pub.publish(m.clone()).await;
-                        sent.push(m);
-                    }
-                    next_step = Some(k + 1);
                 }
                 Err(e) => shell.reject(&format!("odometry: undecodable message: {e:?}")),
             },

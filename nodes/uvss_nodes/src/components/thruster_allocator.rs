@@ -69,6 +69,28 @@ fn wrench_of(m: &WrenchStamped, params: &AllocatorParams) -> Result<[f64; 6], St
     Ok(params.tam_frame.to_flu(flu))
 }
 
+/// Parameters set through the parameter service: a new TAM and limits, for the same thrusters
+/// (their names fix the topics at start).
+fn update_params(
+    shell: &Shell,
+    params: &mut AllocatorParams,
+    allocator: &mut Allocator,
+    new: AllocatorParams,
+) {
+    if new.thruster_names != params.thruster_names {
+        shell.warn("parameter change refused: the thruster names fix the topics at start");
+        return;
+    }
+    match new.allocator(&shell.name) {
+        Ok(a) => {
+            *allocator = a;
+            *params = new;
+            shell.info("parameters changed: new TAM and limits");
+        }
+        Err(e) => shell.warn(&format!("parameter change refused: {e}")),
+    }
+}
+
 /// Run the node with its command line `args` (program name left out) until shut down.
 pub async fn run(args: Vec<String>) -> Result<()> {
     let (mut shell, _, live) = Shell::start_with_params(
@@ -105,18 +127,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     let mut diagnostics_tick = crate::shell::Diagnostics::interval();
     loop {
         if let Some(new) = live.take_update() {
-            if new.thruster_names != params.thruster_names {
-                shell.warn("parameter change refused: the thruster names fix the topics at start");
-            } else {
-                match new.allocator(&shell.name) {
-                    Ok(a) => {
-                        allocator = a;
-                        params = new;
-                        shell.info("parameters changed: new TAM and limits");
-                    }
-                    Err(e) => shell.warn(&format!("parameter change refused: {e}")),
-                }
-            }
+            update_params(&shell, &mut params, &mut allocator, new);
         }
         tokio::select! {
             _ = &mut shutdown => break,
@@ -149,11 +160,12 @@ pub async fn run(args: Vec<String>) -> Result<()> {
                 } else {
                     (DiagnosticStatus::OK, "running")
                 };
-                diagnostics.publish(&shell, crate::stamp::wall(), level, message, &[
+                let values = [
                     ("saturated_wrenches", saturated.to_string()),
                     ("watchdog_trips", stale_count.to_string()),
                     ("rejected_inputs", shell.rejected().to_string()),
-                ]).await;
+                ];
+                diagnostics.publish(&shell, crate::stamp::wall(), level, message, &values).await;
             }
         }
     }

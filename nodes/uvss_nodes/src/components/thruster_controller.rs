@@ -31,6 +31,120 @@ impl Inputs {
     }
 }
 
+/// The thruster controller of one DOF between its inputs and outputs: the steps joined from
+/// control signal and feedback, and what it reports.
+struct Loop {
+    dof: usize,
+    rate: f64,
+    controller: ThrusterController,
+    join: StepJoin<Inputs>,
+    last_step: Option<u64>,
+    last_command: Option<ThrusterCommand>,
+    commands: u64,
+}
+
+impl Loop {
+    /// A step's input arrived; the command to send again when it is of the step last done
+    /// (the plant repeats a step whose command it is missing).
+    fn arrive(
+        &mut self,
+        shell: &Shell,
+        step: u64,
+        what: &str,
+        fill: impl FnOnce(&mut Inputs),
+    ) -> Option<ThrusterCommand> {
+        if self.join.restart_if_behind(step) {
+            self.last_step = None;
+            shell.info(&format!("the plant restarted ({what} of step {step})"));
+        } else if self.join.last_done() == Some(step) {
+            return self.last_command.clone();
+        }
+        if let Some(e) = self.join.entry(step) {
+            fill(e);
+        }
+        None
+    }
+
+    fn on_control(&mut self, shell: &Shell, m: ControlSignal) -> Option<ThrusterCommand> {
+        if !m.u.is_finite() {
+            shell.reject(&format!("control: `u` = {} is not finite", m.u));
+            return None;
+        }
+        self.arrive(shell, m.step, "control", |e| e.u = Some(m.u))
+    }
+
+    fn on_feedback(&mut self, shell: &Shell, m: DofFeedback) -> Option<ThrusterCommand> {
+        if !(m.thrust.is_finite() && m.rotor_speed.is_finite()) {
+            let (thrust, speed) = (m.thrust, m.rotor_speed);
+            shell.reject(&format!(
+                "feedback: `thrust` = {thrust}, `rotor_speed` = {speed}: not finite"
+            ));
+            return None;
+        }
+        let feedback = ThrusterFeedback {
+            rotor_speed: m.rotor_speed,
+            thrust: m.thrust,
+        };
+        self.arrive(shell, m.step, "feedback", |e| e.feedback = Some(feedback))
+    }
+
+    /// Parameters set through the parameter service: a new reference model or nominal plant
+    /// starts the estimates afresh.
+    fn update_params(&mut self, shell: &Shell, new: ThrusterControlParams) {
+        shell.replace_on_change(
+            &mut self.controller,
+            ThrusterController::new(new),
+            "parameters changed; the adaptive estimates start again",
+        );
+    }
+
+    /// The next step whose control signal and feedback are both in, computed: its command and
+    /// the thruster's state.
+    fn next_step(&mut self) -> Option<(ThrusterCommand, ThrusterState)> {
+        loop {
+            let (k, input) = self.join.take_ready(Inputs::complete)?;
+            let (Some(u), Some(feedback)) = (input.u, input.feedback) else {
+                continue;
+            };
+            let steps = self.last_step.map_or(1, |l| k.saturating_sub(l).max(1));
+            self.last_step = Some(k);
+            let out = self.controller.step(u, &feedback, steps as f64 / self.rate);
+            let header = stamp::header(k, self.rate, "base_link");
+            let command = ThrusterCommand {
+                header: header.clone(),
+                step: k,
+                command: out.command,
+            };
+            self.commands += 1;
+            self.last_command = Some(command.clone());
+            let state = ThrusterState {
+                header,
+                dof: DOF_NAMES[self.dof].to_string(),
+                command: u,
+                thrust_reference: out.thrust_reference,
+                thrust: out.thrust,
+                voltage: out.command,
+                rotor_speed: feedback.rotor_speed,
+                adapting: out.adapting,
+                parameters: out.parameters.to_vec(),
+            };
+            return Some((command, state));
+        }
+    }
+
+    /// The values of the node's `/diagnostics` status.
+    fn status_values(&self) -> Vec<(&'static str, String)> {
+        let last = self
+            .last_command
+            .as_ref()
+            .map_or("none".into(), |c| format!("{}", c.command));
+        vec![
+            ("commands", self.commands.to_string()),
+            ("last_command", last),
+        ]
+    }
+}
+
 /// Run the node with its command line `args` (program name left out) until shut down.
 pub async fn run(args: Vec<String>) -> Result<()> {
     let own = crate::node_util::own_args(&args)?;
@@ -43,7 +157,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
         &defaults,
         ThrusterControlParams::validate,
     )?;
-    let mut controller = ThrusterController::new(live.initial.clone())?;
+    let controller = ThrusterController::new(live.initial.clone())?;
     let rate = shell.suite.control_rate_hz;
 
     let control_sub =
@@ -62,97 +176,53 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     shell.wait_for_readers(&state_pub, 0).await;
 
     let mut control = pin!(control_sub.async_stream());
-    let mut feedback_stream = pin!(feedback_sub.async_stream());
+    let mut feedback = pin!(feedback_sub.async_stream());
     let mut shutdown = pin!(shutdown_signal());
-    let mut join = StepJoin::<Inputs>::default();
-    let mut last_step: Option<u64> = None;
-    let mut last_command: Option<ThrusterCommand> = None;
+    let mut node = Loop {
+        dof,
+        rate,
+        controller,
+        join: StepJoin::default(),
+        last_step: None,
+        last_command: None,
+        commands: 0,
+    };
     let diagnostics = shell.diagnostics()?;
     diagnostics.wait_for_recorders(&shell).await;
     let mut diagnostics_tick = crate::shell::Diagnostics::interval();
-    let mut commands: u64 = 0;
     loop {
-        tokio::select! {
+        let again = tokio::select! {
             _ = &mut shutdown => break,
             Some(r) = control.next() => match r {
-                Ok((m, _)) if m.u.is_finite() && join.restart_if_behind(m.step) => {
-                    last_step = None;
-                    shell.info(&format!("the plant restarted (control of step {})", m.step));
-                    if let Some(e) = join.entry(m.step) { e.u = Some(m.u) }
+                Ok((m, _)) => node.on_control(&shell, m),
+                Err(e) => {
+                    shell.reject(&format!("control: undecodable message: {e:?}"));
+                    None
                 }
-                Ok((m, _)) if !m.u.is_finite() => shell.reject(&format!("control: `u` = {} is not finite", m.u)),
-                Ok((m, _)) if join.last_done() == Some(m.step) => {
-                    if let Some(c) = &last_command { let _ = command_pub.publish(c.clone()).await; }
-                }
-                Ok((m, _)) => if let Some(e) = join.entry(m.step) { e.u = Some(m.u) },
-                Err(e) => shell.reject(&format!("control: undecodable message: {e:?}")),
             },
-            Some(r) = feedback_stream.next() => match r {
-                Ok((m, _)) if m.thrust.is_finite() && m.rotor_speed.is_finite() && join.restart_if_behind(m.step) => {
-                    last_step = None;
-                    shell.info(&format!("the plant restarted (feedback of step {})", m.step));
-                    if let Some(e) = join.entry(m.step) {
-                        e.feedback = Some(ThrusterFeedback { rotor_speed: m.rotor_speed, thrust: m.thrust });
-                    }
+            Some(r) = feedback.next() => match r {
+                Ok((m, _)) => node.on_feedback(&shell, m),
+                Err(e) => {
+                    shell.reject(&format!("feedback: undecodable message: {e:?}"));
+                    None
                 }
-                Ok((m, _)) if !(m.thrust.is_finite() && m.rotor_speed.is_finite()) =>
-                    shell.reject(&format!("feedback: `thrust` = {}, `rotor_speed` = {}: not finite", m.thrust, m.rotor_speed)),
-                Ok((m, _)) if join.last_done() == Some(m.step) => {
-                    // The plant repeats a step whose command it is missing: repeat ours.
-                    if let Some(c) = &last_command { let _ = command_pub.publish(c.clone()).await; }
-                }
-                Ok((m, _)) => if let Some(e) = join.entry(m.step) {
-                    e.feedback = Some(ThrusterFeedback { rotor_speed: m.rotor_speed, thrust: m.thrust });
-                },
-                Err(e) => shell.reject(&format!("feedback: undecodable message: {e:?}")),
             },
             _ = diagnostics_tick.tick() => {
-                let stamp = stamp::header(last_step.unwrap_or(0), rate, "").stamp;
-                diagnostics.publish(&shell, stamp, DiagnosticStatus::OK, "running", &[
-                    ("commands", commands.to_string()),
-                    ("last_command", last_command.as_ref().map_or("none".into(), |c| format!("{}", c.command))),
-                ]).await;
+                let stamp = stamp::header(node.last_step.unwrap_or(0), rate, "").stamp;
+                let values = node.status_values();
+                diagnostics.publish(&shell, stamp, DiagnosticStatus::OK, "running", &values).await;
+                None
             }
+        };
+        if let Some(command) = again {
+            let _ = command_pub.publish(command).await;
         }
         if let Some(new) = live.take_update() {
-            // A new reference model or nominal plant starts the estimates afresh.
-            match ThrusterController::new(new) {
-                Ok(c) => {
-                    controller = c;
-                    shell.info("parameters changed; the adaptive estimates start again");
-                }
-                Err(e) => shell.warn(&format!("parameter change refused: {e}")),
-            }
+            node.update_params(&shell, new);
         }
-        while let Some((k, input)) = join.take_ready(Inputs::complete) {
-            let (Some(u), Some(feedback)) = (input.u, input.feedback) else {
-                continue;
-            };
-            let steps = last_step.map_or(1, |l| k.saturating_sub(l).max(1));
-            last_step = Some(k);
-            let out = controller.step(u, &feedback, steps as f64 / rate);
-            let header = stamp::header(k, rate, "base_link");
-            let command = ThrusterCommand {
-                header: header.clone(),
-                step: k,
-                command: out.command,
-            };
-            let _ = command_pub.publish(command.clone()).await;
-            commands += 1;
-            last_command = Some(command);
-            let _ = state_pub
-                .publish(ThrusterState {
-                    header,
-                    dof: dof_name.to_string(),
-                    command: u,
-                    thrust_reference: out.thrust_reference,
-                    thrust: out.thrust,
-                    voltage: out.command,
-                    rotor_speed: feedback.rotor_speed,
-                    adapting: out.adapting,
-                    parameters: out.parameters.to_vec(),
-                })
-                .await;
+        while let Some((command, state)) = node.next_step() {
+            let _ = command_pub.publish(command).await;
+            let _ = state_pub.publish(state).await;
         }
     }
     shell.info("shutting down");

@@ -21,7 +21,7 @@ use std::pin::pin;
 
 use crate::frames::odometry_body_twist;
 use crate::node_util::Staleness;
-use crate::shell::{internal_qos, shutdown_signal, Counted, Shell};
+use crate::shell::{internal_qos, shutdown_signal, Counted, Shell, Sub};
 use crate::stamp;
 use anyhow::Result;
 use futures::StreamExt;
@@ -50,6 +50,39 @@ struct State {
 }
 
 impl State {
+    /// The odometry went stale: thrust and estimates reset; the zero wrench to send, for the
+    /// step after the last one.
+    fn go_stale(&mut self, rate: f64) -> WrenchStamped {
+        self.stale = true;
+        self.stale_count += 1;
+        self.applied = [0.0; 6];
+        self.pending = None;
+        for e in &mut self.estimators {
+            e.reset();
+        }
+        let step = self.last.map_or(0, |(k, _)| k + 1);
+        wrench(
+            stamp::header(step, rate, &self.params.wrench_frame),
+            &self.applied,
+        )
+    }
+
+    /// The node's `/diagnostics` status: level, message and values.
+    fn status(&self, rejected: u64) -> (u8, &'static str, Vec<(&'static str, String)>) {
+        let (level, message) = if self.stale {
+            (DiagnosticStatus::ERROR, "odometry stale: zero wrench")
+        } else {
+            (DiagnosticStatus::OK, "running")
+        };
+        let values = vec![
+            ("watchdog_trips", self.stale_count.to_string()),
+            ("incomplete_steps", self.incomplete.to_string()),
+            ("odometry_gaps", self.gaps.to_string()),
+            ("rejected_inputs", rejected.to_string()),
+        ];
+        (level, message, values)
+    }
+
     fn new(params: InterfaceParams) -> Result<Self> {
         let controlled = dof_indices(&params.dofs, "", "dofs")?;
         Ok(Self {
@@ -190,6 +223,36 @@ async fn on_command(
     }
 }
 
+/// The feedback publisher of each DOF (`None` for those not controlled) and the thruster
+/// command subscriptions of the controlled ones, each with its DOF's index.
+#[allow(clippy::type_complexity)]
+fn per_dof_topics(
+    shell: &mut Shell,
+    controlled: &[bool; 6],
+) -> Result<(
+    Vec<Option<Counted<DofFeedback>>>,
+    Vec<(usize, Sub<ThrusterCommand>)>,
+)> {
+    let mut feedback = Vec::new();
+    let mut commands = Vec::new();
+    for (i, d) in DOF_NAMES.iter().enumerate() {
+        if !controlled[i] {
+            feedback.push(None);
+            continue;
+        }
+        feedback.push(Some(shell.publisher_with::<DofFeedback>(
+            &format!("{d}/feedback"),
+            internal_qos(),
+        )?));
+        let sub = shell.subscription_with::<ThrusterCommand>(
+            &format!("{d}/thruster_command"),
+            internal_qos(),
+        )?;
+        commands.push((i, sub));
+    }
+    Ok((feedback, commands))
+}
+
 /// Run the node with its command line `args` (program name left out) until shut down.
 pub async fn run(args: Vec<String>) -> Result<()> {
     let (mut shell, _, live) = Shell::start_with_params(
@@ -202,22 +265,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     let rate = shell.suite.control_rate_hz;
     let odometry_sub = shell.subscription::<Odometry>("odometry")?;
     let wrench_pub = shell.publisher::<WrenchStamped>("wrench")?;
-    let mut feedback = Vec::new();
-    let mut command_subs = Vec::new();
-    for (i, d) in DOF_NAMES.iter().enumerate() {
-        feedback.push(if st.controlled[i] {
-            Some(shell.publisher_with::<DofFeedback>(&format!("{d}/feedback"), internal_qos())?)
-        } else {
-            None
-        });
-        if st.controlled[i] {
-            let sub = shell.subscription_with::<ThrusterCommand>(
-                &format!("{d}/thruster_command"),
-                internal_qos(),
-            )?;
-            command_subs.push((i, sub));
-        }
-    }
+    let (feedback, command_subs) = per_dof_topics(&mut shell, &st.controlled)?;
     shell.spawn_spinner()?;
     shell.info(&format!(
         "interfacing {} at {rate} Hz: odometry in, wrench out",
@@ -259,15 +307,8 @@ pub async fn run(args: Vec<String>) -> Result<()> {
             },
             _ = watchdog.tick() => {
                 if !st.stale && age.is_stale() {
-                    st.stale = true;
-                    st.stale_count += 1;
-                    st.applied = [0.0; 6];
-                    st.pending = None;
-                    for e in &mut st.estimators {
-                        e.reset();
-                    }
-                    let step = st.last.map_or(0, |(k, _)| k + 1);
-                    let _ = wrench_pub.publish(wrench(stamp::header(step, rate, &st.params.wrench_frame), &st.applied)).await;
+                    let zero = st.go_stale(rate);
+                    let _ = wrench_pub.publish(zero).await;
                     shell.warn(&format!(
                         "odometry stale for {:?}: zero wrench (watchdog trips: {})",
                         age.timeout(),
@@ -276,18 +317,9 @@ pub async fn run(args: Vec<String>) -> Result<()> {
                 }
             }
             _ = diagnostics_tick.tick() => {
-                let (level, message) = if st.stale {
-                    (DiagnosticStatus::ERROR, "odometry stale: zero wrench")
-                } else {
-                    (DiagnosticStatus::OK, "running")
-                };
                 let stamp = stamp::header(st.last.map_or(0, |(k, _)| k), rate, "").stamp;
-                diagnostics.publish(&shell, stamp, level, message, &[
-                    ("watchdog_trips", st.stale_count.to_string()),
-                    ("incomplete_steps", st.incomplete.to_string()),
-                    ("odometry_gaps", st.gaps.to_string()),
-                    ("rejected_inputs", shell.rejected().to_string()),
-                ]).await;
+                let (level, message, values) = st.status(shell.rejected());
+                diagnostics.publish(&shell, stamp, level, message, &values).await;
             }
         }
     }

@@ -1,0 +1,559 @@
+//! One run of the suite: its processes started, the launcher's loop over what its observer
+//! receives (faults fired, processes supervised, the end of the run found), and the report.
+
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+use std::pin::pin;
+use std::time::Duration;
+
+use anyhow::{bail, Context as _, Result};
+use futures::stream::{select_all, StreamExt};
+use tokio::time::Instant;
+use uvss_core::param_file::RunMode;
+use uvss_msgs::TuningState;
+use uvss_msgs::{DiagnosticArray, Header, Log, Odometry, Pose, PoseStamped};
+
+use super::observer::Observer;
+use super::progress::Progress;
+use super::supervision::{inject, stop, Supervision};
+use super::{
+    cpu_seconds, members, respawn_plan, rss_bytes, spawn, Fault, LaunchOptions, LaunchReport,
+    Process,
+};
+use crate::fault_schedule::FaultSchedule;
+use crate::layout;
+use crate::shell::{self, Diagnostics};
+
+/// The suite's running processes.
+pub(super) struct Suite {
+    processes: Vec<Process>,
+    /// Where the plant writes its summary when it has run its duration.
+    stats: PathBuf,
+    node_count: usize,
+    started: Instant,
+    /// CPU seconds of the processes when they had started.
+    cpu_at_start: f64,
+}
+
+impl Suite {
+    /// Every process of the layout, started: the `observed` DOFs' controllers publish their
+    /// tuning states; `external` is the external vehicle's set-up, if it is one.
+    pub fn start(
+        opts: &LaunchOptions,
+        observed: &[bool; 6],
+        external: Option<([bool; 6], bool)>,
+    ) -> Result<Self> {
+        let stats =
+            std::env::temp_dir().join(format!("uvss-plant-stats-{}.json", std::process::id()));
+        let _ = std::fs::remove_file(&stats);
+        // With respawn, velocity controllers keep their C in a state directory fresh for this run.
+        let state_dir = opts.respawn.then(|| {
+            opts.log_dir
+                .clone()
+                .unwrap_or_else(std::env::temp_dir)
+                .join(format!("state-{}", std::process::id()))
+        });
+        if let Some(dir) = &state_dir {
+            let _ = std::fs::remove_dir_all(dir);
+            std::fs::create_dir_all(dir)
+                .with_context(|| format!("cannot create the state directory {}", dir.display()))?;
+        }
+        let plans = layout::plan(
+            opts.layout,
+            members(opts, observed, &stats, state_dir.as_deref(), external),
+        );
+        let node_count = plans.iter().map(|p| p.members.len()).sum();
+        let processes: Vec<Process> = plans
+            .iter()
+            .map(|p| spawn(opts, p))
+            .collect::<Result<_>>()?;
+        let started = Instant::now();
+        let cpu_at_start = Self::cpu_seconds(&processes);
+        Ok(Self {
+            processes,
+            stats,
+            node_count,
+            started,
+            cpu_at_start,
+        })
+    }
+
+    fn cpu_seconds(processes: &[Process]) -> f64 {
+        processes
+            .iter()
+            .filter_map(|p| p.child.id())
+            .filter_map(cpu_seconds)
+            .sum()
+    }
+
+    fn elapsed_s(&self) -> f64 {
+        self.started.elapsed().as_secs_f64()
+    }
+}
+
+/// What the launcher keeps track of while the suite runs.
+pub(super) struct Run<'a> {
+    opts: &'a LaunchOptions,
+    report: LaunchReport,
+    faults: FaultSchedule,
+    supervision: Supervision,
+    progress: Progress,
+    /// An unbounded run keeps a window of what it observed, not all of it.
+    caps: Caps,
+    realtime: bool,
+    external: bool,
+    until_stopped: bool,
+    /// Realtime, no respawn: when the plant died, the run still lasts until then.
+    plant_dead_until: Option<Instant>,
+    goal_pending: Option<[f64; 4]>,
+    cmd_pending: VecDeque<(f64, [f64; 6])>,
+    failure: Option<String>,
+    plant_done: bool,
+    /// The newest sim time the odometry showed (when the launcher reads it).
+    sim_s: Option<f64>,
+    /// Once the plant is done: until when the observer waits for the last tuning states, and
+    /// the stamp of the plant's last step (from its summary, read until read whole).
+    drain_until: Option<Instant>,
+    last_ns: Option<u64>,
+    newest_tuning_ns: [Option<u64>; 6],
+}
+
+impl<'a> Run<'a> {
+    pub fn new(
+        opts: &'a LaunchOptions,
+        external: bool,
+        observer: &Observer,
+        suite: &Suite,
+    ) -> Self {
+        let rate_hz = observer.shell.suite.control_rate_hz;
+        let until_stopped = opts.duration_s.is_infinite();
+        Self {
+            opts,
+            report: LaunchReport::default(),
+            faults: FaultSchedule::new(&opts.faults),
+            supervision: Supervision::default(),
+            progress: Progress::new(opts.progress, rate_hz),
+            caps: Caps::new(until_stopped, rate_hz, suite.node_count),
+            realtime: opts.run_mode == Some(RunMode::Realtime),
+            external,
+            until_stopped,
+            plant_dead_until: None,
+            goal_pending: opts.goal,
+            cmd_pending: opts.cmd_vel.iter().copied().collect(),
+            failure: None,
+            plant_done: false,
+            sim_s: None,
+            drain_until: None,
+            last_ns: None,
+            newest_tuning_ns: [None; 6],
+        }
+    }
+
+    /// Run until the plant is done and the last tuning states are in, a signal, or a failure.
+    pub async fn until_done(&mut self, observer: &Observer, suite: &mut Suite) {
+        let mut tuning = pin!(select_all(observer.tuning.iter().map(|(i, s)| {
+            let i = *i;
+            s.async_stream().map(move |r| (i, r)).boxed_local()
+        })));
+        let mut rosout = pin!(observer.rosout.async_stream());
+        let mut odometry: shell::SubStream<'_, Odometry> = match &observer.odometry {
+            Some(s) => Box::pin(s.async_stream()),
+            None => Box::pin(futures::stream::pending()),
+        };
+        let mut diagnostics = pin!(observer.diagnostics.async_stream());
+        let mut shutdown = pin!(shell::shutdown_signal());
+        // One timer for the whole run: a sleep made anew in every turn of the loop would never
+        // fire while messages keep arriving.
+        let mut housekeeping = tokio::time::interval(Duration::from_millis(200));
+        housekeeping.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+        // The plant's end is looked for more often: the 200 ms tick made every run end about
+        // 100 ms late (a tenth of `uvss demo`).
+        let mut done_check = tokio::time::interval(Duration::from_millis(20));
+        done_check.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+        let mut summary_tick = Diagnostics::interval();
+        loop {
+            self.supervision
+                .publish_pending(&observer.status, &observer.shell)
+                .await;
+            let plant_dead = self.plant_dead_until;
+            tokio::select! {
+                _ = summary_tick.tick() => self.publish_summary(observer, suite).await,
+                _ = &mut shutdown => {
+                    if !self.until_stopped {
+                        self.failure = Some("interrupted".into());
+                    }
+                    break;
+                }
+                _ = tokio::time::sleep_until(plant_dead.unwrap_or_else(Instant::now)), if plant_dead.is_some() => break,
+                Some((i, r)) = tuning.next() => {
+                    if let Ok((m, _)) = r {
+                        self.on_tuning_state(i, m);
+                    }
+                }
+                Some(Ok((m, _))) = diagnostics.next() => self.on_diagnostics(m, observer, suite),
+                Some(r) = rosout.next() => {
+                    if let Ok((m, _)) = r {
+                        self.on_log(m, suite);
+                    }
+                }
+                Some(r) = odometry.next() => {
+                    if let Ok((m, _)) = r {
+                        self.on_odometry(m, observer, suite).await;
+                    }
+                }
+                _ = housekeeping.tick() => {
+                    self.supervise(suite);
+                    if self.failure.is_some() {
+                        break;
+                    }
+                }
+                _ = done_check.tick() => {
+                    if self.drained(observer, suite) {
+                        break;
+                    }
+                }
+            }
+        }
+    }
+
+    async fn publish_summary(&mut self, observer: &Observer, suite: &Suite) {
+        let (level, message) = self.supervision.summary(suite.node_count);
+        let values = self.supervision.values();
+        observer
+            .status
+            .publish(
+                &observer.shell,
+                crate::stamp::wall(),
+                level,
+                &message,
+                &values,
+            )
+            .await;
+        self.progress.show();
+    }
+
+    fn on_tuning_state(&mut self, dof: usize, m: TuningState) {
+        let stamp = Some(m.header.stamp.nanos());
+        self.newest_tuning_ns[dof] = self.newest_tuning_ns[dof].max(stamp);
+        self.report.tuning[dof].push(m);
+        self.report.tuning_received[dof] += 1;
+        keep_newest(&mut self.report.tuning[dof], self.caps.tuning);
+    }
+
+    fn fire(&mut self, faults: Vec<Fault>, suite: &Suite) {
+        for f in faults {
+            inject(
+                &f,
+                &suite.processes,
+                &mut self.supervision,
+                &mut self.report.events,
+                &mut self.failure,
+            );
+        }
+    }
+
+    fn on_diagnostics(&mut self, m: DiagnosticArray, observer: &Observer, suite: &Suite) {
+        let namespace = observer.shell.resolver.namespace();
+        for s in &m.status {
+            if let Some((step, missed)) = plant_progress(s, namespace) {
+                self.progress.plant = Some((step, missed, suite.elapsed_s()));
+            }
+        }
+        for s in &m.status {
+            let due = self.faults.diagnosed(&s.name, &s.message);
+            self.fire(due, suite);
+        }
+        self.report.diagnostics.extend(m.status);
+        keep_newest(&mut self.report.diagnostics, self.caps.diagnostics);
+    }
+
+    fn on_log(&mut self, m: Log, suite: &Suite) {
+        let due = self.faults.logged(&m.name, &m.msg);
+        self.fire(due, suite);
+        self.report.rosout.push((m.name, m.level, m.msg));
+        keep_newest(&mut self.report.rosout, self.caps.rosout);
+    }
+
+    async fn on_odometry(&mut self, m: Odometry, observer: &Observer, suite: &Suite) {
+        let t = m.header.stamp.seconds();
+        self.sim_s = Some(t);
+        if self.external && t >= self.opts.duration_s && !self.plant_done {
+            // The vehicle's sim time is the run's: done at its duration.
+            self.plant_done = true;
+            self.last_ns = Some(m.header.stamp.nanos());
+        }
+        let due = self.faults.at_sim_time(t);
+        self.fire(due, suite);
+        self.send_commands(&m, observer).await;
+        if self.opts.observe && stamp_ms(&m).is_multiple_of(10) {
+            self.report.odometry.push(m);
+            keep_newest(&mut self.report.odometry, self.caps.odometry);
+        }
+    }
+
+    /// The goal pose once the suite runs, and each `cmd_vel` twist once its time has come.
+    async fn send_commands(&mut self, m: &Odometry, observer: &Observer) {
+        let ready = stamp_ms(m) >= 100 && observer.goal.readers() > 0;
+        if let Some(g) = self.goal_pending.filter(|_| ready) {
+            self.goal_pending = None;
+            let (s, c) = (0.5 * g[3]).sin_cos();
+            let pose = Pose {
+                position: uvss_msgs::Point {
+                    x: g[0],
+                    y: g[1],
+                    z: g[2],
+                },
+                orientation: uvss_msgs::Quaternion {
+                    x: 0.0,
+                    y: 0.0,
+                    z: s,
+                    w: c,
+                },
+            };
+            let header = Header {
+                stamp: m.header.stamp,
+                frame_id: "odom".into(),
+            };
+            let _ = observer.goal.publish(PoseStamped { header, pose }).await;
+        }
+        while let Some((at, v)) = self.cmd_pending.front().copied() {
+            if m.header.stamp.seconds() < at || observer.cmd_vel.readers() == 0 {
+                break;
+            }
+            self.cmd_pending.pop_front();
+            let twist = crate::node_util::array_twist(&v);
+            let _ = observer.cmd_vel.publish(twist).await;
+        }
+    }
+
+    /// The suite's memory, and each process that ended: the plant done, or a death reported,
+    /// and with `--respawn` the process started again.
+    fn supervise(&mut self, suite: &mut Suite) {
+        let rss: u64 = suite
+            .processes
+            .iter()
+            .filter_map(|p| p.child.id())
+            .map(rss_bytes)
+            .sum();
+        self.report.peak_rss_bytes = self.report.peak_rss_bytes.max(rss);
+        self.report.rss_samples.push((suite.elapsed_s(), rss));
+        keep_newest(&mut self.report.rss_samples, self.caps.rss);
+        let at = suite.elapsed_s();
+        for p in suite.processes.iter_mut() {
+            // (A dead process stays dead: report it once.)
+            if self.supervision.dead.contains(&p.plan.name) {
+                continue;
+            }
+            let Ok(Some(status)) = p.child.try_wait() else {
+                continue;
+            };
+            let plant_only = p.plan.members.iter().all(|m| m.kind == "plant_simulator");
+            if status.success() && plant_only {
+                self.plant_done = true;
+                self.supervision.dead.insert(p.plan.name.clone());
+                continue;
+            }
+            self.supervision
+                .died(&mut self.report.events, at, &p.plan.name, status);
+            if !self.realtime {
+                // Lockstep cannot go on without it.
+                self.failure
+                    .get_or_insert(format!("{} died: {status}", p.plan.name));
+            } else if self.opts.respawn {
+                let plan =
+                    respawn_plan(&p.plan, self.opts.duration_s, at, self.sim_s.unwrap_or(at));
+                match spawn(self.opts, &plan) {
+                    Ok(again) => {
+                        *p = again;
+                        self.supervision
+                            .respawned(&mut self.report.events, at, &p.plan.name);
+                    }
+                    Err(e) => self.failure = Some(format!("cannot respawn {}: {e:#}", p.plan.name)),
+                }
+            } else {
+                // The rest keep running (their watchdogs see it) until the run's end.
+                self.supervision.dead.insert(p.plan.name.clone());
+                if p.plan.has("plant_simulator") {
+                    let left = Duration::from_secs_f64(self.opts.duration_s.min(1e6) + 2.0);
+                    self.plant_dead_until = Some(suite.started + left);
+                }
+            }
+        }
+    }
+
+    /// True once the plant is done and every observed controller's tuning state of its last
+    /// step is in (a reliable sample lost on the way waits for its writer's next heartbeat), or
+    /// a bounded wait has passed (a controller may be dead or stopped).
+    fn drained(&mut self, observer: &Observer, suite: &Suite) -> bool {
+        // The plant writes its summary when it has run its duration.
+        self.plant_done |= suite.stats.exists();
+        if !self.plant_done {
+            return false;
+        }
+        let deadline = *self
+            .drain_until
+            .get_or_insert_with(|| Instant::now() + TUNING_DRAIN);
+        self.last_ns = self.last_ns.or_else(|| plant_final_ns(&suite.stats));
+        let newest = &self.newest_tuning_ns;
+        let all_in = self.last_ns.is_some_and(|last| {
+            observer
+                .tuning
+                .iter()
+                .all(|(i, _)| newest[*i].is_some_and(|n| n >= last))
+        });
+        all_in || Instant::now() >= deadline
+    }
+
+    /// Stop the suite and report: what was observed, the CPU used, what each process
+    /// published, and the plant's summary; an error if the run failed.
+    pub async fn finish(mut self, observer: &Observer, mut suite: Suite) -> Result<LaunchReport> {
+        self.progress.finish();
+        self.supervision
+            .publish_pending(&observer.status, &observer.shell)
+            .await;
+        let wall = suite.elapsed_s();
+        let cpu = Suite::cpu_seconds(&suite.processes);
+        let mut report = self.report;
+        let mut failure = self.failure;
+        report.cpu_share = Some((cpu - suite.cpu_at_start) / wall);
+        report.recorder_cpu_share = suite
+            .processes
+            .iter()
+            .find(|p| p.plan.members.len() == 1 && p.plan.has("recorder"))
+            .and_then(|p| p.child.id())
+            .and_then(cpu_seconds)
+            .map(|c| c / wall);
+        if let Some(f) = self.faults.unfired().next() {
+            failure.get_or_insert(format!(
+                "fault never fired ({}): {:?} {}",
+                f.when, f.signal, f.node
+            ));
+        }
+        stop(&mut suite.processes, &mut failure).await;
+        if let Some(dir) = &self.opts.log_dir {
+            let names = suite.processes.iter().map(|p| p.plan.name.as_str());
+            report.published = published_counts(dir, names);
+        }
+        // The launcher's own publications (its /diagnostics, cmd_vel, goal_pose) count too.
+        for (topic, n) in observer.shell.published_counts() {
+            *report.published.entry(topic).or_insert(0) += n;
+        }
+        report.plant_stats = std::fs::read_to_string(&suite.stats).ok();
+        let _ = std::fs::remove_file(&suite.stats);
+        for t in report.tuning.iter_mut() {
+            t.sort_by_key(|m| m.header.stamp.nanos());
+            t.dedup_by_key(|m| m.header.stamp.nanos());
+        }
+        if let Some(f) = failure {
+            bail!(
+                "{f}{}",
+                self.opts
+                    .log_dir
+                    .as_ref()
+                    .map(|d| format!(" (node logs in {})", d.display()))
+                    .unwrap_or_default()
+            );
+        }
+        Ok(report)
+    }
+}
+
+/// The plant's progress from its `/diagnostics`: step and missed steps.
+fn plant_progress(status: &uvss_msgs::DiagnosticStatus, namespace: &str) -> Option<(u64, u64)> {
+    if status.name != format!("{}/plant_simulator", namespace.trim_end_matches('/')) {
+        return None;
+    }
+    let value = |k: &str| {
+        status
+            .values
+            .iter()
+            .find(|v| v.key == k)
+            .and_then(|v| v.value.parse::<u64>().ok())
+    };
+    Some((value("step")?, value("missed_steps")?))
+}
+
+/// Keep at most `cap` of the newest entries of `v` (an unbounded run keeps a window).
+fn keep_newest<T>(v: &mut Vec<T>, cap: usize) {
+    if v.len() > cap {
+        v.drain(..v.len() - cap / 2);
+    }
+}
+
+/// After the plant is done, how long the observer waits at most for the controllers' last
+/// tuning states.
+const TUNING_DRAIN: Duration = Duration::from_secs(3);
+
+/// The sim time of the plant's last step, from the summary it writes when done, ns.
+fn plant_final_ns(stats: &std::path::Path) -> Option<u64> {
+    let text = std::fs::read_to_string(stats).ok()?;
+    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+    let s = v.get("sim_seconds")?.as_f64()?;
+    // Stamps are whole nanoseconds of k / rate; the summary prints six decimals.
+    Some((s * 1e9 - 1e3).max(0.0) as u64)
+}
+
+/// How much of each observed series an unbounded run keeps: its last two minutes.
+const WINDOW_S: f64 = 120.0;
+
+/// The most entries of each observed series the launcher keeps (a window of [`WINDOW_S`] at
+/// each series' rate, in an unbounded run; everything otherwise). One count for all series
+/// kept twenty minutes of odometry (stored every 10 ms) and hours of diagnostics: the launcher
+/// grew by 5 MB a minute after its first two.
+struct Caps {
+    tuning: usize,
+    odometry: usize,
+    diagnostics: usize,
+    rosout: usize,
+    rss: usize,
+}
+
+impl Caps {
+    fn new(until_stopped: bool, control_rate_hz: f64, nodes: usize) -> Self {
+        let window = |hz: f64| (WINDOW_S * hz).ceil() as usize;
+        if !until_stopped {
+            return Self {
+                tuning: usize::MAX,
+                odometry: usize::MAX,
+                diagnostics: usize::MAX,
+                rosout: usize::MAX,
+                rss: usize::MAX,
+            };
+        }
+        let diagnostics_hz = 1.0 / shell::DIAGNOSTICS_PERIOD.as_secs_f64();
+        Self {
+            tuning: window(control_rate_hz),
+            odometry: window(100.0), // every 10 ms of sim time
+            // A status per node and the launcher's summary per period.
+            diagnostics: window(diagnostics_hz * (nodes + 1) as f64),
+            rosout: 10_000,   // log lines: no rate; the newest ten thousand
+            rss: window(5.0), // the 200 ms housekeeping tick
+        }
+    }
+}
+
+/// The `published: topic=N …` lines of the logs of this run's processes (`NAME.log` in `dir`),
+/// summed per topic. Only theirs: a log directory used before by another layout holds logs of
+/// processes this run did not start (`uvss demo` after a split run counted 1,265,595 published
+/// messages, 170,070 of them its own).
+pub(super) fn published_counts<'a>(
+    dir: &Path,
+    processes: impl Iterator<Item = &'a str>,
+) -> std::collections::BTreeMap<String, u64> {
+    let mut out = std::collections::BTreeMap::new();
+    for name in processes {
+        let Ok(text) = std::fs::read_to_string(dir.join(format!("{name}.log"))) else {
+            continue;
+        };
+        for line in text.lines().filter_map(|l| l.strip_prefix("published: ")) {
+            for (topic, n) in line.split_whitespace().filter_map(|w| w.rsplit_once('=')) {
+                *out.entry(topic.to_string()).or_insert(0) += n.parse::<u64>().unwrap_or(0);
+            }
+        }
+    }
+    out
+}
+
+fn stamp_ms(m: &Odometry) -> u64 {
+    m.header.stamp.nanos() / 1_000_000
+}
