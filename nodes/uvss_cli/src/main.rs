@@ -575,8 +575,11 @@ fn step_rows(report: &LaunchReport, duration_s: f64) -> Vec<serde_json::Value> {
     let mut rows = Vec::new();
     for (i, dof) in DOF_NAMES.iter().enumerate() {
         let samples = report.samples(i);
+        let cut = report.window_cut(i);
         for m in split_steps(&samples)
             .into_iter()
+            // The first of a cut window is no setpoint change: nothing to measure there.
+            .filter(|s| !(cut && std::ptr::eq(s.as_ptr(), samples.as_ptr())))
             .filter_map(|s| step_metrics(s, (duration_s / 3.0).min(2.0)))
         {
             rows.push(serde_json::json!({
@@ -649,13 +652,17 @@ fn print_tables(report: &LaunchReport, rows: &[serde_json::Value], recording: &s
         );
     }
     if !recording.is_null() {
+        // A recorder in a container shares its process's CPU figure: none of its own.
+        let cpu = recording["recorder_cpu_share"].as_f64().map_or_else(
+            || "the recorder in a container".to_string(),
+            |c| format!("recorder CPU {:.1} % of one core", 100.0 * c),
+        );
         println!(
-            "recording: {} of {} published messages in {}; topics short: {}; recorder CPU {:.1} % of one core",
+            "recording: {} of {} published messages in {}; topics short: {}; {cpu}",
             recording["recorded"],
             recording["published"],
             recording["bag"].as_str().unwrap_or(""),
             recording["topics_short"].as_array().map_or(0, Vec::len),
-            100.0 * recording["recorder_cpu_share"].as_f64().unwrap_or(f64::NAN)
         );
     }
     if let Some(stats) = &report.plant_stats {

@@ -191,6 +191,15 @@ impl LaunchReport {
     pub fn samples(&self, dof: usize) -> Vec<Sample> {
         uvss_bag::analyze::samples(&self.tuning[dof])
     }
+
+    /// Whether the launcher let go of the first tuning states of `dof` (a run until stopped
+    /// keeps a window): the first one kept is then where the window begins, not a setpoint
+    /// change, and a step seen to start there was not measured from its start.
+    pub fn window_cut(&self, dof: usize) -> bool {
+        let kept = &self.tuning[dof];
+        kept.first().is_some_and(|m| m.header.stamp.nanos() > 0)
+            && self.tuning_received[dof] > kept.len() as u64
+    }
 }
 
 /// A running process of the layout.
@@ -646,6 +655,26 @@ mod tests {
             plan(&["velocity_controller"]).members[0].own
         );
         assert_eq!(again.members[1].own.last().unwrap(), "7");
+    }
+
+    #[test]
+    fn a_window_that_lost_the_runs_start_is_cut() {
+        let state = |k: u64| uvss_msgs::TuningState {
+            header: crate::stamp::header(k, 1000.0, "base_link"),
+            ..Default::default()
+        };
+        let mut report = super::LaunchReport::default();
+        report.tuning[0] = (0..10).map(state).collect();
+        report.tuning_received[0] = 10;
+        assert!(!report.window_cut(0), "everything kept");
+        report.tuning[0].drain(..4);
+        assert!(report.window_cut(0), "the first four let go");
+        report.tuning[1] = (0..10).map(state).collect();
+        report.tuning_received[1] = 12;
+        assert!(
+            !report.window_cut(1),
+            "repeats deduplicated, the start kept"
+        );
     }
 
     #[test]
