@@ -223,34 +223,36 @@ async fn on_command(
     }
 }
 
-/// The feedback publisher of each DOF (`None` for those not controlled) and the thruster
-/// command subscriptions of the controlled ones, each with its DOF's index.
-#[allow(clippy::type_complexity)]
-fn per_dof_topics(
-    shell: &mut Shell,
-    controlled: &[bool; 6],
-) -> Result<(
-    Vec<Option<Counted<DofFeedback>>>,
-    Vec<(usize, Sub<ThrusterCommand>)>,
-)> {
-    let mut feedback = Vec::new();
-    let mut commands = Vec::new();
-    for (i, d) in DOF_NAMES.iter().enumerate() {
-        if !controlled[i] {
-            feedback.push(None);
-            continue;
+/// The per-DOF topics of the interface.
+struct DofTopics {
+    /// The feedback publisher of each DOF; `None` for those not controlled.
+    feedback: Vec<Option<Counted<DofFeedback>>>,
+    /// The thruster command subscriptions of the controlled DOFs, each with its DOF's index.
+    commands: Vec<(usize, Sub<ThrusterCommand>)>,
+}
+
+impl DofTopics {
+    fn open(shell: &mut Shell, controlled: &[bool; 6]) -> Result<Self> {
+        let mut topics = Self {
+            feedback: Vec::new(),
+            commands: Vec::new(),
+        };
+        for (i, d) in DOF_NAMES.iter().enumerate() {
+            if !controlled[i] {
+                topics.feedback.push(None);
+                continue;
+            }
+            topics.feedback.push(Some(
+                shell.publisher_with::<DofFeedback>(&format!("{d}/feedback"), internal_qos())?,
+            ));
+            let sub = shell.subscription_with::<ThrusterCommand>(
+                &format!("{d}/thruster_command"),
+                internal_qos(),
+            )?;
+            topics.commands.push((i, sub));
         }
-        feedback.push(Some(shell.publisher_with::<DofFeedback>(
-            &format!("{d}/feedback"),
-            internal_qos(),
-        )?));
-        let sub = shell.subscription_with::<ThrusterCommand>(
-            &format!("{d}/thruster_command"),
-            internal_qos(),
-        )?;
-        commands.push((i, sub));
+        Ok(topics)
     }
-    Ok((feedback, commands))
 }
 
 /// Run the node with its command line `args` (program name left out) until shut down.
@@ -265,7 +267,10 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     let rate = shell.suite.control_rate_hz;
     let odometry_sub = shell.subscription::<Odometry>("odometry")?;
     let wrench_pub = shell.publisher::<WrenchStamped>("wrench")?;
-    let (feedback, command_subs) = per_dof_topics(&mut shell, &st.controlled)?;
+    let DofTopics {
+        feedback,
+        commands: command_subs,
+    } = DofTopics::open(&mut shell, &st.controlled)?;
     shell.spawn_spinner()?;
     shell.info(&format!(
         "interfacing {} at {rate} Hz: odometry in, wrench out",
