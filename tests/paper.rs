@@ -5,10 +5,11 @@
 #![allow(clippy::unwrap_used)] // test helpers: a failed unwrap is a failed test
 
 use uvss_cli::{paper_sets, run_paper, PaperRow};
+use uvss_core::sim::sensing::Sensing;
 
 fn rows() -> Vec<PaperRow> {
     let sets = paper_sets(None, None).unwrap();
-    run_paper(&sets, 1000.0, &mut || {})
+    run_paper(&sets, 1000.0, &Sensing::default(), &mut || {})
         .unwrap()
         .iter()
         .map(PaperRow::from)
@@ -48,7 +49,7 @@ fn ideal_thrusters_meet_the_paper_bounds() {
 #[test]
 fn ideal_thrusters_error_after_three_seconds_is_under_a_thousandth_of_the_step() {
     let sets = paper_sets(None, None).unwrap();
-    for run in run_paper(&sets, 1000.0, &mut || {}).unwrap() {
+    for run in run_paper(&sets, 1000.0, &Sensing::default(), &mut || {}).unwrap() {
         if run.case.thruster.name() == "ideal" {
             assert!(
                 run.metrics.tail_error < 0.001,

@@ -16,6 +16,7 @@ use uvss_core::nalgebra::Vector6;
 use uvss_core::param_file::ParamFile;
 use uvss_core::presets::{paper, DragLaw, PaperVehicle, VehicleSet};
 use uvss_core::sim::paper::{run_case, PaperCase, PaperRun, ThrusterCase};
+use uvss_core::sim::sensing::Sensing;
 
 /// One row of the paper table, as `--json` prints it.
 #[derive(Debug, Clone, Serialize, PartialEq)]
@@ -81,23 +82,30 @@ pub fn paper_sets(light: Option<&Path>, heavy: Option<&Path>) -> Result<[Vehicle
     ])
 }
 
-/// Run every case of the paper table at `rate_hz`, calling `done` after each (progress).
+/// Run every case of the paper table with odometry at `rate_hz` measured as `sensing` says,
+/// calling `done` after each (progress). Both vehicles' multirate predictors are modelled on the
+/// light vehicle's description, as both run on its gains: what the heavy one is, the
+/// controller has to find out.
 pub fn run_paper(
     sets: &[VehicleSet; 2],
     rate_hz: f64,
+    sensing: &Sensing,
     done: &mut dyn FnMut(),
 ) -> Result<Vec<PaperRun>> {
     let mut runs = Vec::new();
     for case in PaperCase::all() {
-        let base = &sets[match case.vehicle {
-            PaperVehicle::Light => 0,
-            PaperVehicle::Heavy => 1,
-        }];
-        let set = match case.drag {
-            DragLaw::Quadratic => base.clone(),
-            DragLaw::Linear => with_linear_drag(base),
+        let by_drag = |set: &VehicleSet| match case.drag {
+            DragLaw::Quadratic => set.clone(),
+            DragLaw::Linear => with_linear_drag(set),
         };
-        runs.push(run_case(case, &set, rate_hz)?);
+        let set = by_drag(
+            &sets[match case.vehicle {
+                PaperVehicle::Light => 0,
+                PaperVehicle::Heavy => 1,
+            }],
+        );
+        let sensing = sensing.described_by(&by_drag(&sets[0]), 0);
+        runs.push(run_case(case, &set, rate_hz, &sensing)?);
         done();
     }
     Ok(runs)

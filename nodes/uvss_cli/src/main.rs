@@ -14,6 +14,7 @@ use uvss_core::plant::DOF_NAMES;
 use uvss_core::presets::{by_name, PRESET_NAMES};
 use uvss_core::sim::metrics::{split_steps, step_metrics};
 use uvss_core::sim::paper::PaperCase;
+use uvss_core::sim::sensing::{ImuModel, LawKind, Sensing};
 use uvss_nodes::launch::{launch, sibling_bin_dir, LaunchOptions, LaunchReport, Thrusters};
 
 #[derive(Parser)]
@@ -25,6 +26,64 @@ use uvss_nodes::launch::{launch, sibling_bin_dir, LaunchOptions, LaunchReport, T
 struct Cli {
     #[command(subcommand)]
     command: Command,
+}
+
+/// How `uvss paper` measures the plant.
+#[derive(clap::Args)]
+struct SensingArgs {
+    /// The velocity law: `multirate` runs it at 1 kHz on a model between measurements,
+    /// `plain` once per control message.
+    #[arg(long, default_value = "multirate", value_parser = ["multirate", "plain"])]
+    law: String,
+    /// σ of the measured velocity, m/s (seeded Gaussian noise).
+    #[arg(long, default_value_t = 0.0)]
+    odometry_noise: f64,
+    /// An IMU measuring the acceleration at this rate, Hz; the control messages are then its.
+    #[arg(long)]
+    imu_rate: Option<f64>,
+    /// σ of the IMU's acceleration, m/s².
+    #[arg(long, default_value_t = 0.0)]
+    imu_noise: f64,
+    /// Seed of the noise.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+}
+
+impl SensingArgs {
+    fn sensing(&self) -> Result<Sensing> {
+        let sensing = Sensing {
+            velocity_noise: self.odometry_noise,
+            imu: self.imu_rate.map(|rate_hz| ImuModel {
+                rate_hz,
+                acceleration_noise: self.imu_noise,
+            }),
+            law: if self.law == "plain" {
+                LawKind::Plain
+            } else {
+                LawKind::Multirate
+            },
+            seed: self.seed,
+            ..Sensing::default()
+        };
+        sensing
+            .validate("")
+            .map_err(|e| anyhow::anyhow!("bad sensing option: {e}"))?;
+        Ok(sensing)
+    }
+}
+
+fn describe_sensing(s: &Sensing) -> String {
+    let mut text = String::new();
+    if s.velocity_noise > 0.0 {
+        text += &format!(" (σ_v {} m/s)", s.velocity_noise);
+    }
+    if let Some(imu) = &s.imu {
+        text += &format!(
+            ", IMU at {} Hz (σ_a {} m/s²)",
+            imu.rate_hz, imu.acceleration_noise
+        );
+    }
+    text
 }
 
 #[derive(Subcommand)]
@@ -46,6 +105,8 @@ enum Command {
         /// Parameter file for the heavy vehicle.
         #[arg(long)]
         heavy: Option<PathBuf>,
+        #[command(flatten)]
+        sensing: SensingArgs,
     },
     /// Benchmark: in-process control steps per second of the whole 6-DOF vehicle.
     Bench {
@@ -238,7 +299,15 @@ fn run(cli: Cli) -> Result<()> {
             json,
             light,
             heavy,
-        } => paper_cmd(&out, rate, json, light.as_deref(), heavy.as_deref())?,
+            sensing,
+        } => paper_cmd(
+            &out,
+            rate,
+            &sensing.sensing()?,
+            json,
+            light.as_deref(),
+            heavy.as_deref(),
+        )?,
         Command::Bench {
             steps,
             rate,
@@ -312,6 +381,7 @@ fn run(cli: Cli) -> Result<()> {
 fn paper_cmd(
     out: &Path,
     rate: f64,
+    sensing: &Sensing,
     json: bool,
     light: Option<&Path>,
     heavy: Option<&Path>,
@@ -322,7 +392,7 @@ fn paper_cmd(
     let sets = paper_sets(light, heavy)?;
     let start = std::time::Instant::now();
     let bar = uvss_cli::progress::bar(PaperCase::all().len() as u64, "paper cases");
-    let runs = run_paper(&sets, rate, &mut || bar.inc(1))?;
+    let runs = run_paper(&sets, rate, sensing, &mut || bar.inc(1))?;
     bar.finish_and_clear();
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     for r in &runs {
@@ -339,8 +409,10 @@ fn paper_cmd(
     } else {
         print!("{}", render_table(&rows));
         println!(
-            "{} runs at {rate} Hz in {:.2} s; CSV, PNG and SVG in {}",
+            "{} runs, odometry at {rate} Hz{}, {} law, in {:.2} s; CSV, PNG and SVG in {}",
             runs.len(),
+            describe_sensing(sensing),
+            sensing.law.name(),
             start.elapsed().as_secs_f64(),
             out.display()
         );

@@ -4,11 +4,15 @@
 pub mod allocation;
 pub mod estimate;
 pub mod mu_meter;
+pub mod multirate;
+pub mod predictor;
 pub mod relay;
 pub mod spatial;
 pub mod thruster;
 pub mod vss;
 
 pub use mu_meter::{MuMeter, Structure, SwitchTime};
+pub use multirate::{Measurement, MultirateController, MultirateOutput, MultirateParams};
+pub use predictor::{Prediction, Predictor, PredictorParams};
 pub use relay::Relay;
 pub use vss::{TuningPhase, VssController, VssInput, VssOutput, VssParams};

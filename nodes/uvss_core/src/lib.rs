@@ -5,7 +5,7 @@
 //! use uvss_core::control::{VssController, VssInput, VssParams};
 //! let mut controller = VssController::new(VssParams::default()).expect("valid parameters");
 //! let out = controller.step(
-//!     &VssInput { setpoint: -1.0, velocity: 0.0, acceleration: Some(0.0), thrust: 0.0 },
+//!     &VssInput { setpoint: -1.0, velocity: 0.0, acceleration: Some(0.0), thrust: 0.0, saturated: false },
 //!     0.001,
 //! );
 //! println!("u = {}, C = {}, mu = {}", out.u, out.c, out.mu);

@@ -30,7 +30,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::control::thruster::{ThrusterControlMode, ThrusterControlParams};
-use crate::control::VssParams;
+use crate::control::{PredictorParams, VssParams};
 use crate::plant::{Rotor, ThrustMapKind, ThrusterKind, ThrusterParams, VehicleParams};
 
 /// Target loop gain a = K_d·k_u1/(T_d·m), s⁻²: the paper's surge value.
@@ -66,6 +66,23 @@ pub struct VehicleSet {
     pub real_thrusters: [ThrusterParams; 6],
     /// Adaptive thruster controllers with the nominal (wrong) parameters.
     pub thruster_control: [ThrusterControlParams; 6],
+}
+
+impl VehicleSet {
+    /// The predictor of DOF `dof`'s multirate law, modelled on this description: its apparent
+    /// mass and drag, and the first-order thruster the law assumes.
+    pub fn predictor(&self, dof: usize) -> PredictorParams {
+        let one = self.vehicle.one_dof(dof);
+        let thruster = &self.ideal_thrusters[dof];
+        PredictorParams {
+            inertia: one.mass,
+            linear_drag: one.linear_damping,
+            quadratic_drag: one.quadratic_damping,
+            actuator_time_constant_s: thruster.t_d_s,
+            actuator_gain: thruster.k_d,
+            ..PredictorParams::default()
+        }
+    }
 }
 
 fn apparent(v: &VehicleParams) -> [f64; 6] {

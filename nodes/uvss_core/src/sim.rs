@@ -12,6 +12,7 @@ use crate::plant::ThrusterReading;
 pub mod experiment;
 pub mod metrics;
 pub mod paper;
+pub mod sensing;
 pub mod vehicle;
 
 /// What a thruster's sensors tell its controller.
@@ -52,6 +53,7 @@ impl DofChain {
                 velocity,
                 acceleration,
                 thrust: feedback.thrust,
+                saturated: false,
             },
             dt_s,
         );

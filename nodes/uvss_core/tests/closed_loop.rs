@@ -12,6 +12,7 @@ use uvss_core::presets::{adaptive_control, paper, real_thruster, DragLaw, PaperV
 use uvss_core::sim::experiment::DofExperiment;
 use uvss_core::sim::metrics::step_metrics;
 use uvss_core::sim::paper::{PaperCase, ThrusterCase};
+use uvss_core::sim::sensing::Sensing;
 use uvss_core::sim::vehicle::VehicleSim;
 
 /// Light vehicle, linear drag (b = d/m constant), ideal thruster, tuning off at slope `c`.
@@ -21,7 +22,11 @@ fn fixed_slope(c: f64, rate_hz: f64) -> DofExperiment {
         drag: DragLaw::Linear,
         thruster: ThrusterCase::Ideal,
     };
-    let mut exp = case.experiment(&paper(PaperVehicle::Light, DragLaw::Linear), rate_hz);
+    let mut exp = case.experiment(
+        &paper(PaperVehicle::Light, DragLaw::Linear),
+        rate_hz,
+        &Sensing::default(),
+    );
     exp.velocity.tuning_gain = 0.0;
     exp.velocity.c_initial = c;
     exp.velocity.delta_s = 1e-4;
@@ -105,7 +110,10 @@ fn pure_surge_on_the_six_dof_plant_is_the_one_dof_plant() {
         drag: DragLaw::Quadratic,
         thruster: ThrusterCase::Ideal,
     };
-    let one = case.experiment(&set, 1000.0).run().unwrap();
+    let one = case
+        .experiment(&set, 1000.0, &Sensing::default())
+        .run()
+        .unwrap();
     let setpoint = Vector6::new(-1.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     for (k, expected) in one.iter().enumerate().take(3000) {
         let VehicleState { velocity, pose } = sim.state();
@@ -277,7 +285,7 @@ fn halving_the_plant_step_changes_the_paper_metrics_by_less_than_half_a_percent(
             thruster: ThrusterCase::Ideal,
         };
         let set = case.default_set();
-        let mut a = case.experiment(&set, 1000.0);
+        let mut a = case.experiment(&set, 1000.0, &Sensing::default());
         let mut b = a.clone();
         a.plant_substeps = 4;
         b.plant_substeps = 8;
@@ -322,7 +330,7 @@ fn tuner_does_not_run_away_without_thruster_adaptation() {
                 drag: DragLaw::Quadratic,
                 thruster: ThrusterCase::Ideal,
             };
-            let mut exp = case.experiment(&case.default_set(), 1000.0);
+            let mut exp = case.experiment(&case.default_set(), 1000.0, &Sensing::default());
             exp.thruster.lag_s = lag_s;
             exp.thruster.k_d *= gain;
             let s = exp.run().unwrap();

@@ -184,6 +184,9 @@ pub struct VssInput {
     pub acceleration: Option<f64>,
     /// τ_d, thrust delivered by the thruster, as measured or estimated.
     pub thrust: f64,
+    /// The actuator sat at its limit (rated thrust, or an allocator's scale below 1): the
+    /// switching is not the law's, and C learns nothing from the cycles it falls in.
+    pub saturated: bool,
 }
 
 /// Where the tuner is within the current step.
@@ -225,6 +228,8 @@ pub struct VssOutput {
     pub thrust: f64,
     /// Sliding-mode losses since start.
     pub sliding_losses: u32,
+    /// Steps since start in which the actuator was saturated.
+    pub saturated_steps: u32,
 }
 
 impl VssOutput {
@@ -244,6 +249,9 @@ pub struct VssController {
     previous: Option<Previous>,
     step: StepState,
     sliding_losses: u32,
+    saturated_steps: u32,
+    /// The μ meter's cycle count when the actuator was last saturated.
+    saturated_in_cycle: Option<u32>,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -287,6 +295,8 @@ impl VssController {
                 min_error_at_s: 0.0,
             },
             sliding_losses: 0,
+            saturated_steps: 0,
+            saturated_in_cycle: None,
             params,
         }
     }
@@ -298,10 +308,19 @@ impl VssController {
     /// Replace the tunable parameters at run time; C and the cycle history are kept.
     pub fn set_params(&mut self, params: VssParams) -> Result<(), ParamError> {
         params.validate("")?;
-        self.relay.set_delta_s(params.delta_s);
+        self.relay
+            .set_delta_s(params.delta_s.max(self.relay.delta_s()));
         self.c = self.c.clamp(params.c_min, params.c_max);
         self.params = params;
         Ok(())
+    }
+
+    /// Widen the relay's band to at least `delta_s` (the noise of s the measurements bring);
+    /// the band is never narrower than the parameter Δs.
+    pub fn set_noise_band(&mut self, delta_s: f64) {
+        if delta_s.is_finite() {
+            self.relay.set_delta_s(self.params.delta_s.max(delta_s));
+        }
     }
 
     /// C, the current slope of the sliding line.
@@ -387,6 +406,10 @@ impl VssController {
             );
         }
 
+        if input.saturated {
+            self.saturated_steps += 1;
+            self.saturated_in_cycle = Some(self.meter.cycles());
+        }
         self.tune(e, t, dt_s);
 
         let u = self.params.k_u1 * e.abs() * f64::from(g) + self.params.k_u2 * input.thrust;
@@ -417,6 +440,7 @@ impl VssController {
             phase: self.step.phase,
             thrust: input.thrust,
             sliding_losses: self.sliding_losses,
+            saturated_steps: self.saturated_steps,
         }
     }
 
@@ -430,7 +454,7 @@ impl VssController {
         if st.initial_error == 0.0 || p.tuning_gain == 0.0 {
             return;
         }
-        let band = p.delta_s / self.c;
+        let band = self.relay.delta_s() / self.c;
         let overshoot = e * st.initial_error < 0.0 && e.abs() > band;
         if overshoot {
             self.c = (self.c * p.back_off_factor).clamp(p.c_min, p.c_max);
@@ -450,6 +474,13 @@ impl VssController {
         } else if st.sliding && t - st.min_error_at_s > p.stall_time_constants / self.c {
             st.phase = TuningPhase::SlidingLost;
             self.sliding_losses += 1;
+            return;
+        }
+        // μ over cycles in which the actuator saturated measures the actuator, not the line.
+        let clean = self
+            .saturated_in_cycle
+            .is_none_or(|c| self.meter.cycles() > c + p.mu_window_cycles);
+        if !clean {
             return;
         }
         if let Some(mu) = self

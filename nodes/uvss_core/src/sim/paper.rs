@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use super::experiment::DofExperiment;
 use super::metrics::{step_metrics, Sample, StepMetrics};
+use super::sensing::Sensing;
 use crate::control::thruster::{ThrusterControlMode, ThrusterControlParams};
 use crate::params::ParamError;
 use crate::presets::{paper, DragLaw, PaperVehicle, VehicleSet};
@@ -86,8 +87,13 @@ impl PaperCase {
     }
 
     /// The surge experiment of this case on `set` (which must be the matching paper vehicle,
-    /// possibly with user parameters).
-    pub fn experiment(&self, set: &VehicleSet, control_rate_hz: f64) -> DofExperiment {
+    /// possibly with user parameters), measured as `sensing` says.
+    pub fn experiment(
+        &self,
+        set: &VehicleSet,
+        control_rate_hz: f64,
+        sensing: &Sensing,
+    ) -> DofExperiment {
         let (thruster, thruster_control) = match self.thruster {
             ThrusterCase::Ideal => (
                 set.ideal_thrusters[0].clone(),
@@ -121,6 +127,7 @@ impl PaperCase {
             setpoint: -1.0,
             use_acceleration: true,
             disturbance: 0.0,
+            sensing: sensing.clone(),
         }
     }
 
@@ -143,8 +150,9 @@ pub fn run_case(
     case: PaperCase,
     set: &VehicleSet,
     control_rate_hz: f64,
+    sensing: &Sensing,
 ) -> Result<PaperRun, ParamError> {
-    let samples = case.experiment(set, control_rate_hz).run()?;
+    let samples = case.experiment(set, control_rate_hz, sensing).run()?;
     let metrics = step_metrics(&samples, 2.0).ok_or_else(|| ParamError::File {
         source_name: case.file_stem(),
         reason: "the run produced no step".into(),

@@ -229,6 +229,7 @@ impl Loop {
                 velocity: fb.velocity,
                 acceleration: Some(fb.acceleration),
                 thrust: fb.thrust,
+                saturated: false,
             };
             let out = self.controller.step(&input, steps as f64 / self.rate);
             let output = self.outputs(k, &input, &out);

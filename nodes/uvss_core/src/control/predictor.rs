@@ -1,0 +1,407 @@
+//! v and dv/dt of one DOF between measurements, from the model the law assumes, corrected by
+//! every measurement that comes in.
+//!
+//! The law needs s = ė + C·e at its own rate (`shared/design/self-tuning.md`, §7–8); a vehicle
+//! gives velocities at 2–50 Hz and, where it has an IMU, accelerations at 100–1000 Hz, both
+//! noisy. Between them the predictor runs the plant the law is designed for:
+//!
+//!   T_d·dτ/dt + τ = K_d·u            (the thruster, made first-order by its controller)
+//!   m·dv/dt + d₁·v + d₂·v|v| + f = τ  (the DOF; f a bias: buoyancy, a current, a tether)
+//!
+//! as a Kalman filter on x = (v, a). The model enters only through the change of a: over a
+//! sub-step h, m·Δa = Δτ − (d₁ + 2·d₂·|v|)·Δv, so a bias f and any slowly varying force cancel,
+//! and the error of m and d scales only what changes between two measurements. Where it is off,
+//! white jerk of density q covers it. A measured velocity (σ_v) or acceleration (σ_a) is an
+//! update; a measured thrust replaces the model's τ.
+//!
+//! m, d₁, d₂ and f are identified online from the corrected states by recursive least squares on
+//! τ = m·a + d₁·v + d₂·v|v| + f, starting from the description's values: the paper's heavy
+//! vehicle runs on the light vehicle's description (53 % off in m), and the self-tuning of C
+//! still has to find its slope. The covariance of the estimate is kept below its prior, so that
+//! forgetting without excitation (a held setpoint) cannot wind it up.
+
+use serde::{Deserialize, Serialize};
+
+use crate::params::{Checker, ParamError};
+
+/// The model and noise of one DOF's predictor.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PredictorParams {
+    /// m: apparent mass (added mass included), kg or kg·m², as the description gives it.
+    pub inertia: f64,
+    /// d₁: linear drag, N·s/m.
+    pub linear_drag: f64,
+    /// d₂: quadratic drag, N·s²/m².
+    pub quadratic_drag: f64,
+    /// T_d of the first-order thruster, s.
+    pub actuator_time_constant_s: f64,
+    /// K_d of the first-order thruster, N per control unit.
+    pub actuator_gain: f64,
+    /// σ_v of a measured velocity, m/s or rad/s.
+    pub velocity_noise: f64,
+    /// σ_a of a measured acceleration, m/s² or rad/s².
+    pub acceleration_noise: f64,
+    /// q: density of the jerk the model does not explain, (m/s³)²·s.
+    pub jerk_density: f64,
+    /// Identify m, d₁, d₂ and f online.
+    pub identify: bool,
+    /// σ of the identification's residual τ − (m·a + d₁·v + d₂·v|v| + f), N: how much one sample
+    /// moves the estimate. The acceleration is a regressor, so its noise times m belongs here
+    /// (about 10·m·σ_a; smaller makes the estimate follow the noise).
+    pub force_noise: f64,
+    /// Forgetting factor of the identification per measurement, in (0, 1].
+    pub forgetting: f64,
+}
+
+impl Default for PredictorParams {
+    /// The paper's light vehicle in surge, exact measurements.
+    fn default() -> Self {
+        Self {
+            inertia: 700.0,
+            linear_drag: 0.0,
+            quadratic_drag: 500.0,
+            actuator_time_constant_s: 0.1,
+            actuator_gain: 50.0,
+            velocity_noise: 1e-5,
+            acceleration_noise: 1e-4,
+            jerk_density: 1e-4,
+            identify: true,
+            force_noise: 1.0,
+            forgetting: 0.995,
+        }
+    }
+}
+
+impl PredictorParams {
+    pub fn validate(&self, prefix: &str) -> Result<(), ParamError> {
+        let c = Checker::new(prefix);
+        c.positive("inertia", self.inertia)?;
+        c.non_negative("linear_drag", self.linear_drag)?;
+        c.non_negative("quadratic_drag", self.quadratic_drag)?;
+        c.positive("actuator_time_constant_s", self.actuator_time_constant_s)?;
+        c.positive("actuator_gain", self.actuator_gain)?;
+        c.positive("velocity_noise", self.velocity_noise)?;
+        c.positive("acceleration_noise", self.acceleration_noise)?;
+        c.positive("jerk_density", self.jerk_density)?;
+        c.positive("force_noise", self.force_noise)?;
+        c.half_open("forgetting", self.forgetting, 0.0, 1.0)
+    }
+}
+
+/// The identified plant: θ = (m, d₁, d₂, f) and its covariance.
+#[derive(Debug, Clone, PartialEq)]
+struct Identification {
+    theta: [f64; 4],
+    p: [[f64; 4]; 4],
+    prior_trace: f64,
+    /// The description's values: the estimate is kept within a factor of four of them.
+    nominal: [f64; 3],
+}
+
+impl Identification {
+    fn new(params: &PredictorParams) -> Self {
+        let m = params.inertia;
+        // The drag's prior spread: the description's value, or what stops a DOF of this mass
+        // from 1 m/s in about a second where the description has none.
+        let d_scale = (params.linear_drag + params.quadratic_drag).max(0.5 * m);
+        let force = params.actuator_gain.max(d_scale);
+        let prior = [
+            (0.5 * m).powi(2),
+            (0.5 * d_scale).powi(2),
+            (0.5 * d_scale).powi(2),
+            (0.05 * force).powi(2),
+        ];
+        let mut p = [[0.0; 4]; 4];
+        for (i, row) in p.iter_mut().enumerate() {
+            row[i] = prior[i];
+        }
+        Self {
+            theta: [m, params.linear_drag, params.quadratic_drag, 0.0],
+            p,
+            prior_trace: prior.iter().sum(),
+            nominal: [m, params.linear_drag, params.quadratic_drag],
+        }
+    }
+
+    /// One regression sample: `thrust` = θ·(a, v, v|v|, 1).
+    fn update(&mut self, thrust: f64, v: f64, a: f64, forgetting: f64, noise: f64) {
+        let phi = [a, v, v * v.abs(), 1.0];
+        let mut p_phi = [0.0; 4];
+        for (i, out) in p_phi.iter_mut().enumerate() {
+            *out = (0..4).map(|j| self.p[i][j] * phi[j]).sum();
+        }
+        let denom = forgetting * noise * noise + (0..4).map(|i| phi[i] * p_phi[i]).sum::<f64>();
+        if !(denom.is_finite() && denom > 0.0) {
+            return;
+        }
+        let residual = thrust - (0..4).map(|i| self.theta[i] * phi[i]).sum::<f64>();
+        for (i, th) in self.theta.iter_mut().enumerate() {
+            *th += p_phi[i] / denom * residual;
+        }
+        let mut trace = 0.0;
+        for i in 0..4 {
+            for j in 0..4 {
+                self.p[i][j] = (self.p[i][j] - p_phi[i] * p_phi[j] / denom) / forgetting;
+            }
+            trace += self.p[i][i];
+        }
+        if trace > self.prior_trace {
+            let k = self.prior_trace / trace;
+            self.p.iter_mut().flatten().for_each(|x| *x *= k);
+        }
+        let [m, d1, d2] = self.nominal;
+        self.theta[0] = self.theta[0].clamp(0.25 * m, 4.0 * m);
+        self.theta[1] = self.theta[1].clamp(0.0, 4.0 * d1.max(0.25 * m));
+        self.theta[2] = self.theta[2].clamp(0.0, 4.0 * d2.max(0.25 * m));
+    }
+}
+
+/// What the predictor knows of the DOF now.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Prediction {
+    pub velocity: f64,
+    pub acceleration: f64,
+    /// τ, the thrust the model holds.
+    pub thrust: f64,
+}
+
+/// The predictor of one DOF. See the module docs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Predictor {
+    params: PredictorParams,
+    x: [f64; 2],
+    p: [[f64; 2]; 2],
+    thrust: f64,
+    started: bool,
+    plant: Identification,
+}
+
+impl Predictor {
+    pub fn new(params: PredictorParams) -> Result<Self, ParamError> {
+        params.validate("")?;
+        Ok(Self {
+            plant: Identification::new(&params),
+            params,
+            x: [0.0; 2],
+            p: [[1.0, 0.0], [0.0, 1e2]],
+            thrust: 0.0,
+            started: false,
+        })
+    }
+
+    pub fn params(&self) -> &PredictorParams {
+        &self.params
+    }
+
+    pub fn prediction(&self) -> Prediction {
+        Prediction {
+            velocity: self.x[0],
+            acceleration: self.x[1],
+            thrust: self.thrust,
+        }
+    }
+
+    /// A velocity has been measured since the start or the last restart.
+    pub fn started(&self) -> bool {
+        self.started
+    }
+
+    /// The identified (m, d₁, d₂, f).
+    pub fn identified(&self) -> [f64; 4] {
+        self.plant.theta
+    }
+
+    /// Advance `h` seconds with control signal `u` held.
+    pub fn predict(&mut self, h: f64, u: f64) {
+        if !(h > 0.0 && h.is_finite() && u.is_finite()) {
+            return;
+        }
+        let p = &self.params;
+        let [m, d1, d2, _] = self.plant.theta;
+        let target = p.actuator_gain * u;
+        let thrust = target + (self.thrust - target) * (-h / p.actuator_time_constant_s).exp();
+        let slope = d1 + 2.0 * d2 * self.x[0].abs();
+        // m·Δa = Δτ − slope·Δv, Δv ≈ h·(a + Δa/2), solved for Δa.
+        let da = (thrust - self.thrust - slope * h * self.x[1]) / (m + 0.5 * slope * h);
+        let a_new = self.x[1] + da;
+        self.x[0] += 0.5 * h * (self.x[1] + a_new);
+        self.x[1] = a_new;
+        self.thrust = thrust;
+        // P ← F·P·Fᵀ + Q with F = [[1, h], [0, 1 − slope·h/m]].
+        let f11 = 1.0 - slope * h / m;
+        let [[p00, p01], [p10, p11]] = self.p;
+        let a00 = p00 + h * (p10 + p01) + h * h * p11;
+        let a01 = (p01 + h * p11) * f11;
+        let a11 = f11 * f11 * p11;
+        // White jerk, plus what the uncertainty of the identified m leaves in Δa = Δτ/m.
+        let q = p.jerk_density;
+        let da_var = (self.plant.p[0][0] / (m * m)) * da * da;
+        self.p = [
+            [
+                a00 + q * h.powi(3) / 3.0 + 0.25 * h * h * da_var,
+                a01 + q * h * h / 2.0 + 0.5 * h * da_var,
+            ],
+            [
+                a01 + q * h * h / 2.0 + 0.5 * h * da_var,
+                a11 + q * h + da_var,
+            ],
+        ];
+    }
+
+    /// Forget v and dv/dt (not the identified plant): the next measured velocity starts afresh.
+    pub fn restart(&mut self) {
+        self.started = false;
+        self.p = [[1.0, 0.0], [0.0, 1e2]];
+    }
+
+    /// A measured velocity; the part of its noise that reaches (v, a) ([`Predictor::update`]).
+    pub fn correct_velocity(&mut self, v: f64) -> [f64; 2] {
+        if !v.is_finite() {
+            return [0.0; 2];
+        }
+        if !self.started {
+            self.x = [v, 0.0];
+            self.started = true;
+            return [0.0; 2];
+        }
+        self.update(0, v, self.params.velocity_noise)
+    }
+
+    /// A measured acceleration; the part of its noise that reaches (v, a).
+    pub fn correct_acceleration(&mut self, a: f64) -> [f64; 2] {
+        if a.is_finite() {
+            self.update(1, a, self.params.acceleration_noise)
+        } else {
+            [0.0; 2]
+        }
+    }
+
+    /// A measured thrust replaces the model's.
+    pub fn correct_thrust(&mut self, thrust: f64) {
+        if thrust.is_finite() {
+            self.thrust = thrust;
+        }
+    }
+
+    /// One identification sample from the corrected state and the thrust acting now.
+    pub fn identify(&mut self) {
+        if self.params.identify && self.started {
+            self.plant.update(
+                self.thrust,
+                self.x[0],
+                self.x[1],
+                self.params.forgetting,
+                self.params.force_noise,
+            );
+        }
+    }
+
+    /// Kalman update of state `i` with measurement `z` of standard deviation `sigma`; returns
+    /// gain × σ, the standard deviation of the step the measurement's noise gives (v, a).
+    fn update(&mut self, i: usize, z: f64, sigma: f64) -> [f64; 2] {
+        let s = self.p[i][i] + sigma * sigma;
+        let k = [self.p[0][i] / s, self.p[1][i] / s];
+        let innovation = z - self.x[i];
+        self.x[0] += k[0] * innovation;
+        self.x[1] += k[1] * innovation;
+        let row = self.p[i];
+        for (p_r, k_r) in self.p.iter_mut().zip(k) {
+            for (p_rc, row_c) in p_r.iter_mut().zip(row) {
+                *p_rc -= k_r * row_c;
+            }
+        }
+        [k[0] * sigma, k[1] * sigma]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plant::{OneDofParams, OneDofPlant, Thruster, ThrusterParams};
+
+    fn plant(mass: f64, drag: f64) -> OneDofPlant {
+        OneDofPlant::new(
+            OneDofParams {
+                mass,
+                linear_damping: 0.0,
+                quadratic_damping: drag,
+            },
+            Thruster::new(ThrusterParams::default()).unwrap(),
+        )
+        .unwrap()
+    }
+
+    /// Drive the plant with a chirp-like u, measuring v and a every `every` ms; return the worst
+    /// acceleration error of the prediction between measurements after the first second.
+    fn worst_error(params: PredictorParams, truth: &mut OneDofPlant, every: usize) -> f64 {
+        let mut pred = Predictor::new(params).unwrap();
+        let mut worst: f64 = 0.0;
+        let h = 1e-3;
+        for k in 0..4000 {
+            let t = k as f64 * h;
+            let u = 8.0 * (3.0 * t).sin() + 4.0 * (11.0 * t).sin();
+            if k % every == 0 {
+                pred.correct_thrust(truth.thruster_reading().thrust);
+                pred.correct_velocity(truth.velocity());
+                pred.correct_acceleration(truth.acceleration(u, 0.0));
+                pred.identify();
+            } else if t > 1.0 {
+                worst =
+                    worst.max((pred.prediction().acceleration - truth.acceleration(u, 0.0)).abs());
+            }
+            pred.predict(h, u);
+            truth.step(u, 0.0, h, 4);
+        }
+        worst
+    }
+
+    #[test]
+    fn an_exact_model_predicts_between_measurements() {
+        let worst = worst_error(
+            PredictorParams {
+                identify: false,
+                ..PredictorParams::default()
+            },
+            &mut plant(700.0, 500.0),
+            20,
+        );
+        assert!(worst < 2e-3, "worst acceleration error {worst}");
+    }
+
+    #[test]
+    fn identification_finds_a_vehicle_twice_as_heavy() {
+        let wrong = PredictorParams {
+            identify: false,
+            ..PredictorParams::default()
+        };
+        let without = worst_error(wrong.clone(), &mut plant(1500.0, 1000.0), 20);
+        let with = worst_error(
+            PredictorParams {
+                identify: true,
+                ..wrong
+            },
+            &mut plant(1500.0, 1000.0),
+            20,
+        );
+        assert!(
+            with < without / 4.0,
+            "with identification {with}, without {without}"
+        );
+        let mut pred = Predictor::new(PredictorParams::default()).unwrap();
+        let mut truth = plant(1500.0, 1000.0);
+        for k in 0..4000 {
+            let u = 8.0 * (3e-3 * k as f64).sin();
+            if k % 20 == 0 {
+                pred.correct_thrust(truth.thruster_reading().thrust);
+                pred.correct_velocity(truth.velocity());
+                pred.correct_acceleration(truth.acceleration(u, 0.0));
+                pred.identify();
+            }
+            pred.predict(1e-3, u);
+            truth.step(u, 0.0, 1e-3, 4);
+        }
+        let m = pred.identified()[0];
+        assert!((m - 1500.0).abs() < 75.0, "identified m {m}");
+    }
+}
