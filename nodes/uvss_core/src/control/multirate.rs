@@ -247,24 +247,21 @@ impl MultirateController {
 
     fn correct(&mut self, m: &Measurement) {
         self.predictor.correct_thrust(m.thrust);
-        let mut noise = [[0.0; 2]; 2];
         if let Some(v) = m.velocity {
-            noise[0] = self.predictor.correct_velocity(v);
+            self.predictor.correct_velocity(v);
         }
         if let Some(a) = m.acceleration {
-            noise[1] = self.predictor.correct_acceleration(a);
-        }
-        if m.velocity.is_some() || m.acceleration.is_some() {
-            // s = −a + C·(v_d − v): the step its estimate takes from each measurement's noise.
-            let c = self.law.c();
-            let s_noise = noise
-                .iter()
-                .map(|[k_v, k_a]| (k_a + c * k_v).powi(2))
-                .sum::<f64>()
-                .sqrt();
+            // s = −a + C·(v_d − v): the step its estimate takes from the acceleration's noise.
+            // (A velocity's noise reaches s through the filter's a far more than its size
+            // suggests while m is uncertain; a band widened for it stops all switching.)
+            let [k_v, k_a] = self.predictor.correct_acceleration(a);
+            let s_noise = (k_a + self.law.c() * k_v).abs();
             self.law
                 .set_noise_band(self.params.noise_band_factor * s_noise);
-            self.predictor.identify();
+        }
+        if m.velocity.is_some() || m.acceleration.is_some() {
+            self.predictor
+                .identify(m.acceleration.is_some(), m.velocity);
         }
     }
 

@@ -124,9 +124,8 @@ impl Identification {
         }
     }
 
-    /// One regression sample: `thrust` = θ·(a, v, v|v|, 1).
-    fn update(&mut self, thrust: f64, v: f64, a: f64, forgetting: f64, noise: f64) {
-        let phi = [a, v, v * v.abs(), 1.0];
+    /// One regression sample: `target` = θ·φ, with residual σ `noise`.
+    fn update(&mut self, phi: [f64; 4], target: f64, forgetting: f64, noise: f64) {
         let mut p_phi = [0.0; 4];
         for (i, out) in p_phi.iter_mut().enumerate() {
             *out = (0..4).map(|j| self.p[i][j] * phi[j]).sum();
@@ -135,7 +134,7 @@ impl Identification {
         if !(denom.is_finite() && denom > 0.0) {
             return;
         }
-        let residual = thrust - (0..4).map(|i| self.theta[i] * phi[i]).sum::<f64>();
+        let residual = target - (0..4).map(|i| self.theta[i] * phi[i]).sum::<f64>();
         for (i, th) in self.theta.iter_mut().enumerate() {
             *th += p_phi[i] / denom * residual;
         }
@@ -175,6 +174,32 @@ pub struct Predictor {
     thrust: f64,
     started: bool,
     plant: Identification,
+    window: Window,
+}
+
+/// Integrals since the last measured velocity that closed an identification window: without a
+/// measured acceleration, m·Δv + d₁·∫v + d₂·∫v|v| + f·T = ∫τ identifies the plant from
+/// velocities alone.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct Window {
+    /// The measured velocity the window started at; `None` before the first.
+    start: Option<f64>,
+    length_s: f64,
+    thrust: f64,
+    velocity: f64,
+    drag: f64,
+}
+
+impl Window {
+    /// Shortest window, s: over a shorter one the velocity's noise swamps its change.
+    const LENGTH_S: f64 = 0.1;
+
+    fn restart(&mut self, v: f64) {
+        *self = Self {
+            start: Some(v),
+            ..Self::default()
+        };
+    }
 }
 
 impl Predictor {
@@ -187,6 +212,7 @@ impl Predictor {
             p: [[1.0, 0.0], [0.0, 1e2]],
             thrust: 0.0,
             started: false,
+            window: Window::default(),
         })
     }
 
@@ -225,8 +251,14 @@ impl Predictor {
         // m·Δa = Δτ − slope·Δv, Δv ≈ h·(a + Δa/2), solved for Δa.
         let da = (thrust - self.thrust - slope * h * self.x[1]) / (m + 0.5 * slope * h);
         let a_new = self.x[1] + da;
+        let v_mid = self.x[0] + 0.25 * h * (self.x[1] + a_new);
         self.x[0] += 0.5 * h * (self.x[1] + a_new);
         self.x[1] = a_new;
+        let w = &mut self.window;
+        w.length_s += h;
+        w.thrust += 0.5 * h * (self.thrust + thrust);
+        w.velocity += h * v_mid;
+        w.drag += h * v_mid * v_mid.abs();
         self.thrust = thrust;
         // P ← F·P·Fᵀ + Q with F = [[1, h], [0, 1 − slope·h/m]].
         let f11 = 1.0 - slope * h / m;
@@ -252,6 +284,7 @@ impl Predictor {
     /// Forget v and dv/dt (not the identified plant): the next measured velocity starts afresh.
     pub fn restart(&mut self) {
         self.started = false;
+        self.window = Window::default();
         self.p = [[1.0, 0.0], [0.0, 1e2]];
     }
 
@@ -284,16 +317,40 @@ impl Predictor {
         }
     }
 
-    /// One identification sample from the corrected state and the thrust acting now.
-    pub fn identify(&mut self) {
-        if self.params.identify && self.started {
-            self.plant.update(
-                self.thrust,
-                self.x[0],
-                self.x[1],
-                self.params.forgetting,
-                self.params.force_noise,
-            );
+    /// One identification sample after the measurements of a message: from the corrected
+    /// (v, a) and the thrust when an acceleration was measured; otherwise, once a window has
+    /// passed, from the measured velocity `v` against the window's start.
+    pub fn identify(&mut self, acceleration_measured: bool, v: Option<f64>) {
+        if !(self.params.identify && self.started) {
+            return;
+        }
+        let (forgetting, noise) = (self.params.forgetting, self.params.force_noise);
+        if acceleration_measured {
+            let [v, a] = self.x;
+            self.plant
+                .update([a, v, v * v.abs(), 1.0], self.thrust, forgetting, noise);
+            return;
+        }
+        let Some(v) = v.filter(|v| v.is_finite()) else {
+            return;
+        };
+        let w = self.window;
+        match w.start {
+            Some(start) if w.length_s >= Window::LENGTH_S => {
+                // The velocity's noise enters Δv twice, times m.
+                let noise = noise.max(
+                    self.plant.theta[0] * self.params.velocity_noise * std::f64::consts::SQRT_2,
+                );
+                self.plant.update(
+                    [v - start, w.velocity, w.drag, w.length_s],
+                    w.thrust,
+                    forgetting,
+                    noise,
+                );
+                self.window.restart(v);
+            }
+            Some(_) => {}
+            None => self.window.restart(v),
         }
     }
 
@@ -345,7 +402,7 @@ mod tests {
                 pred.correct_thrust(truth.thruster_reading().thrust);
                 pred.correct_velocity(truth.velocity());
                 pred.correct_acceleration(truth.acceleration(u, 0.0));
-                pred.identify();
+                pred.identify(true, None);
             } else if t > 1.0 {
                 worst =
                     worst.max((pred.prediction().acceleration - truth.acceleration(u, 0.0)).abs());
@@ -396,12 +453,32 @@ mod tests {
                 pred.correct_thrust(truth.thruster_reading().thrust);
                 pred.correct_velocity(truth.velocity());
                 pred.correct_acceleration(truth.acceleration(u, 0.0));
-                pred.identify();
+                pred.identify(true, None);
             }
             pred.predict(1e-3, u);
             truth.step(u, 0.0, 1e-3, 4);
         }
         let m = pred.identified()[0];
         assert!((m - 1500.0).abs() < 75.0, "identified m {m}");
+    }
+
+    #[test]
+    fn velocities_alone_identify_the_mass() {
+        // 50 Hz velocities, no acceleration: the windows of ∫τ against Δv find m.
+        let mut pred = Predictor::new(PredictorParams::default()).unwrap();
+        let mut truth = plant(1500.0, 1000.0);
+        for k in 0..8000 {
+            let u = 8.0 * (3e-3 * k as f64).sin();
+            if k % 20 == 0 {
+                pred.correct_thrust(truth.thruster_reading().thrust);
+                pred.correct_velocity(truth.velocity());
+                pred.identify(false, Some(truth.velocity()));
+            }
+            pred.predict(1e-3, u);
+            truth.step(u, 0.0, 1e-3, 4);
+        }
+        let [m, _, d2, _] = pred.identified();
+        assert!((m - 1500.0).abs() < 150.0, "identified m {m}");
+        assert!(d2 > 500.0, "identified d₂ {d2}");
     }
 }

@@ -498,3 +498,74 @@ impl VssController {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plant::{OneDofParams, OneDofPlant, Thruster, ThrusterParams};
+
+    /// The paper's light surge step at 1 kHz with the actuator reported saturated over
+    /// `saturated` (s); the C after each 0.05 s.
+    fn run(saturated: impl Fn(f64) -> bool) -> Vec<(f64, f64, bool)> {
+        let mut plant = OneDofPlant::new(
+            OneDofParams {
+                mass: 700.0,
+                linear_damping: 0.0,
+                quadratic_damping: 500.0,
+            },
+            Thruster::new(ThrusterParams::default()).unwrap(),
+        )
+        .unwrap();
+        let mut law = VssController::new(VssParams::default()).unwrap();
+        let (mut u, mut trace) = (0.0, Vec::new());
+        for k in 0..1500 {
+            let t = k as f64 * 1e-3;
+            let out = law.step(
+                &VssInput {
+                    setpoint: -1.0,
+                    velocity: plant.velocity(),
+                    acceleration: Some(plant.acceleration(u, 0.0)),
+                    thrust: plant.thruster_reading().thrust,
+                    saturated: saturated(t),
+                },
+                1e-3,
+            );
+            u = out.u;
+            plant.step(u, 0.0, 1e-3, 4);
+            if k % 50 == 0 {
+                trace.push((t, out.c, saturated(t)));
+            }
+        }
+        trace
+    }
+
+    #[test]
+    fn c_learns_nothing_while_the_actuator_is_saturated() {
+        let free = run(|_| false);
+        assert!(
+            free.last().unwrap().1 > 7.0,
+            "unsaturated C {:?}",
+            free.last()
+        );
+        // Saturated from 0.2 s to 0.5 s: C moves before and after, never within (after the
+        // cycles that began before it have passed).
+        let trace = run(|t| (0.2..0.5).contains(&t));
+        let within: Vec<f64> = trace
+            .iter()
+            .filter(|(t, _, _)| (0.25..0.5).contains(t))
+            .map(|x| x.1)
+            .collect();
+        assert!(
+            within.windows(2).all(|w| w[0] == w[1]),
+            "C moved while saturated: {within:?}"
+        );
+        let before = trace.iter().find(|x| x.0 >= 0.2).unwrap().1;
+        let end = trace.last().unwrap().1;
+        assert!(
+            before > 1.0 && end > before,
+            "C {before} before, {end} at the end"
+        );
+        // Saturated throughout: C stays where it started.
+        assert!(run(|_| true).iter().all(|x| x.1 == 1.0));
+    }
+}

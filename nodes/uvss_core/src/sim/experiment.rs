@@ -113,7 +113,8 @@ impl DofExperiment {
                         Some(imu) => {
                             imu_due.then(|| a + gaussian(&mut noise, imu.acceleration_noise))
                         }
-                        None => self.use_acceleration.then_some(a),
+                        // A simulator's exact feedback carries dv/dt; noisy odometry does not.
+                        None => (self.use_acceleration && s.velocity_noise == 0.0).then_some(a),
                     },
                     thrust: feedback.thrust,
                     saturated: false,
