@@ -12,7 +12,9 @@ pub mod thruster;
 pub mod vss;
 
 pub use mu_meter::{MuMeter, Structure, SwitchTime};
-pub use multirate::{Measurement, MultirateController, MultirateOutput, MultirateParams};
+pub use multirate::{
+    Measurement, MultirateController, MultirateOutput, MultirateParams, VelocityLaw,
+};
 pub use predictor::{Prediction, Predictor, PredictorParams};
 pub use relay::Relay;
 pub use vss::{TuningPhase, VssController, VssInput, VssOutput, VssParams};

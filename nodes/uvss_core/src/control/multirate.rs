@@ -17,7 +17,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::predictor::{Prediction, Predictor, PredictorParams};
-use super::vss::{VssController, VssInput, VssOutput};
+use super::vss::{VssController, VssInput, VssOutput, VssParams};
 use crate::params::{Checker, ParamError};
 
 /// How the law runs between measurements.
@@ -32,6 +32,9 @@ pub struct MultirateParams {
     /// An interval longer than this is not emulated to its end (a dropout): the law holds its
     /// last sub-step's state and the next measurement restarts the prediction, s.
     pub max_interval_s: f64,
+    /// The feedback's dv/dt is measured (a simulator's, an IMU's) and corrects the predictor;
+    /// false: it is only an estimate from the velocities, and the predictor makes its own.
+    pub measured_acceleration: bool,
     pub predictor: PredictorParams,
 }
 
@@ -41,6 +44,7 @@ impl Default for MultirateParams {
             internal_rate_hz: 1000.0,
             noise_band_factor: 2.0,
             max_interval_s: 0.5,
+            measured_acceleration: true,
             predictor: PredictorParams::default(),
         }
     }
@@ -279,5 +283,86 @@ impl MultirateController {
         self.last_u = out.u;
         self.t_law_s += dt_s;
         out
+    }
+}
+
+/// A velocity controller as its parameters ask: the law once per control message, or the law
+/// between messages ([`VssParams::multirate`]).
+#[derive(Debug, Clone)]
+pub enum VelocityLaw {
+    Plain(Box<VssController>),
+    Multirate(Box<MultirateController>),
+}
+
+impl VelocityLaw {
+    pub fn new(params: VssParams) -> Result<Self, ParamError> {
+        let multirate = params.multirate.clone();
+        let law = VssController::new(params)?;
+        Ok(match multirate {
+            Some(m) => Self::Multirate(Box::new(MultirateController::new(law, m)?)),
+            None => Self::Plain(Box::new(law)),
+        })
+    }
+
+    pub fn law(&self) -> &VssController {
+        match self {
+            Self::Plain(l) => l,
+            Self::Multirate(m) => m.law(),
+        }
+    }
+
+    pub fn law_mut(&mut self) -> &mut VssController {
+        match self {
+            Self::Plain(l) => l,
+            Self::Multirate(m) => m.law_mut(),
+        }
+    }
+
+    /// Replace the law's tunable parameters at run time; how it runs between messages is fixed
+    /// when it starts.
+    pub fn set_params(&mut self, params: VssParams) -> Result<(), ParamError> {
+        if params.multirate != self.law().params().multirate {
+            return Err(ParamError::Invalid {
+                name: "multirate".into(),
+                reason: "takes effect only when the controller starts".into(),
+            });
+        }
+        self.law_mut().set_params(params)
+    }
+
+    /// The control message `dt_s` after the previous one. The plain law needs a velocity; a
+    /// message without one repeats the last.
+    pub fn step(&mut self, m: &Measurement, dt_s: f64) -> MultirateOutput {
+        match self {
+            Self::Multirate(c) => {
+                let measured = Measurement {
+                    acceleration: m
+                        .acceleration
+                        .filter(|_| c.params.measured_acceleration),
+                    ..*m
+                };
+                c.step(&measured, dt_s)
+            }
+            Self::Plain(law) => {
+                let input = VssInput {
+                    setpoint: m.setpoint,
+                    velocity: m.velocity.unwrap_or(0.0),
+                    acceleration: m.acceleration,
+                    thrust: m.thrust,
+                    saturated: m.saturated,
+                };
+                let out = law.step(&input, dt_s);
+                MultirateOutput {
+                    u: out.u,
+                    at_message: out,
+                    substeps: vec![out],
+                    estimate: Prediction {
+                        velocity: input.velocity,
+                        acceleration: input.acceleration.unwrap_or(f64::NAN),
+                        thrust: m.thrust,
+                    },
+                }
+            }
+        }
     }
 }

@@ -54,6 +54,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::mu_meter::{MuMeter, Structure, SwitchTime};
+use super::multirate::MultirateParams;
 use super::relay::Relay;
 use crate::params::{Checker, ParamError};
 
@@ -102,6 +103,10 @@ pub struct VssParams {
     pub mu_window_cycles: u32,
     /// … and over at least this long, s (whole cycles). Default 0.01: ten samples at 1 kHz.
     pub mu_window_s: f64,
+    /// Run the law at its own rate between slower measurements ([`super::multirate`]); none:
+    /// once per control message, as at 1 kHz.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub multirate: Option<MultirateParams>,
 }
 
 impl Default for VssParams {
@@ -125,6 +130,7 @@ impl Default for VssParams {
             subsample_switching: true,
             mu_window_cycles: 2,
             mu_window_s: 0.01,
+            multirate: None,
         }
     }
 }
@@ -168,6 +174,9 @@ impl VssParams {
                 value: f64::from(self.mu_window_cycles),
                 bound: "an integer from 1 to 8".into(),
             });
+        }
+        if let Some(m) = &self.multirate {
+            m.validate(&c.name("multirate"))?;
         }
         Ok(())
     }
@@ -333,6 +342,11 @@ impl VssController {
         if c.is_finite() {
             self.c = c.clamp(self.params.c_min, self.params.c_max);
         }
+    }
+
+    /// Steps in which the actuator was saturated, since the start.
+    pub fn saturated_steps(&self) -> u32 {
+        self.saturated_steps
     }
 
     /// Steps in which sliding was lost, since the start.

@@ -6,9 +6,7 @@ use super::metrics::Sample;
 use super::sensing::{gaussian, LawKind, OdometryClock, Sensing};
 use crate::control::estimate::{AccelerationEstimator, EstimatorParams};
 use crate::control::thruster::{ThrusterControlParams, ThrusterController};
-use crate::control::{
-    Measurement, MultirateController, VssController, VssInput, VssOutput, VssParams,
-};
+use crate::control::{Measurement, VelocityLaw, VssOutput, VssParams};
 use crate::params::{Checker, ParamError};
 use crate::plant::{OneDofParams, OneDofPlant, Thruster, ThrusterParams};
 use crate::rng::Rng;
@@ -64,11 +62,15 @@ impl DofExperiment {
     /// faster), including t = 0; v in the samples is the plant's, not the measured one.
     pub fn run(&self) -> Result<Vec<Sample>, ParamError> {
         self.validate()?;
+        let s = &self.sensing;
         let mut plant =
             OneDofPlant::new(self.vehicle.clone(), Thruster::new(self.thruster.clone())?)?;
-        let mut law = Law::new(self)?;
+        let mut law = VelocityLaw::new(VssParams {
+            multirate: (s.law == LawKind::Multirate).then(|| s.multirate_params()),
+            ..self.velocity.clone()
+        })?;
+        let mut plain = PlainSensing::new(self);
         let mut thruster = ThrusterController::new(self.thruster_control.clone())?;
-        let s = &self.sensing;
         let tick_rate = [
             Some(1000.0),
             Some(self.control_rate_hz),
@@ -119,7 +121,12 @@ impl DofExperiment {
                     thrust: feedback.thrust,
                     saturated: false,
                 };
-                (u, outputs) = law.step(&measured, dt);
+                let measured = match &mut plain {
+                    Some(p) => p.complete(measured, dt),
+                    None => measured,
+                };
+                let out = law.step(&measured, dt);
+                (u, outputs) = (out.u, out.substeps);
             }
             command = thruster.step(u, &feedback, tick).command;
             let i = ((k - last_message) as usize).min(outputs.len().saturating_sub(1));
@@ -134,69 +141,37 @@ impl DofExperiment {
     }
 }
 
-/// The velocity law an experiment runs, on what its sensing measured.
-enum Law {
-    Multirate(Box<MultirateController>),
-    Plain {
-        law: Box<VssController>,
-        estimator: Option<AccelerationEstimator>,
-        velocity: f64,
-    },
+/// What the plain law is given of a sensing without dv/dt or between odometry: the last
+/// velocity held, and dv/dt from the constant-acceleration Kalman estimator where the odometry
+/// is noisy and no IMU measures it (as the vehicle interface does).
+struct PlainSensing {
+    estimator: Option<AccelerationEstimator>,
+    velocity: f64,
 }
 
-impl Law {
-    fn new(x: &DofExperiment) -> Result<Self, ParamError> {
-        let law = VssController::new(x.velocity.clone())?;
-        Ok(match x.sensing.law {
-            LawKind::Multirate => Self::Multirate(Box::new(MultirateController::new(
-                law,
-                x.sensing.multirate_params(),
-            )?)),
-            LawKind::Plain => Self::Plain {
-                law: Box::new(law),
-                // A noisy odometry without an IMU: dv/dt from the Kalman estimator.
-                estimator: (x.sensing.imu.is_none() && x.sensing.velocity_noise > 0.0).then(|| {
-                    AccelerationEstimator::new(EstimatorParams {
-                        velocity_noise: x.sensing.velocity_noise,
-                        ..EstimatorParams::default()
-                    })
-                }),
-                velocity: 0.0,
-            },
+impl PlainSensing {
+    fn new(x: &DofExperiment) -> Option<Self> {
+        (x.sensing.law == LawKind::Plain).then(|| Self {
+            estimator: (x.sensing.imu.is_none() && x.sensing.velocity_noise > 0.0).then(|| {
+                AccelerationEstimator::new(EstimatorParams {
+                    velocity_noise: x.sensing.velocity_noise,
+                    ..EstimatorParams::default()
+                })
+            }),
+            velocity: 0.0,
         })
     }
 
-    /// The control signal to hold and the law's outputs, one per tick from the message on.
-    fn step(&mut self, m: &Measurement, dt_s: f64) -> (f64, Vec<VssOutput>) {
-        match self {
-            Self::Multirate(c) => {
-                let out = c.step(m, dt_s);
-                (out.u, out.substeps)
-            }
-            Self::Plain {
-                law,
-                estimator,
-                velocity,
-            } => {
-                let fresh = m.velocity;
-                *velocity = fresh.unwrap_or(*velocity);
-                let acceleration = match (estimator, fresh) {
-                    (Some(est), Some(v)) => Some(est.update(v, dt_s)),
-                    (Some(_), None) => m.acceleration,
-                    (None, _) => m.acceleration,
-                };
-                let out = law.step(
-                    &VssInput {
-                        setpoint: m.setpoint,
-                        velocity: *velocity,
-                        acceleration,
-                        thrust: m.thrust,
-                        saturated: m.saturated,
-                    },
-                    dt_s,
-                );
-                (out.u, vec![out])
-            }
+    fn complete(&mut self, m: Measurement, dt_s: f64) -> Measurement {
+        self.velocity = m.velocity.unwrap_or(self.velocity);
+        let acceleration = match (&mut self.estimator, m.velocity) {
+            (Some(est), Some(v)) => Some(est.update(v, dt_s)),
+            _ => m.acceleration,
+        };
+        Measurement {
+            velocity: Some(self.velocity),
+            acceleration,
+            ..m
         }
     }
 }

@@ -2,8 +2,8 @@
 //!
 //! Subscribes `velocity_setpoint` (TwistStamped, FLU) and `<dof>/feedback` (the plant's v,
 //! dv/dt and thrust of the DOF); for each control step whose two inputs have arrived it runs
-//! `uvss_core::control::VssController::step` and publishes `<dof>/control` and
-//! `<dof>/tuning_state`.
+//! the law (`uvss_core::control::VelocityLaw`: once per step, or with a `multirate` block at
+//! its own rate between steps) and publishes `<dof>/control` and `<dof>/tuning_state`.
 
 use std::pin::pin;
 
@@ -13,7 +13,7 @@ use crate::shell::{internal_qos, shutdown_signal, Shell};
 use crate::stamp;
 use anyhow::Result;
 use futures::StreamExt;
-use uvss_core::control::{VssController, VssInput, VssOutput, VssParams};
+use uvss_core::control::{Measurement, VelocityLaw, VssController, VssOutput, VssParams};
 use uvss_core::plant::DOF_NAMES;
 use uvss_core::presets::{paper, DragLaw, PaperVehicle};
 use uvss_msgs::{ControlSignal, DiagnosticStatus, DofFeedback, TuningState, TwistStamped};
@@ -84,7 +84,7 @@ impl SavedC {
 struct Loop {
     dof: usize,
     rate: f64,
-    controller: VssController,
+    controller: VelocityLaw,
     mu_max: f64,
     saved_c: SavedC,
     join: StepJoin<Inputs>,
@@ -160,7 +160,7 @@ impl Loop {
         }
         self.stale = true;
         self.stale_count += 1;
-        self.controller.stop_tuning();
+        self.controller.law_mut().stop_tuning();
         shell.warn(&format!(
             "feedback stale for {:?}: tuning stopped, u = 0 (watchdog trips: {})",
             self.feedback_age.timeout(),
@@ -176,12 +176,12 @@ impl Loop {
 
     /// The node's `/diagnostics` status (and C saved if it moved): level, message, values.
     fn status(&mut self) -> (u8, String, Vec<(&'static str, String)>) {
-        self.saved_c.save(self.controller.c());
+        self.saved_c.save(self.controller.law().c());
         let (c, mu, cycles, losses) = self
             .last_output
             .as_ref()
-            .map_or((self.controller.c(), f64::NAN, 0, 0), |(_, st)| {
-                (st.c, st.mu, st.cycles, self.controller.sliding_losses())
+            .map_or((self.controller.law().c(), f64::NAN, 0, 0), |(_, st)| {
+                (st.c, st.mu, st.cycles, self.controller.law().sliding_losses())
             });
         let (level, message) = if self.stale {
             let message = "feedback stale: tuning stopped, u = 0";
@@ -201,7 +201,17 @@ impl Loop {
             ("tuning", tuning.to_string()),
             ("sliding_losses", losses.to_string()),
             ("watchdog_trips", self.stale_count.to_string()),
+            ("saturated_steps", self.controller.law().saturated_steps().to_string()),
         ];
+        let mut values = values;
+        if let VelocityLaw::Multirate(m) = &self.controller {
+            // What the predictor identified of the DOF: m, d₁, d₂ and the bias f.
+            let [m, d1, d2, f] = m.predictor().identified();
+            values.push(("identified_inertia", format!("{m}")));
+            values.push(("identified_linear_drag", format!("{d1}")));
+            values.push(("identified_quadratic_drag", format!("{d2}")));
+            values.push(("identified_bias", format!("{f}")));
+        }
         (level, message, values)
     }
 
@@ -224,15 +234,15 @@ impl Loop {
             let (Some(setpoint), Some(fb)) = (input.setpoint, input.feedback) else {
                 continue;
             };
-            let input = VssInput {
+            let input = Measurement {
                 setpoint,
-                velocity: fb.velocity,
+                velocity: Some(fb.velocity),
                 acceleration: Some(fb.acceleration),
                 thrust: fb.thrust,
                 saturated: false,
             };
             let out = self.controller.step(&input, steps as f64 / self.rate);
-            let output = self.outputs(k, &input, &out);
+            let output = self.outputs(k, &input, &out.at_message, out.u);
             let was_tuning = self.last_output.as_ref().is_some_and(|(_, st)| st.tuning);
             if was_tuning && !output.1.tuning {
                 self.saved_c.save(output.1.c);
@@ -242,19 +252,25 @@ impl Loop {
         }
     }
 
-    /// Step `k`'s messages: the control signal and the tuning state.
-    fn outputs(&self, k: u64, input: &VssInput, out: &VssOutput) -> (ControlSignal, TuningState) {
+    /// Step `k`'s messages: the control signal `u` to hold and the law's tuning state.
+    fn outputs(
+        &self,
+        k: u64,
+        input: &Measurement,
+        out: &VssOutput,
+        u: f64,
+    ) -> (ControlSignal, TuningState) {
         let header = stamp::header(k, self.rate, "base_link");
         let control = ControlSignal {
             header: header.clone(),
             step: k,
-            u: out.u,
+            u,
         };
         let state = TuningState {
             header,
             dof: DOF_NAMES[self.dof].to_string(),
             setpoint: input.setpoint,
-            velocity: input.velocity,
+            velocity: input.velocity.unwrap_or(f64::NAN),
             error: out.e,
             error_rate: out.e_dot,
             s: out.s,
@@ -266,7 +282,7 @@ impl Loop {
             t_other: out.t_other_s,
             cycles: out.cycles,
             tuning: out.tuning(),
-            u: out.u,
+            u,
             thrust: out.thrust,
         };
         (control, state)
@@ -285,9 +301,9 @@ pub async fn run(args: Vec<String>) -> Result<()> {
         &defaults,
         VssParams::validate,
     )?;
-    let mut controller = VssController::new(live.initial.clone())?;
+    let mut controller = VelocityLaw::new(live.initial.clone())?;
     let rate = shell.suite.control_rate_hz;
-    let saved_c = SavedC::resume(&own, &shell, &mut controller);
+    let saved_c = SavedC::resume(&own, &shell, controller.law_mut());
 
     let setpoint_sub = shell.subscription::<TwistStamped>("velocity_setpoint")?;
     let feedback_sub =
@@ -363,7 +379,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
             publish(output).await;
         }
     }
-    node.saved_c.save(node.controller.c());
+    node.saved_c.save(node.controller.law().c());
     shell.info("shutting down");
     Ok(())
 }
