@@ -153,6 +153,20 @@ pub struct Odometry {
 }
 ros_message!(Odometry, "nav_msgs", "Odometry");
 
+/// sensor_msgs/Imu (REP 145): `linear_acceleration` is specific force, as an accelerometer
+/// reads it; `orientation_covariance[0]` = −1 means no orientation.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Imu {
+    pub header: Header,
+    pub orientation: Quaternion,
+    pub orientation_covariance: [f64; 9],
+    pub angular_velocity: Vector3,
+    pub angular_velocity_covariance: [f64; 9],
+    pub linear_acceleration: Vector3,
+    pub linear_acceleration_covariance: [f64; 9],
+}
+ros_message!(Imu, "sensor_msgs", "Imu");
+
 /// rosgraph_msgs/Clock.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Clock {
@@ -307,6 +321,9 @@ pub struct DofFeedback {
     pub acceleration: f64,
     pub thrust: f64,
     pub rotor_speed: f64,
+    pub velocity_measured: bool,
+    pub acceleration_measured: bool,
+    pub saturated: bool,
 }
 ros_message!(DofFeedback, "uvss_msgs", "DofFeedback");
 
@@ -346,7 +363,7 @@ ros_message!(DiagnosticArray, "diagnostic_msgs", "DiagnosticArray");
 
 /// `.msg` texts of the standard ROS 2 messages the suite uses, by `pkg/Type` (their definitions
 /// as ROS 2 Jazzy ships them), for self-describing recordings.
-pub const STANDARD_DEFINITIONS: [(&str, &str); 26] = [
+pub const STANDARD_DEFINITIONS: [(&str, &str); 27] = [
     (
         "geometry_msgs/Wrench",
         include_str!("../std/geometry_msgs__Wrench.msg"),
@@ -442,6 +459,10 @@ pub const STANDARD_DEFINITIONS: [(&str, &str); 26] = [
     (
         "rosgraph_msgs/Clock",
         include_str!("../std/rosgraph_msgs__Clock.msg"),
+    ),
+    (
+        "sensor_msgs/Imu",
+        include_str!("../std/sensor_msgs__Imu.msg"),
     ),
     (
         "tf2_msgs/TFMessage",

@@ -18,7 +18,8 @@ Usage:
   vehicle_bridge.py describe --vehicle V --rate HZ [--step ...]   the vehicle description (YAML;
                                                     the steps set each DOF's typical step)
   vehicle_bridge.py run --vehicle V --rate HZ --duration S --step DOF=VALUE@T [--step ...]
-                        [--hostile-at T]
+                        [--hostile-at T] [--velocity-noise S --angular-noise S --seed N]
+  (describe takes --sensors and the noise options too: a `sensors` block for the multirate law)
 Findings (JSON) go to stdout: per step the true velocity's overshoot and static error, late
 steps, and for bluerov2 the thrust and direction checks.
 """
@@ -69,7 +70,7 @@ def model(vehicle):
     return m
 
 
-def describe(vehicle, rate, steps):
+def describe(vehicle, rate, steps, sensors=None):
     m = model(vehicle)
     if vehicle == "shoebox":
         controlled = {"surge": 2000.0, "heave": 2000.0, "yaw": 300.0}
@@ -84,6 +85,10 @@ def describe(vehicle, rate, steps):
                      f"quadratic_drag: 0.0, max_force: {f}, typical_step: {step}}}")
     lines.append("actuator_time_constant: 0.1")
     lines.append(f"control_rate_hz: {rate}")
+    if sensors is not None:
+        lines.append("sensors:")
+        lines.append(f"  odometry: {{rate_hz: {rate}, velocity_noise: {sensors[0]}, "
+                     f"angular_velocity_noise: {sensors[1]}}}")
     if vehicle == "bluerov2":
         lines.append("thrusters:")
         lines.append("  names: [" + ", ".join(f"thruster{i + 1}" for i in range(8)) + "]")
@@ -109,7 +114,12 @@ def quaternion(phi, theta, psi):
                       z=cr * cp * sy - sr * sp * cy, w=cr * cp * cy + sr * sp * sy)
 
 
-def odometry(t, eta, nu):
+def odometry(t, eta, nu, noise=None):
+    """Odometry of the model's state; `noise` (a seeded generator and σ linear, angular) is
+    added to the twist as a DVL or an EKF would have it."""
+    if noise is not None:
+        rng, sigma_v, sigma_w = noise
+        nu = nu + rng.normal(0.0, 1.0, 6) * np.array([sigma_v] * 3 + [sigma_w] * 3)
     return Odometry(
         header=Header(stamp=stamp(t), frame_id="odom_ned"), child_frame_id="base_link_frd",
         pose=PoseWithCovariance(pose=Pose(position=Point(x=eta[0], y=eta[1], z=eta[2]),
@@ -174,6 +184,9 @@ def run(args):
         print(json.dumps(findings))
         return 1
     every = round(1.0 / (args.rate * SIM_DT))
+    noise = None
+    if args.velocity_noise > 0 or args.angular_noise > 0:
+        noise = (np.random.default_rng(args.seed), args.velocity_noise, args.angular_noise)
     tau_flu = np.zeros(6)
     setpoint = np.zeros(6)
     last_cmd_wall = None
@@ -198,7 +211,7 @@ def run(args):
             findings["hostile"] = hostile(b, t, m)
         if k % every == 0:
             b.clock.write(Clock(clock=stamp(t)))
-            b.odom.write(odometry(t, m.eta, m.nu))
+            b.odom.write(odometry(t, m.eta, m.nu, noise))
             findings["odometry_sent"] += 1
             asked = time.time()
             answer = wait_answer(b, t, args.wait)
@@ -322,11 +335,19 @@ def main():
     # after the writer's next heartbeat, and a bridge waiting for that answer sends nothing that
     # would show the gap sooner.
     p.add_argument("--wait", type=float, default=2.0)
+    p.add_argument("--velocity-noise", type=float, default=0.0,
+                   help="σ of the odometry's linear velocity, m/s (seeded Gaussian)")
+    p.add_argument("--angular-noise", type=float, default=0.0,
+                   help="σ of the odometry's angular velocity, rad/s")
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--sensors", action="store_true",
+                   help="describe: a sensors block with the odometry's rate and noise")
     p.add_argument("--hostile-at", type=float, default=None,
                    help="at this sim time send bad odometry, then pause 1 s (hostile())")
     args = p.parse_args()
     if args.command == "describe":
-        sys.stdout.write(describe(args.vehicle, args.rate, [parse_step(s) for s in args.step]))
+        sensors = (args.velocity_noise, args.angular_noise) if args.sensors else None
+        sys.stdout.write(describe(args.vehicle, args.rate, [parse_step(s) for s in args.step], sensors))
         return 0
     return run(args)
 

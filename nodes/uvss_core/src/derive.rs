@@ -8,6 +8,9 @@
 //! actuator_time_constant: 0.1
 //! control_rate_hz: 1000      # optional: the odometry's rate (the law runs on each message)
 //! estimator: {velocity_noise: 1.0e-4, jerk_density: 1.0e4}   # optional
+//! sensors:                   # optional: a vehicle's rates and noise (module `sensors`)
+//!   odometry: {rate_hz: 50, velocity_noise: 0.005, angular_velocity_noise: 0.002}
+//!   imu: {rate_hz: 200, acceleration_noise: 0.02, angular_velocity_noise: 0.002}
 //! thrusters:                 # optional: per-thruster output through the allocator
 //!   names: [t1, t2]
 //!   tam: {x: [1, 1], y: [0, 0], z: [0, 0], rx: [0, 0], ry: [0, 0], rz: [0.2, -0.2]}
@@ -52,6 +55,9 @@ use crate::param_file::{RunMode, SuiteParams};
 use crate::params::ParamError;
 use crate::plant::DOF_NAMES;
 use crate::presets::LOOP_GAIN;
+
+pub mod sensors;
+use sensors::Sensors;
 
 /// One DOF of a vehicle description.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -115,8 +121,15 @@ pub struct ThrusterLayout {
     pub normalise_array: bool,
 }
 
-fn default_rate() -> f64 {
-    1000.0
+impl VehicleDescription {
+    /// The rate of the control messages.
+    pub fn control_rate_hz(&self) -> f64 {
+        match (&self.sensors, self.control_rate_hz) {
+            (Some(s), _) => s.control_rate_hz(),
+            (None, Some(r)) => r,
+            (None, None) => 1000.0,
+        }
+    }
 }
 
 /// A vehicle description (module docs).
@@ -125,15 +138,18 @@ fn default_rate() -> f64 {
 pub struct VehicleDescription {
     pub dofs: BTreeMap<String, DofDescription>,
     pub actuator_time_constant: f64,
-    #[serde(default = "default_rate")]
-    pub control_rate_hz: f64,
+    /// The odometry's rate without a `sensors` block; with one, the sensors set it.
+    #[serde(default)]
+    pub control_rate_hz: Option<f64>,
     #[serde(default)]
     pub estimator: EstimatorParams,
     #[serde(default)]
     pub thrusters: Option<ThrusterLayout>,
+    #[serde(default)]
+    pub sensors: Option<Sensors>,
 }
 
-fn error(source: &str, reason: impl Into<String>) -> ParamError {
+pub(crate) fn error(source: &str, reason: impl Into<String>) -> ParamError {
     ParamError::File {
         source_name: source.to_string(),
         reason: reason.into(),
@@ -198,8 +214,24 @@ pub fn parse(source: &str, text: &str) -> Result<VehicleDescription, ParamError>
             format!("`actuator_time_constant` = {t}: must be a finite number > 0"),
         ));
     }
+    if let Some(sensors) = &d.sensors {
+        sensors.validate(source)?;
+        if let Some(rate) = d
+            .control_rate_hz
+            .filter(|r| *r != sensors.control_rate_hz())
+        {
+            return Err(error(
+                source,
+                format!(
+                    "`control_rate_hz` = {rate} and `sensors` (control messages at {} Hz): \
+                     with a sensors block the sensors set the control rate; leave it out",
+                    sensors.control_rate_hz()
+                ),
+            ));
+        }
+    }
     let suite = SuiteParams {
-        control_rate_hz: d.control_rate_hz,
+        control_rate_hz: d.control_rate_hz(),
         ..SuiteParams::default()
     };
     suite.validate("")?;
@@ -293,7 +325,7 @@ pub fn render(d: &VehicleDescription, source: &str) -> Result<String, ParamError
     let err = |e: serde_yaml::Error| error(source, e.to_string());
     let t_d = d.actuator_time_constant;
     let suite = SuiteParams {
-        control_rate_hz: d.control_rate_hz,
+        control_rate_hz: d.control_rate_hz(),
         // Watchdogs on: a vehicle does not wait for its controllers.
         run_mode: RunMode::Realtime,
         ..SuiteParams::default()
@@ -303,9 +335,14 @@ pub fn render(d: &VehicleDescription, source: &str) -> Result<String, ParamError
         "/**".into(),
         block(serde_yaml::to_value(&suite).map_err(err)?),
     );
+    let mut estimator = d.estimator.clone();
+    if let Some(s) = &d.sensors {
+        // The plain law's dv/dt from the odometry's velocities, with their noise.
+        estimator.velocity_noise = estimator.velocity_noise.max(s.odometry.velocity_noise);
+    }
     let interface = InterfaceParams {
         dofs: names(d),
-        estimator: d.estimator.clone(),
+        estimator,
         ..InterfaceParams::default()
     };
     top.insert(
@@ -323,7 +360,13 @@ pub fn render(d: &VehicleDescription, source: &str) -> Result<String, ParamError
         let name = DOF_NAMES[i];
         top.insert(
             format!("velocity_controller_{name}").into(),
-            block(serde_yaml::to_value(velocity_params(&dof, t_d)).map_err(err)?),
+            block(
+                serde_yaml::to_value(VssParams {
+                    multirate: d.sensors.as_ref().map(|s| s.multirate(i, &dof, t_d)),
+                    ..velocity_params(&dof, t_d)
+                })
+                .map_err(err)?,
+            ),
         );
         top.insert(
             format!("thruster_controller_{name}").into(),
@@ -384,6 +427,80 @@ mod tests {
         // 5 v² + 1.6 v = 40
         let v = top_speed(&d.dofs["surge"]);
         assert!((5.0 * v * v + 1.6 * v - 40.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_sensors_block_gives_the_multirate_law_and_the_control_rate() {
+        let text = format!(
+            "{SURGE}sensors:\n  odometry: {{rate_hz: 50, velocity_noise: 0.005}}\n  imu: {{rate_hz: 200, acceleration_noise: 0.02, angular_velocity_noise: 0.002}}\n"
+        );
+        let d = parse("v.yaml", &text).unwrap();
+        let file = ParamFile::parse("derived", &render(&d, "v.yaml").unwrap()).unwrap();
+        assert_eq!(
+            file.suite("vehicle_interface").unwrap().control_rate_hz,
+            200.0
+        );
+        let vc: VssParams = file
+            .typed("velocity_controller_surge", "", &VssParams::default())
+            .unwrap();
+        vc.validate("vc").unwrap();
+        let p = vc.multirate.expect("a multirate block").predictor;
+        assert_eq!(
+            (p.inertia, p.linear_drag, p.quadratic_drag),
+            (32.8, 1.6, 5.0)
+        );
+        assert_eq!((p.actuator_time_constant_s, p.actuator_gain), (0.1, 1.0));
+        assert_eq!((p.velocity_noise, p.acceleration_noise), (0.005, 0.02));
+        let vi: InterfaceParams = file
+            .typed("vehicle_interface", "", &InterfaceParams::default())
+            .unwrap();
+        assert_eq!(vi.estimator.velocity_noise, 0.005);
+        // Without the block: no multirate law, the exact odometry at 1 kHz.
+        let file = ParamFile::parse(
+            "plain",
+            &render(&parse("v.yaml", SURGE).unwrap(), "v").unwrap(),
+        )
+        .unwrap();
+        let vc: VssParams = file
+            .typed("velocity_controller_surge", "", &VssParams::default())
+            .unwrap();
+        assert_eq!(vc.multirate, None);
+        assert_eq!(
+            file.suite("vehicle_interface").unwrap().control_rate_hz,
+            1000.0
+        );
+    }
+
+    #[test]
+    fn bad_sensors_are_named() {
+        let bad = |sensors: &str| {
+            parse("v.yaml", &format!("{SURGE}sensors:\n{sensors}"))
+                .unwrap_err()
+                .to_string()
+        };
+        let e = bad("  odometry: {rate_hz: 0}\n");
+        assert!(
+            e.contains("sensors.odometry.rate_hz") && e.contains("> 0"),
+            "{e}"
+        );
+        let e = bad("  odometry: {rate_hz: 50, velocity_noise: -0.1}\n");
+        assert!(
+            e.contains("sensors.odometry.velocity_noise") && e.contains("-0.1"),
+            "{e}"
+        );
+        let e = bad("  odometry: {rate_hz: 50}\n  imu: {rate_hz: 200, acceleration_noise: .nan}\n");
+        assert!(e.contains("sensors.imu.acceleration_noise"), "{e}");
+        let e = bad("  odometry: {rate_hz: 50, velocty_noise: 0.1}\n");
+        assert!(e.contains("velocty_noise"), "{e}");
+        let e = bad("  odometer: {rate_hz: 50}\n");
+        assert!(e.contains("odometer"), "{e}");
+        let e = parse(
+            "v.yaml",
+            &format!("{SURGE}control_rate_hz: 100\nsensors:\n  odometry: {{rate_hz: 50}}\n"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("control_rate_hz") && e.contains("50"), "{e}");
     }
 
     #[test]

@@ -2,6 +2,7 @@
 //! vehicle interface (odometry in, body wrench out) and the thruster allocator (wrench in, one
 //! thrust per thruster out).
 
+use nalgebra::{UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::control::allocation::{AllocationError, Allocator};
@@ -31,6 +32,23 @@ impl BodyFrame {
             BodyFrame::Frd => std::array::from_fn(|i| v[i] * BODY_SIGN[i]),
         }
     }
+}
+
+/// Standard gravity, m/s².
+pub const GRAVITY: f64 = 9.80665;
+
+/// dv/dt of the body velocity (FLU) from an accelerometer: its specific force `f` (FLU, what it
+/// reads: +g up when level and still), the body's orientation in ENU, its angular velocity `ω`
+/// and velocity `v` (FLU). The inertial acceleration is f + g; the body velocity's derivative
+/// drops the frame's rotation: dv/dt = f + g_body − ω × v.
+pub fn body_acceleration(
+    f: Vector3<f64>,
+    flu_in_enu: &UnitQuaternion<f64>,
+    omega: Vector3<f64>,
+    v: Vector3<f64>,
+) -> Vector3<f64> {
+    let g_body = flu_in_enu.inverse_transform_vector(&Vector3::new(0.0, 0.0, -GRAVITY));
+    f + g_body - omega.cross(&v)
 }
 
 /// Indices of DOF names, each checked; `key` names the list in errors.
@@ -310,6 +328,32 @@ impl AllocatorParams {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_accelerometer_at_rest_or_turning_reads_no_body_acceleration() {
+        // Level and still: it reads +g up, and the body does not accelerate.
+        let level = UnitQuaternion::identity();
+        let a = body_acceleration(
+            Vector3::new(0.0, 0.0, GRAVITY),
+            &level,
+            Vector3::zeros(),
+            Vector3::zeros(),
+        );
+        assert!(a.norm() < 1e-12, "{a}");
+        // Pitched nose-down 0.3 rad in ENU (positive pitch about FLU y), still: gravity read
+        // in the body frame, nothing left over.
+        let pitched = UnitQuaternion::from_euler_angles(0.0, 0.3, 0.0);
+        let f = pitched.inverse_transform_vector(&Vector3::new(0.0, 0.0, GRAVITY));
+        let a = body_acceleration(f, &pitched, Vector3::zeros(), Vector3::zeros());
+        assert!(a.norm() < 1e-12, "{a}");
+        // Moving forward at 1 m/s while turning left at 0.5 rad/s: the specific force is the
+        // centripetal 0.5 m/s² to the left (plus g), and dv/dt in the body is zero.
+        let omega = Vector3::new(0.0, 0.0, 0.5);
+        let v = Vector3::new(1.0, 0.0, 0.0);
+        let f = Vector3::new(0.0, 0.5, GRAVITY);
+        let a = body_acceleration(f, &level, omega, v);
+        assert!(a.norm() < 1e-12, "{a}");
+    }
 
     #[test]
     fn geometry_gives_force_and_lever_columns() {

@@ -45,6 +45,31 @@ pub fn heading_ned(q: &UnitQuaternion<f64>) -> f64 {
 
 /// The body twist (surge … yaw, FLU) of odometry whose twist is in a body frame `params` knows,
 /// or why it cannot be used: an unknown `child_frame_id` or a non-finite component, named.
+/// The orientation `q` of a body frame of kind `frame` as the FLU body's orientation in ENU: an
+/// FLU frame's is taken as given in ENU, an FRD frame's in NED (as odometry in `odom_ned` and
+/// FRD IMUs give it). Refused when not finite or not of unit norm (within 1 %).
+pub fn flu_in_enu(
+    q: &uvss_msgs::Quaternion,
+    frame: uvss_core::external::BodyFrame,
+) -> Result<UnitQuaternion<f64>, String> {
+    let norm = (q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w).sqrt();
+    if !(norm.is_finite() && (norm - 1.0).abs() < 0.01) {
+        return Err(format!(
+            "orientation ({}, {}, {}, {}) is not a unit quaternion (norm {norm})",
+            q.x, q.y, q.z, q.w
+        ));
+    }
+    let uq =
+        UnitQuaternion::from_quaternion(uvss_core::nalgebra::Quaternion::new(q.w, q.x, q.y, q.z));
+    Ok(match frame {
+        uvss_core::external::BodyFrame::Flu => uq,
+        uvss_core::external::BodyFrame::Frd => {
+            let r = world_flip() * uq.to_rotation_matrix().matrix() * body_flip();
+            UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r))
+        }
+    })
+}
+
 pub fn odometry_body_twist(
     m: &uvss_msgs::Odometry,
     params: &uvss_core::external::InterfaceParams,
@@ -86,6 +111,32 @@ mod tests {
             let d = enu_yaw_of_heading(psi) - yaw;
             assert!(d.sin().abs() < 1e-12 && d.cos() > 0.0, "{psi}");
         }
+    }
+
+    #[test]
+    fn an_frd_orientation_in_ned_is_the_same_attitude_in_enu() {
+        for (phi, theta, psi) in [(0.0, 0.0, 0.0), (0.3, -0.2, 1.1), (-1.0, 0.4, -2.5)] {
+            let q_enu = attitude_to_enu(phi, theta, psi);
+            let r = uvss_core::plant::fossen::rotation(phi, theta, psi);
+            let q_ned = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
+            let msg = |q: &UnitQuaternion<f64>| uvss_msgs::Quaternion {
+                x: q.i,
+                y: q.j,
+                z: q.k,
+                w: q.w,
+            };
+            let frd = flu_in_enu(&msg(&q_ned), uvss_core::external::BodyFrame::Frd).unwrap();
+            let flu = flu_in_enu(&msg(&q_enu), uvss_core::external::BodyFrame::Flu).unwrap();
+            assert!(frd.angle_to(&q_enu) < 1e-9 && flu.angle_to(&q_enu) < 1e-9);
+        }
+        let bad = uvss_msgs::Quaternion {
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+            w: 2.0,
+        };
+        let e = flu_in_enu(&bad, uvss_core::external::BodyFrame::Flu).unwrap_err();
+        assert!(e.contains("not a unit quaternion"), "{e}");
     }
 
     #[test]

@@ -10,6 +10,7 @@ pub mod dds_log;
 pub mod fault_schedule;
 pub mod frames;
 pub mod host;
+pub mod imu;
 pub mod intra;
 pub mod join;
 pub mod launch;

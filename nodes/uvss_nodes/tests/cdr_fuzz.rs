@@ -138,6 +138,9 @@ fn every_received_message_type_survives_arbitrary_bytes() {
             acceleration: 1.5,
             thrust: 300.0,
             rotor_speed: 20.0,
+            velocity_measured: true,
+            acceleration_measured: false,
+            saturated: true,
         },
         6,
     );

@@ -137,11 +137,22 @@ fn every_published_type_decodes_from_its_schema() {
         acceleration: 2.0,
         thrust: 100.0,
         rotor_speed: 30.0,
+        velocity_measured: true,
+        acceleration_measured: false,
+        saturated: true,
     };
     let j = decoded_by_python(&f, "feedback");
     assert_eq!(
         (j["step"].as_u64(), j["rotor_speed"].as_f64()),
         (Some(12_000), Some(30.0))
+    );
+    assert_eq!(
+        (
+            j["velocity_measured"].as_bool(),
+            j["acceleration_measured"].as_bool(),
+            j["saturated"].as_bool()
+        ),
+        (Some(true), Some(false), Some(true))
     );
 
     let tf = TfMessage {

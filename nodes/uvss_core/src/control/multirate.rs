@@ -32,9 +32,6 @@ pub struct MultirateParams {
     /// An interval longer than this is not emulated to its end (a dropout): the law holds its
     /// last sub-step's state and the next measurement restarts the prediction, s.
     pub max_interval_s: f64,
-    /// The feedback's dv/dt is measured (a simulator's, an IMU's) and corrects the predictor;
-    /// false: it is only an estimate from the velocities, and the predictor makes its own.
-    pub measured_acceleration: bool,
     pub predictor: PredictorParams,
 }
 
@@ -44,7 +41,6 @@ impl Default for MultirateParams {
             internal_rate_hz: 1000.0,
             noise_band_factor: 2.0,
             max_interval_s: 0.5,
-            measured_acceleration: true,
             predictor: PredictorParams::default(),
         }
     }
@@ -334,15 +330,7 @@ impl VelocityLaw {
     /// message without one repeats the last.
     pub fn step(&mut self, m: &Measurement, dt_s: f64) -> MultirateOutput {
         match self {
-            Self::Multirate(c) => {
-                let measured = Measurement {
-                    acceleration: m
-                        .acceleration
-                        .filter(|_| c.params.measured_acceleration),
-                    ..*m
-                };
-                c.step(&measured, dt_s)
-            }
+            Self::Multirate(c) => c.step(m, dt_s),
             Self::Plain(law) => {
                 let input = VssInput {
                     setpoint: m.setpoint,

@@ -82,6 +82,9 @@ async fn publish_step(
                 acceleration: accel[i],
                 thrust: BODY_SIGN[i] * r.thrust,
                 rotor_speed: BODY_SIGN[i] * r.rotor_speed,
+                velocity_measured: true,
+                acceleration_measured: true,
+                saturated: false,
             })
             .await;
     }

@@ -185,6 +185,10 @@ async fn on_odometry(
                 acceleration,
                 thrust: st.applied[i],
                 rotor_speed: 0.0,
+                velocity_measured: true,
+                // The Kalman filter's estimate from the velocities.
+                acceleration_measured: false,
+                saturated: false,
             })
             .await;
     }

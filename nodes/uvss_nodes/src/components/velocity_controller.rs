@@ -177,12 +177,17 @@ impl Loop {
     /// The node's `/diagnostics` status (and C saved if it moved): level, message, values.
     fn status(&mut self) -> (u8, String, Vec<(&'static str, String)>) {
         self.saved_c.save(self.controller.law().c());
-        let (c, mu, cycles, losses) = self
-            .last_output
-            .as_ref()
-            .map_or((self.controller.law().c(), f64::NAN, 0, 0), |(_, st)| {
-                (st.c, st.mu, st.cycles, self.controller.law().sliding_losses())
-            });
+        let (c, mu, cycles, losses) = self.last_output.as_ref().map_or(
+            (self.controller.law().c(), f64::NAN, 0, 0),
+            |(_, st)| {
+                (
+                    st.c,
+                    st.mu,
+                    st.cycles,
+                    self.controller.law().sliding_losses(),
+                )
+            },
+        );
         let (level, message) = if self.stale {
             let message = "feedback stale: tuning stopped, u = 0";
             (DiagnosticStatus::ERROR, message.to_string())
@@ -201,7 +206,10 @@ impl Loop {
             ("tuning", tuning.to_string()),
             ("sliding_losses", losses.to_string()),
             ("watchdog_trips", self.stale_count.to_string()),
-            ("saturated_steps", self.controller.law().saturated_steps().to_string()),
+            (
+                "saturated_steps",
+                self.controller.law().saturated_steps().to_string(),
+            ),
         ];
         let mut values = values;
         if let VelocityLaw::Multirate(m) = &self.controller {
@@ -234,12 +242,15 @@ impl Loop {
             let (Some(setpoint), Some(fb)) = (input.setpoint, input.feedback) else {
                 continue;
             };
+            // The plain law takes the last velocity and an estimated dv/dt as they are; the
+            // multirate law only what was measured, and estimates the rest itself.
+            let plain = matches!(self.controller, VelocityLaw::Plain(_));
             let input = Measurement {
                 setpoint,
-                velocity: Some(fb.velocity),
-                acceleration: Some(fb.acceleration),
+                velocity: (fb.velocity_measured || plain).then_some(fb.velocity),
+                acceleration: (fb.acceleration_measured || plain).then_some(fb.acceleration),
                 thrust: fb.thrust,
-                saturated: false,
+                saturated: fb.saturated,
             };
             let out = self.controller.step(&input, steps as f64 / self.rate);
             let output = self.outputs(k, &input, &out.at_message, out.u);

@@ -1,0 +1,162 @@
+//! The `sensors` block of a vehicle description: the rates and noise of the odometry and the IMU,
+//! and the control rate and multirate law that follow from them.
+//!
+//! ```yaml
+//! sensors:
+//!   odometry: {rate_hz: 50, velocity_noise: 0.005, angular_velocity_noise: 0.002}
+//!   imu: {rate_hz: 200, acceleration_noise: 0.02, angular_velocity_noise: 0.002}
+//! ```
+//!
+//! σ per sample, SI units. Without the block the odometry is a simulator's: exact, at
+//! `control_rate_hz`, and the law runs once per message. With it:
+//! - the control step is each odometry message, or each IMU message where there is an IMU;
+//! - every velocity controller runs the multirate law (`docs/sensing.md`) at 1 kHz between
+//!   messages, its predictor modelled on the DOF's description (inertia, drags, the first-order
+//!   actuator with K_d = 1) and told the noise of what measures it: the odometry's velocity, the
+//!   IMU's acceleration in a linear DOF and its angular velocity in a rotational one;
+//! - the vehicle interface's estimator of dv/dt is told the odometry's noise.
+
+use serde::{Deserialize, Serialize};
+
+use super::{error, DofDescription};
+use crate::control::{MultirateParams, PredictorParams};
+use crate::params::ParamError;
+
+/// The odometry: twist at `rate_hz`, σ per sample.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OdometrySensor {
+    pub rate_hz: f64,
+    /// m/s.
+    #[serde(default)]
+    pub velocity_noise: f64,
+    /// rad/s.
+    #[serde(default)]
+    pub angular_velocity_noise: f64,
+}
+
+/// The IMU (sensor_msgs/Imu): specific force and angular velocity at `rate_hz`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImuSensor {
+    pub rate_hz: f64,
+    /// m/s².
+    #[serde(default)]
+    pub acceleration_noise: f64,
+    /// rad/s.
+    #[serde(default)]
+    pub angular_velocity_noise: f64,
+}
+
+/// The `sensors` block.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sensors {
+    pub odometry: OdometrySensor,
+    #[serde(default)]
+    pub imu: Option<ImuSensor>,
+}
+
+/// The smallest σ the predictor is told: a measurement is never trusted as exact.
+const NOISE_FLOOR: [f64; 2] = [1e-5, 1e-4];
+
+impl Sensors {
+    /// Check every value; errors name the key under `sensors`.
+    pub fn validate(&self, source: &str) -> Result<(), ParamError> {
+        let o = &self.odometry;
+        let mut checks = vec![
+            ("odometry.rate_hz", o.rate_hz, o.rate_hz > 0.0),
+            (
+                "odometry.velocity_noise",
+                o.velocity_noise,
+                o.velocity_noise >= 0.0,
+            ),
+            (
+                "odometry.angular_velocity_noise",
+                o.angular_velocity_noise,
+                o.angular_velocity_noise >= 0.0,
+            ),
+        ];
+        if let Some(i) = &self.imu {
+            checks.extend([
+                ("imu.rate_hz", i.rate_hz, i.rate_hz > 0.0),
+                (
+                    "imu.acceleration_noise",
+                    i.acceleration_noise,
+                    i.acceleration_noise >= 0.0,
+                ),
+                (
+                    "imu.angular_velocity_noise",
+                    i.angular_velocity_noise,
+                    i.angular_velocity_noise >= 0.0,
+                ),
+            ]);
+        }
+        for (key, value, ok) in checks {
+            if !(ok && value.is_finite()) {
+                let bound = if key.ends_with("rate_hz") {
+                    "a finite number > 0"
+                } else {
+                    "a finite number >= 0"
+                };
+                return Err(error(
+                    source,
+                    format!("`sensors.{key}` = {value}: must be {bound}"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The rate of the control messages: the IMU's where there is one, else the odometry's.
+    pub fn control_rate_hz(&self) -> f64 {
+        self.imu
+            .as_ref()
+            .map_or(self.odometry.rate_hz, |i| i.rate_hz)
+    }
+
+    /// σ of the odometry's velocity in DOF `i` (0–2 linear, 3–5 rotational).
+    pub fn velocity_noise(&self, i: usize) -> f64 {
+        if i < 3 {
+            self.odometry.velocity_noise
+        } else {
+            self.odometry.angular_velocity_noise
+        }
+    }
+
+    /// The multirate law of DOF `i`, described by `dof`, with actuator time constant `t_d_s`.
+    pub fn multirate(&self, i: usize, dof: &DofDescription, t_d_s: f64) -> MultirateParams {
+        let linear = i < 3;
+        // In a rotational DOF the IMU measures the velocity itself, fast: the odometry's σ
+        // then matters little, and the IMU's ω noise is what the predictor hears most.
+        let velocity_noise = match (&self.imu, linear) {
+            (Some(imu), false) => imu.angular_velocity_noise,
+            _ => self.velocity_noise(i),
+        };
+        let acceleration_noise = match (&self.imu, linear) {
+            (Some(imu), true) => imu.acceleration_noise,
+            _ => 0.0,
+        };
+        let defaults = PredictorParams::default();
+        let velocity_noise = velocity_noise.max(NOISE_FLOOR[0]);
+        let acceleration_noise = acceleration_noise.max(NOISE_FLOOR[1]);
+        MultirateParams {
+            predictor: PredictorParams {
+                inertia: dof.inertia,
+                linear_drag: dof.linear_drag,
+                quadratic_drag: dof.quadratic_drag,
+                actuator_time_constant_s: t_d_s,
+                actuator_gain: 1.0,
+                velocity_noise,
+                acceleration_noise,
+                // The acceleration is a regressor of the identification: its noise times m.
+                force_noise: defaults
+                    .force_noise
+                    .min(0.01 * dof.max_force)
+                    .max(10.0 * dof.inertia * acceleration_noise),
+                ..defaults
+            },
+            ..MultirateParams::default()
+        }
+    }
+}
