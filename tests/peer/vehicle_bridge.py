@@ -42,7 +42,7 @@ from cyclonedds.sub import DataReader  # noqa: E402
 from cyclonedds.topic import Topic  # noqa: E402
 from cyclonedds.util import duration  # noqa: E402
 
-from ros2_types import (Clock, Float64, Float64MultiArray, Header, Odometry, Point, Pose,  # noqa: E402
+from ros2_types import (Clock, Float64, Float64MultiArray, Header, Imu, Odometry, Point, Pose,  # noqa: E402
                         PoseWithCovariance, Quaternion, Time, Twist, TwistWithCovariance, Vector3,
                         WrenchStamped)
 
@@ -70,7 +70,7 @@ def model(vehicle):
     return m
 
 
-def describe(vehicle, rate, steps, sensors=None):
+def describe(vehicle, rate, steps, sensors=None, imu=None):
     m = model(vehicle)
     if vehicle == "shoebox":
         controlled = {"surge": 2000.0, "heave": 2000.0, "yaw": 300.0}
@@ -84,11 +84,15 @@ def describe(vehicle, rate, steps, sensors=None):
         lines.append(f"  {d}: {{inertia: {float(m.M_eff[i, i])!r}, linear_drag: {float(m.D[i, i])!r}, "
                      f"quadratic_drag: 0.0, max_force: {f}, typical_step: {step}}}")
     lines.append("actuator_time_constant: 0.1")
-    lines.append(f"control_rate_hz: {rate}")
+    if sensors is None:
+        lines.append(f"control_rate_hz: {rate}")
     if sensors is not None:
         lines.append("sensors:")
         lines.append(f"  odometry: {{rate_hz: {rate}, velocity_noise: {sensors[0]}, "
                      f"angular_velocity_noise: {sensors[1]}}}")
+        if imu is not None:
+            lines.append(f"  imu: {{rate_hz: {imu[0]}, acceleration_noise: {imu[1]}, "
+                         f"angular_velocity_noise: {imu[2]}}}")
     if vehicle == "bluerov2":
         lines.append("thrusters:")
         lines.append("  names: [" + ", ".join(f"thruster{i + 1}" for i in range(8)) + "]")
@@ -128,6 +132,35 @@ def odometry(t, eta, nu, noise=None):
                                               angular=Vector3(x=nu[3], y=nu[4], z=nu[5]))))
 
 
+G = 9.80665
+
+
+def rotation_ned(phi, theta, psi):
+    """FRD body to NED, ZYX Euler angles."""
+    cr, sr, cp, sp, cy, sy = (math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta),
+                              math.cos(psi), math.sin(psi))
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
+
+
+def imu_message(t, m, tau_frd, noise):
+    """What an IMU in `base_link_frd` reads of the model now (REP 145): the specific force
+    f = dv/dt + ω × v − g in the body frame (−g·z_down when level and still), ω, and the
+    orientation in NED; `noise` (a generator, σ_a, σ_ω) is added."""
+    _, nu_dot = m.dynamics(m.eta, m.nu, tau_frd, np.zeros(6))
+    v, w = m.nu[:3], m.nu[3:]
+    g_body = rotation_ned(*m.eta[3:]).T @ np.array([0.0, 0.0, G])
+    f = nu_dot[:3] + np.cross(w, v) - g_body
+    rng, sigma_a, sigma_w = noise
+    f = f + rng.normal(0.0, 1.0, 3) * sigma_a
+    w = w + rng.normal(0.0, 1.0, 3) * sigma_w
+    return Imu(header=Header(stamp=stamp(t), frame_id="base_link_frd"),
+               orientation=quaternion(*m.eta[3:]),
+               angular_velocity=Vector3(*map(float, w)),
+               linear_acceleration=Vector3(*map(float, f)))
+
+
 def parse_step(s):
     dof, rest = s.split("=")
     value, at = rest.split("@")
@@ -145,6 +178,7 @@ class Bridge:
                    Policy.History.KeepLast(5000))
         self.cmd = DataWriter(dp, Topic(dp, "rt/uuv/cmd_vel", Twist), qos=reliable)
         self.odom = DataWriter(dp, Topic(dp, "rt/uuv/odometry", Odometry), qos=reliable)
+        self.imu = DataWriter(dp, Topic(dp, "rt/uuv/imu", Imu), qos=reliable)
         self.clock = DataWriter(dp, Topic(dp, "rt/clock", Clock),
                                 qos=Qos(Policy.Reliability.BestEffort, Policy.History.KeepLast(1)))
         self.wrench = DataReader(dp, Topic(dp, "rt/uuv/wrench", WrenchStamped), qos=deep)
@@ -184,6 +218,10 @@ def run(args):
         print(json.dumps(findings))
         return 1
     every = round(1.0 / (args.rate * SIM_DT))
+    # With an IMU its messages are the control steps: the bridge answers those, and the
+    # odometry goes out at its own rate without waiting.
+    imu_every = round(1.0 / (args.imu_rate * SIM_DT)) if args.imu_rate else None
+    imu_noise = (np.random.default_rng(args.seed + 1), args.imu_noise, args.imu_gyro_noise)
     noise = None
     if args.velocity_noise > 0 or args.angular_noise > 0:
         noise = (np.random.default_rng(args.seed), args.velocity_noise, args.angular_noise)
@@ -213,11 +251,19 @@ def run(args):
             b.clock.write(Clock(clock=stamp(t)))
             b.odom.write(odometry(t, m.eta, m.nu, noise))
             findings["odometry_sent"] += 1
+        control = k % every == 0 if imu_every is None else k % imu_every == 0
+        if imu_every is not None and control:
+            if k % every != 0:
+                b.clock.write(Clock(clock=stamp(t)))
+            b.imu.write(imu_message(t, m, FLU_FRD * tau_flu, imu_noise))
+            findings["imu_sent"] = findings.get("imu_sent", 0) + 1
+        if control:
             asked = time.time()
             answer = wait_answer(b, t, args.wait)
             findings["slowest_answer_s"] = max(findings["slowest_answer_s"], time.time() - asked)
             if answer is None:
                 findings["late_steps"] += 1
+                findings.setdefault("late_at", []).append(round(t, 4))
             else:
                 wrench_flu, thrusts = answer
                 if not np.all(np.isfinite(wrench_flu)):
@@ -340,6 +386,10 @@ def main():
     p.add_argument("--angular-noise", type=float, default=0.0,
                    help="σ of the odometry's angular velocity, rad/s")
     p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--imu-rate", type=float, default=0.0,
+                   help="an IMU (`/uuv/imu`, base_link_frd) at this rate, Hz; its messages are the control steps")
+    p.add_argument("--imu-noise", type=float, default=0.0, help="σ of the IMU's specific force, m/s²")
+    p.add_argument("--imu-gyro-noise", type=float, default=0.0, help="σ of the IMU's ω, rad/s")
     p.add_argument("--sensors", action="store_true",
                    help="describe: a sensors block with the odometry's rate and noise")
     p.add_argument("--hostile-at", type=float, default=None,
@@ -347,7 +397,8 @@ def main():
     args = p.parse_args()
     if args.command == "describe":
         sensors = (args.velocity_noise, args.angular_noise) if args.sensors else None
-        sys.stdout.write(describe(args.vehicle, args.rate, [parse_step(s) for s in args.step], sensors))
+        imu = (args.imu_rate, args.imu_noise, args.imu_gyro_noise) if args.imu_rate else None
+        sys.stdout.write(describe(args.vehicle, args.rate, [parse_step(s) for s in args.step], sensors, imu))
         return 0
     return run(args)
 

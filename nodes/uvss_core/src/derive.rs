@@ -326,6 +326,11 @@ pub fn render(d: &VehicleDescription, source: &str) -> Result<String, ParamError
     let t_d = d.actuator_time_constant;
     let suite = SuiteParams {
         control_rate_hz: d.control_rate_hz(),
+        odometry_rate_hz: d
+            .sensors
+            .as_ref()
+            .filter(|s| s.imu.is_some())
+            .map_or(0.0, |s| s.odometry.rate_hz),
         // Watchdogs on: a vehicle does not wait for its controllers.
         run_mode: RunMode::Realtime,
         ..SuiteParams::default()

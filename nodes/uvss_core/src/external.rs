@@ -87,6 +87,9 @@ pub struct InterfaceParams {
     pub wrench_frame: String,
     /// Odometry older than this (wall time) is stale: the wrench goes to zero, s.
     pub odometry_timeout_s: f64,
+    /// An IMU whose last message is older than this, by the stamps, no longer drives the control
+    /// steps: the odometry does, as without an IMU, s.
+    pub imu_timeout_s: f64,
     /// dv/dt estimation from the odometry's velocities.
     pub estimator: EstimatorParams,
 }
@@ -99,6 +102,7 @@ impl Default for InterfaceParams {
             frd_frame: "base_link_frd".into(),
             wrench_frame: "base_link".into(),
             odometry_timeout_s: 0.5,
+            imu_timeout_s: 0.1,
             estimator: EstimatorParams::default(),
         }
     }
@@ -109,6 +113,7 @@ impl InterfaceParams {
         dof_indices(&self.dofs, prefix, "dofs")?;
         let c = Checker::new(prefix);
         c.positive("odometry_timeout_s", self.odometry_timeout_s)?;
+        c.positive("imu_timeout_s", self.imu_timeout_s)?;
         for (key, frame) in [
             ("flu_frame", &self.flu_frame),
             ("frd_frame", &self.frd_frame),

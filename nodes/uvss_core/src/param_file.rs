@@ -17,7 +17,7 @@ use crate::presets::VehicleSet;
 
 /// Parameters every node of the suite has (usually set once in `/**`), read by
 /// [`ParamFile::suite`] and not part of the per-node typed parameters.
-const ROS_NODE_PARAMETERS: [&str; 7] = [
+const ROS_NODE_PARAMETERS: [&str; 8] = [
     "use_sim_time",
     "control_rate_hz",
     "run_mode",
@@ -25,6 +25,7 @@ const ROS_NODE_PARAMETERS: [&str; 7] = [
     "plant_substeps",
     "input_timeout_s",
     "thread_priority",
+    "odometry_rate_hz",
 ];
 
 /// How the plant advances.
@@ -61,6 +62,25 @@ pub struct SuiteParams {
     /// scheduling alone. Refused without CAP_SYS_NICE or an rtprio limit: warned, and the run
     /// goes on at normal priority.
     pub thread_priority: u32,
+    /// The odometry's rate where it is slower than the control steps (an IMU drives them), Hz;
+    /// 0: the odometry drives them, at `control_rate_hz`.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub odometry_rate_hz: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
+}
+
+impl SuiteParams {
+    /// Control steps per odometry message: 1 where the odometry drives them.
+    pub fn steps_per_odometry(&self) -> u64 {
+        if self.odometry_rate_hz > 0.0 {
+            ((self.control_rate_hz / self.odometry_rate_hz).round() as u64).max(1)
+        } else {
+            1
+        }
+    }
 }
 
 impl Default for SuiteParams {
@@ -73,6 +93,7 @@ impl Default for SuiteParams {
             plant_substeps: 4,
             input_timeout_s: 0.1,
             thread_priority: 50,
+            odometry_rate_hz: 0.0,
         }
     }
 }
@@ -83,6 +104,7 @@ impl SuiteParams {
         c.open("control_rate_hz", self.control_rate_hz, 1.0, 100_000.0)?;
         c.open("step_timeout_s", self.step_timeout_s, 0.0, 3600.0)?;
         c.open("input_timeout_s", self.input_timeout_s, 0.0, 3600.0)?;
+        c.non_negative("odometry_rate_hz", self.odometry_rate_hz)?;
         if self.thread_priority > 99 {
             return Err(ParamError::OutOfRange {
                 name: c.name("thread_priority"),

@@ -468,6 +468,8 @@ impl VssController {
         if st.initial_error == 0.0 || p.tuning_gain == 0.0 {
             return;
         }
+        // Overshoot is judged beyond the relay's band as it is (widened for noise: noise is no
+        // overshoot); the freeze by the designed band, which a noisy band would reach at once.
         let band = self.relay.delta_s() / self.c;
         let overshoot = e * st.initial_error < 0.0 && e.abs() > band;
         if overshoot {
@@ -476,8 +478,8 @@ impl VssController {
             self.sliding_losses += 1;
             return;
         }
-        let freeze_at =
-            (p.freeze_fraction * st.initial_error.abs()).max(p.freeze_band_factor * band);
+        let freeze_at = (p.freeze_fraction * st.initial_error.abs())
+            .max(p.freeze_band_factor * p.delta_s / self.c);
         if e.abs() < freeze_at {
             st.phase = TuningPhase::Frozen;
             return;

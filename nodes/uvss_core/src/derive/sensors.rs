@@ -150,6 +150,8 @@ impl Sensors {
                 velocity_noise,
                 acceleration_noise,
                 // The acceleration is a regressor of the identification: its noise times m.
+                // The jerk a step makes scales with the step: so does what the model may miss.
+                jerk_density: defaults.jerk_density * dof.typical_step.powi(2),
                 force_noise: defaults
                     .force_noise
                     .min(0.01 * dof.max_force)

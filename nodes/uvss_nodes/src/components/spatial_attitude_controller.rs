@@ -3,7 +3,9 @@
 //! odometry of step k it publishes the setpoint of step k+1 (and, the first time, of step k):
 //! the velocity controllers have it before the plant's step k+1, so this loop is off the
 //! per-step critical path; scheduled steps still apply at their exact step, and the outer loop
-//! acts on a pose one step old.
+//! acts on a pose one step old. Where the control steps are faster than the odometry (an IMU
+//! drives them), the setpoint of k+1 also goes for the steps until one and a half odometry
+//! periods later, so that every step between two odometry messages has one.
 
 use std::pin::pin;
 
@@ -17,6 +19,9 @@ use uvss_core::control::spatial::{
 };
 use uvss_core::nalgebra::{Quaternion, UnitQuaternion};
 use uvss_msgs::{Clock, DiagnosticStatus, Odometry, PoseStamped, Twist, TwistStamped};
+
+/// The most control steps one odometry message's setpoint is held for.
+const MAX_SPAN: u64 = 1000;
 
 fn yaw_of(q: &uvss_msgs::Quaternion) -> Option<f64> {
     let v = [q.x, q.y, q.z, q.w];
@@ -38,6 +43,10 @@ struct Loop {
     /// The sim time of `/clock`, or the wall time since the start without sim time, s.
     now_s: f64,
     next_step: Option<u64>,
+    /// The step of the odometry before, and the control steps an odometry period spans as the
+    /// suite says it: for the control steps between two odometry messages.
+    last_odometry_step: Option<u64>,
+    steps_per_odometry: u64,
     sent: Vec<TwistStamped>,
     /// Realtime watchdog on the odometry: a goal is aborted when it goes stale.
     odometry_age: crate::node_util::Staleness,
@@ -131,6 +140,7 @@ impl Loop {
         if self.next_step.is_some_and(|n| k + 100 < n) {
             // The plant restarted: its steps count from 0 again.
             self.next_step = None;
+            self.last_odometry_step = None;
             shell.info(&format!("the plant restarted (odometry of step {k})"));
         }
         if !self.use_sim_time {
@@ -143,6 +153,13 @@ impl Loop {
             return self.sent.clone();
         }
         let first = self.next_step.is_none();
+        let period = self
+            .last_odometry_step
+            .filter(|last| *last < k)
+            .map_or(1, |last| k - last)
+            .max(self.steps_per_odometry)
+            .min(MAX_SPAN);
+        self.last_odometry_step = Some(k);
         self.sent.clear();
         for step in [k, k + 1] {
             if step < k + 1 && !first {
@@ -157,10 +174,13 @@ impl Loop {
                     "goal reached at ({x:.3}, {y:.3}, {z:.3}), yaw {yaw:.3}"
                 ));
             }
-            self.sent.push(TwistStamped {
-                header: stamp::header(step, self.rate, "base_link"),
-                twist: array_twist(&setpoint),
-            });
+            let span = if step == k { 1 } else { period + period / 2 };
+            for held in step..step + span {
+                self.sent.push(TwistStamped {
+                    header: stamp::header(held, self.rate, "base_link"),
+                    twist: array_twist(&setpoint),
+                });
+            }
         }
         self.next_step = Some(k + 1);
         self.sent.clone()
@@ -233,6 +253,8 @@ pub async fn run(args: Vec<String>) -> Result<()> {
         wall_start: std::time::Instant::now(),
         now_s: 0.0,
         next_step: None,
+        last_odometry_step: None,
+        steps_per_odometry: shell.suite.steps_per_odometry(),
         sent: Vec::new(),
         odometry_age,
         aborted: 0,

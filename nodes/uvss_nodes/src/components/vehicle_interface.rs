@@ -2,10 +2,19 @@
 //! the plant simulator, as a ros2_control hardware interface does.
 //!
 //! In: `odometry` (`nav_msgs/Odometry`, twist in the child frame, FLU `base_link` or FRD
-//! `base_link_frd`) and the controlled DOFs' `<dof>/thruster_command`. Out: per odometry message,
-//! the controlled DOFs' `<dof>/feedback` — v, dv/dt from a constant-acceleration Kalman filter
-//! ([`uvss_core::control::estimate`]) and the thrust now applied — and, once every controlled
-//! DOF's command of that step is in, `wrench` (`geometry_msgs/WrenchStamped`, FLU, N and N·m).
+//! `base_link_frd`), optionally `imu` (`sensor_msgs/Imu`, REP 145, its `frame_id` by the same
+//! rule) and the controlled DOFs' `<dof>/thruster_command`. Out: per control step, the controlled
+//! DOFs' `<dof>/feedback` — v, dv/dt and the thrust now applied, each flagged as measured or not
+//! — and, once every controlled DOF's command of that step is in, `wrench`
+//! (`geometry_msgs/WrenchStamped`, FLU, N and N·m).
+//!
+//! Without an IMU the control step is each odometry message: v as measured, dv/dt from a
+//! constant-acceleration Kalman filter ([`uvss_core::control::estimate`]). With one, the control
+//! step is each IMU message: in the linear DOFs dv/dt measured (the specific force with gravity
+//! and the rotating frame taken out, [`crate::imu`]) and v the last odometry's (flagged as
+//! measured once), in the rotational DOFs ω measured. The velocity controllers' predictors fuse
+//! the two by their stamps. An IMU silent for `imu_timeout_s` (by the stamps) hands the control
+//! steps back to the odometry until it speaks again.
 //!
 //! The thruster controllers run in `thrust_demand` mode: their commands are the first-order
 //! model's thrust, so the wrench is what the law believes it applies.
@@ -13,7 +22,9 @@
 //! Step k of an odometry message is its stamp at `control_rate_hz`, which must be the odometry's
 //! rate (the spatial-attitude controller sends each setpoint for the step after the odometry's;
 //! a gap is warned about and counted). Refused, warned and counted:
-//! a non-finite twist, an unknown `child_frame_id`, a stamp not after the previous one. Odometry
+//! a non-finite twist, an unknown `child_frame_id`, a stamp not after the previous one; of the
+//! IMU, a non-finite value, an unknown frame, a non-unit orientation, a stamp not after the
+//! previous. Odometry
 //! older than `odometry_timeout_s` (wall time) is stale: the wrench goes to zero and the estimator
 //! forgets, until odometry comes again, whatever its stamp (a simulator reset starts from 0).
 
@@ -27,16 +38,29 @@ use anyhow::Result;
 use futures::StreamExt;
 use uvss_core::control::estimate::AccelerationEstimator;
 use uvss_core::external::{dof_indices, InterfaceParams};
+use uvss_core::nalgebra::UnitQuaternion;
 use uvss_core::plant::DOF_NAMES;
-use uvss_msgs::{DiagnosticStatus, DofFeedback, Header, Odometry, ThrusterCommand, WrenchStamped};
+use uvss_msgs::{
+    DiagnosticStatus, DofFeedback, Header, Imu, Odometry, ThrusterCommand, WrenchStamped,
+};
 
 /// What the node keeps between messages.
 struct State {
     params: InterfaceParams,
     controlled: [bool; 6],
     estimators: Vec<AccelerationEstimator>,
-    /// The step and stamp of the newest accepted odometry.
+    /// The step and stamp of the newest control step (odometry, or IMU while it drives them).
     last: Option<(u64, u64)>,
+    /// The newest accepted odometry: its stamp, twist (FLU), orientation (FLU in ENU), and
+    /// whether its velocity has gone out yet.
+    odometry: Option<OdometrySample>,
+    /// The stamp of the newest accepted IMU message; whether it drives the control steps.
+    imu_ns: Option<u64>,
+    imu_driving: bool,
+    imu_messages: u64,
+    imu_dropouts: u64,
+    /// Control steps per odometry period, as the suite says (1 without an IMU).
+    steps_per_odometry: u64,
     /// The step whose commands are being collected, and those in so far.
     pending: Option<(u64, [Option<f64>; 6])>,
     /// Thrust of the wrench last published, FLU.
@@ -45,8 +69,27 @@ struct State {
     stale_count: u64,
     /// Steps whose wrench went out before every command came (the next odometry came first).
     incomplete: u64,
-    /// Odometry messages that came more than one control period after the previous one.
+    /// Control steps that came more than one control period after the previous one.
     gaps: u64,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct OdometrySample {
+    ns: u64,
+    twist: [f64; 6],
+    /// dv/dt estimated from the odometry's velocities.
+    estimate: [f64; 6],
+    orientation: Option<UnitQuaternion<f64>>,
+    fresh: bool,
+}
+
+/// One DOF's feedback of a control step: v and dv/dt, and whether each was measured.
+#[derive(Debug, Clone, Copy, Default)]
+struct DofValues {
+    velocity: f64,
+    velocity_measured: bool,
+    acceleration: f64,
+    acceleration_measured: bool,
 }
 
 impl State {
@@ -78,6 +121,9 @@ impl State {
             ("watchdog_trips", self.stale_count.to_string()),
             ("incomplete_steps", self.incomplete.to_string()),
             ("odometry_gaps", self.gaps.to_string()),
+            ("imu_messages", self.imu_messages.to_string()),
+            ("imu_driving", self.imu_driving.to_string()),
+            ("imu_dropouts", self.imu_dropouts.to_string()),
             ("rejected_inputs", rejected.to_string()),
         ];
         (level, message, values)
@@ -92,6 +138,12 @@ impl State {
             params,
             controlled,
             last: None,
+            odometry: None,
+            imu_ns: None,
+            imu_driving: false,
+            imu_messages: 0,
+            imu_dropouts: 0,
+            steps_per_odometry: 1,
             pending: None,
             applied: [0.0; 6],
             stale: false,
@@ -127,43 +179,39 @@ async fn apply(
     let _ = wrench_pub.publish(wrench(header, &st.applied)).await;
 }
 
-/// An odometry message: refused with the reason, or the step it starts (with a warning to give
-/// when it skipped control steps).
-async fn on_odometry(
+/// Start control step `k` at stamp `ns`: refused when not after the last one; a gap is counted
+/// (the warning to give, the first time); the step still collecting commands goes out with
+/// what came.
+async fn begin_step(
     st: &mut State,
-    m: &Odometry,
+    k: u64,
+    ns: u64,
     rate: f64,
-    feedback: &[Option<Counted<DofFeedback>>],
     wrench_pub: &Counted<WrenchStamped>,
 ) -> Result<Option<String>, String> {
-    let twist = odometry_body_twist(m, &st.params)?;
-    if st.stale {
-        // After a silence any stamp starts afresh: a simulator reset counts from 0 again.
-        st.last = None;
-    }
-    let ns = m.header.stamp.nanos();
-    let k = stamp::step_of(&m.header.stamp, rate);
+    // Odometry slower than a control rate set for an IMU is no gap.
+    let expected_gap = !st.imu_driving && st.steps_per_odometry > 1;
     if let Some((last_k, last_ns)) = st.last {
         if ns <= last_ns || k <= last_k {
             return Err(format!(
-                "`header.stamp` {:.6} s is not after the previous one, {:.6} s (step {k} after step {last_k})",
+                "`header.stamp` {:.6} s is not after the previous step's, {:.6} s (step {k} after step {last_k})",
                 ns as f64 * 1e-9,
                 last_ns as f64 * 1e-9
             ));
         }
     }
-    let dt = st
-        .last
-        .map_or(0.0, |(_, last_ns)| (ns - last_ns) as f64 * 1e-9);
     let mut warning = None;
-    if let Some((last_k, _)) = st.last.filter(|(last_k, _)| k > last_k + 1) {
-        // The setpoints come for the next control step: odometry slower than the control rate
-        // leaves the velocity controllers without one.
+    if let Some((last_k, _)) = st
+        .last
+        .filter(|(last_k, _)| k > last_k + 1 && !expected_gap)
+    {
+        // The setpoints come for the next control step: messages slower than the control rate
+        // leave the velocity controllers without one.
         st.gaps += 1;
         if st.gaps == 1 {
             warning = Some(format!(
-                "odometry of step {k} came {} control periods after step {last_k}: set \
-                 control_rate_hz ({rate} Hz) to the odometry's rate",
+                "step {k} came {} control periods after step {last_k}: set control_rate_hz \
+                 ({rate} Hz) to the rate of the messages that drive the steps",
                 k - last_k
             ));
         }
@@ -174,26 +222,181 @@ async fn on_odometry(
         st.incomplete += 1;
         apply(st, step, &got, rate, wrench_pub).await;
     }
+    Ok(warning)
+}
+
+/// Publish step `k`'s feedback of every controlled DOF and start collecting its commands.
+async fn send_feedback(
+    st: &mut State,
+    k: u64,
+    rate: f64,
+    values: &[DofValues; 6],
+    feedback: &[Option<Counted<DofFeedback>>],
+) {
     for (i, publisher) in feedback.iter().enumerate() {
         let Some(publisher) = publisher else { continue };
-        let acceleration = st.estimators[i].update(twist[i], dt);
+        let v = values[i];
         let _ = publisher
             .publish(DofFeedback {
                 header: stamp::header(k, rate, "base_link"),
                 step: k,
-                velocity: twist[i],
-                acceleration,
+                velocity: v.velocity,
+                acceleration: v.acceleration,
                 thrust: st.applied[i],
                 rotor_speed: 0.0,
-                velocity_measured: true,
-                // The Kalman filter's estimate from the velocities.
-                acceleration_measured: false,
+                velocity_measured: v.velocity_measured,
+                acceleration_measured: v.acceleration_measured,
                 saturated: false,
             })
             .await;
     }
     st.pending = Some((k, [None; 6]));
-    Ok(warning)
+}
+
+/// An odometry message: refused with the reason, or taken (the warning to give when it skipped
+/// control steps). Without a driving IMU it is a control step.
+async fn on_odometry(
+    st: &mut State,
+    m: &Odometry,
+    rate: f64,
+    feedback: &[Option<Counted<DofFeedback>>],
+    wrench_pub: &Counted<WrenchStamped>,
+) -> Result<Option<String>, String> {
+    let twist = odometry_body_twist(m, &st.params)?;
+    let frame = st.params.body_frame(&m.child_frame_id);
+    let orientation =
+        frame.and_then(|f| crate::frames::flu_in_enu(&m.pose.pose.orientation, f).ok());
+    if st.stale {
+        // After a silence any stamp starts afresh: a simulator reset counts from 0 again.
+        st.last = None;
+        st.odometry = None;
+        st.imu_ns = None;
+    }
+    let ns = m.header.stamp.nanos();
+    let previous = st.odometry.map(|o| o.ns);
+    if let Some(last_ns) = previous.filter(|last_ns| ns <= *last_ns) {
+        return Err(format!(
+            "`header.stamp` {:.6} s is not after the previous odometry's, {:.6} s",
+            ns as f64 * 1e-9,
+            last_ns as f64 * 1e-9
+        ));
+    }
+    let dt = previous.map_or(0.0, |last_ns| (ns - last_ns) as f64 * 1e-9);
+    let estimate: [f64; 6] = std::array::from_fn(|i| st.estimators[i].update(twist[i], dt));
+    st.odometry = Some(OdometrySample {
+        ns,
+        twist,
+        estimate,
+        orientation,
+        fresh: true,
+    });
+    let imu_silent = st
+        .imu_ns
+        .is_none_or(|imu| ns.saturating_sub(imu) as f64 * 1e-9 > st.params.imu_timeout_s);
+    let mut warning = None;
+    if st.imu_driving && imu_silent {
+        st.imu_driving = false;
+        st.imu_dropouts += 1;
+        warning = Some(format!(
+            "no IMU for {} s: the control steps follow the odometry (IMU dropouts: {})",
+            st.params.imu_timeout_s, st.imu_dropouts
+        ));
+    }
+    if st.imu_driving {
+        // Linear DOFs: the IMU's steps carry this velocity; their dv/dt is measured.
+        return Ok(None);
+    }
+    let k = stamp::step_of(&m.header.stamp, rate);
+    let gap_warning = begin_step(st, k, ns, rate, wrench_pub).await?;
+    let values: [DofValues; 6] = std::array::from_fn(|i| DofValues {
+        velocity: twist[i],
+        velocity_measured: true,
+        acceleration: estimate[i],
+        acceleration_measured: false,
+    });
+    if let Some(o) = st.odometry.as_mut() {
+        o.fresh = false;
+    }
+    send_feedback(st, k, rate, &values, feedback).await;
+    Ok(warning.or(gap_warning))
+}
+
+/// An IMU message: refused with the reason, or a control step (the warning to give when it
+/// skipped control steps, and whether it took the steps over from the odometry).
+async fn on_imu(
+    st: &mut State,
+    m: &Imu,
+    rate: f64,
+    feedback: &[Option<Counted<DofFeedback>>],
+    wrench_pub: &Counted<WrenchStamped>,
+) -> Result<(Option<String>, bool), String> {
+    let odometry = st.odometry;
+    let v = odometry.map_or([0.0; 3], |o| [o.twist[0], o.twist[1], o.twist[2]]);
+    let reading = crate::imu::read(
+        m,
+        &st.params,
+        odometry.and_then(|o| o.orientation).as_ref(),
+        v,
+    )?;
+    let ns = m.header.stamp.nanos();
+    if let Some(last_ns) = st.imu_ns.filter(|last_ns| ns <= *last_ns) {
+        return Err(format!(
+            "`header.stamp` {:.6} s is not after the previous IMU message's, {:.6} s",
+            ns as f64 * 1e-9,
+            last_ns as f64 * 1e-9
+        ));
+    }
+    if st.stale {
+        // No odometry: the wrench stays zero until it comes again.
+        return Ok((None, false));
+    }
+    // Before the first odometry there is no velocity to go with it (the multirate law waits
+    // for one; the plain law sees the vehicle at rest).
+    let odometry = odometry.unwrap_or(OdometrySample {
+        ns: 0,
+        twist: [0.0; 6],
+        estimate: [0.0; 6],
+        orientation: None,
+        fresh: false,
+    });
+    let k = stamp::step_of(&m.header.stamp, rate);
+    if st.last == Some((k, ns)) {
+        // The odometry of the same instant made this step: the IMU drives from the next on.
+        st.imu_ns = Some(ns);
+        return Ok((None, false));
+    }
+    let gap_warning = begin_step(st, k, ns, rate, wrench_pub).await?;
+    // ω's own estimator runs at the IMU's rate while it drives.
+    let dt = st.imu_ns.map_or(0.0, |last| (ns - last) as f64 * 1e-9);
+    st.imu_ns = Some(ns);
+    st.imu_messages += 1;
+    let took_over = !st.imu_driving;
+    st.imu_driving = true;
+    let values: [DofValues; 6] = std::array::from_fn(|i| {
+        if i < 3 {
+            let a = reading.acceleration.map(|a| a[i]);
+            DofValues {
+                velocity: odometry.twist[i],
+                velocity_measured: odometry.fresh,
+                // Without an orientation yet: the odometry's estimate.
+                acceleration: a.unwrap_or(odometry.estimate[i]),
+                acceleration_measured: a.is_some(),
+            }
+        } else {
+            let w = reading.angular_velocity[i - 3];
+            DofValues {
+                velocity: w,
+                velocity_measured: true,
+                acceleration: st.estimators[i].update(w, dt),
+                acceleration_measured: false,
+            }
+        }
+    });
+    if let Some(o) = st.odometry.as_mut() {
+        o.fresh = false;
+    }
+    send_feedback(st, k, rate, &values, feedback).await;
+    Ok((gap_warning, took_over))
 }
 
 /// A thruster command of DOF `i`: when it completes its step, the step's wrench goes out.
@@ -268,8 +471,10 @@ pub async fn run(args: Vec<String>) -> Result<()> {
         InterfaceParams::validate,
     )?;
     let mut st = State::new(live.initial.clone())?;
+    st.steps_per_odometry = shell.suite.steps_per_odometry();
     let rate = shell.suite.control_rate_hz;
     let odometry_sub = shell.subscription::<Odometry>("odometry")?;
+    let imu_sub = shell.subscription::<Imu>("imu")?;
     let wrench_pub = shell.publisher::<WrenchStamped>("wrench")?;
     let DofTopics {
         feedback,
@@ -281,6 +486,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
         st.params.dofs.join(", ")
     ));
     let mut odometry = pin!(odometry_sub.async_stream());
+    let mut imu = pin!(imu_sub.async_stream());
     let mut commands = pin!(crate::merge::merge(command_subs.iter().map(|(i, s)| {
         let i = *i;
         s.async_stream().map(move |r| (i, r)).boxed_local()
@@ -309,6 +515,20 @@ pub async fn run(args: Vec<String>) -> Result<()> {
                     Err(e) => shell.reject(&format!("odometry: {e}")),
                 },
                 Err(e) => shell.reject(&format!("odometry: undecodable message: {e:?}")),
+            },
+            Some(r) = imu.next() => match r {
+                Ok((m, _)) => match on_imu(&mut st, &m, rate, &feedback, &wrench_pub).await {
+                    Ok((warning, took_over)) => {
+                        if let Some(w) = warning {
+                            shell.warn(&w);
+                        }
+                        if took_over {
+                            shell.info("the IMU drives the control steps");
+                        }
+                    }
+                    Err(e) => shell.reject(&format!("imu: {e}")),
+                },
+                Err(e) => shell.reject(&format!("imu: undecodable message: {e:?}")),
             },
             Some((i, r)) = commands.next() => match r {
                 Ok((m, _)) => on_command(&shell, &mut st, i, &m, rate, &wrench_pub).await,
