@@ -50,13 +50,4 @@ if [[ -z "$out" ]]; then
   printf '%s\n\n%s\n' "$stamp" "$table"
   exit 0
 fi
-python3 - "$out" "$stamp" "$table" <<'PY'
-import sys
-path, stamp, table = sys.argv[1:]
-text = open(path).read()
-begin, end = "<!-- sensing-table -->", "<!-- /sensing-table -->"
-head, rest = text.split(begin, 1)
-_, tail = rest.split(end, 1)
-open(path, "w").write(f"{head}{begin}\n{stamp}\n\n{table}\n{end}{tail}")
-PY
-echo "table written to $out"
+python3 launch-scripts/replace-table.py "$out" sensing-table "$stamp" "$table"

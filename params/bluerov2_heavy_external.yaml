@@ -29,6 +29,7 @@ vehicle_interface:
     frd_frame: base_link_frd
     wrench_frame: base_link
     odometry_timeout_s: 0.5
+    imu_timeout_s: 0.1
     estimator:
       velocity_noise: 0.0001
       jerk_density: 10000.0

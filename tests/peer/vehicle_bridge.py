@@ -251,8 +251,16 @@ def run(args):
             b.clock.write(Clock(clock=stamp(t)))
             b.odom.write(odometry(t, m.eta, m.nu, noise))
             findings["odometry_sent"] += 1
-        control = k % every == 0 if imu_every is None else k % imu_every == 0
-        if imu_every is not None and control:
+        imu_paused = args.hostile_imu_at is not None and 0 <= t - args.hostile_imu_at < IMU_PAUSE_S
+        if imu_every is not None and k % imu_every == 0 and abs(t - (args.hostile_imu_at or -1)) < SIM_DT / 2:
+            findings["hostile_imu"] = hostile_imu(b, t, m)
+        if imu_paused:
+            # No IMU: the odometry drives the steps again once the interface's IMU timeout has
+            # run out; until then nobody answers (a vehicle would not wait either).
+            control = k % every == 0 and t - args.hostile_imu_at > IMU_TIMEOUT_S + 0.02
+        else:
+            control = k % every == 0 if imu_every is None else k % imu_every == 0
+        if imu_every is not None and control and not imu_paused:
             if k % every != 0:
                 b.clock.write(Clock(clock=stamp(t)))
             b.imu.write(imu_message(t, m, FLU_FRD * tau_flu, imu_noise))
@@ -290,6 +298,34 @@ def run(args):
                          "worst_direction_error_deg": worst_angle, "per_thruster_decoded": each})
     print(json.dumps(findings))
     return 0
+
+
+IMU_PAUSE_S = 0.5
+IMU_TIMEOUT_S = 0.1
+
+
+def hostile_imu(b, t, m):
+    """IMU messages the suite must refuse (2 each: NaN, Inf, a non-unit orientation, an unknown
+    frame, a stamp going backwards); then the IMU is silent for IMU_PAUSE_S of sim time while
+    the odometry goes on."""
+    sent = 0
+    for n in range(2):
+        later = t - SIM_DT / 4 + n * SIM_DT / 8
+        bad = imu_message(later, m, np.zeros(6), (np.random.default_rng(0), 0.0, 0.0))
+        bad.linear_acceleration.x = float("nan")
+        b.imu.write(bad)
+        bad = imu_message(later, m, np.zeros(6), (np.random.default_rng(0), 0.0, 0.0))
+        bad.angular_velocity.z = float("inf")
+        b.imu.write(bad)
+        bad = imu_message(later, m, np.zeros(6), (np.random.default_rng(0), 0.0, 0.0))
+        bad.orientation.w = 2.0
+        b.imu.write(bad)
+        bad = imu_message(later, m, np.zeros(6), (np.random.default_rng(0), 0.0, 0.0))
+        bad.header.frame_id = "camera_link"
+        b.imu.write(bad)
+        b.imu.write(imu_message(t / 2 - n * SIM_DT, m, np.zeros(6), (np.random.default_rng(0), 0.0, 0.0)))
+        sent += 5
+    return {"sent": sent}
 
 
 def hostile(b, t, m):
@@ -392,6 +428,8 @@ def main():
     p.add_argument("--imu-gyro-noise", type=float, default=0.0, help="σ of the IMU's ω, rad/s")
     p.add_argument("--sensors", action="store_true",
                    help="describe: a sensors block with the odometry's rate and noise")
+    p.add_argument("--hostile-imu-at", type=float, default=None,
+                   help="at this sim time send bad IMU messages, then none for 0.5 s (hostile_imu())")
     p.add_argument("--hostile-at", type=float, default=None,
                    help="at this sim time send bad odometry, then pause 1 s (hostile())")
     args = p.parse_args()

@@ -43,12 +43,18 @@ fn stdout_of(command: &mut Command) -> Vec<u8> {
 
 /// The derived parameter file of the bridge's vehicle.
 fn derive(dir: &Path, vehicle: &str, rate: &str, steps: &[&str]) -> PathBuf {
+    derive_with(dir, vehicle, rate, steps, &[])
+}
+
+/// … with more options to the bridge's `describe`.
+fn derive_with(dir: &Path, vehicle: &str, rate: &str, steps: &[&str], extra: &[&str]) -> PathBuf {
     let description = dir.join("vehicle.yaml");
     let text = stdout_of(
         Command::new("python3")
             .arg(bridge())
             .args(["describe", "--vehicle", vehicle, "--rate", rate])
-            .args(step_args(steps)),
+            .args(step_args(steps))
+            .args(extra),
     );
     std::fs::write(&description, text).unwrap();
     let params = dir.join("params.yaml");
@@ -71,6 +77,24 @@ struct Run {
     logs: PathBuf,
 }
 
+/// The Shoebox with the bridge's sensor noise `sensing` (its options), described with a
+/// `sensors` block, the suite composed.
+fn run_sensed(name: &str, rate: &str, steps: &[&str], duration: &str, sensing: &[&str]) -> Run {
+    let dir = temp_dir(name);
+    let mut describe = vec!["--sensors"];
+    describe.extend_from_slice(sensing);
+    let params = derive_with(&dir, "shoebox", rate, steps, &describe);
+    let run = Launch {
+        vehicle: "shoebox",
+        rate,
+        steps,
+        duration,
+        extra: sensing,
+        layout: "composed",
+    };
+    run.against_bridge(&dir, &params)
+}
+
 /// The suite, laid out by `layout`, against the bridge's vehicle for `duration` sim seconds.
 fn run(
     name: &str,
@@ -83,61 +107,96 @@ fn run(
 ) -> Run {
     let dir = temp_dir(name);
     let params = derive(&dir, vehicle, rate, steps);
-    let logs = dir.join("logs");
-    let suite = Command::new(env!("CARGO_BIN_EXE_uvss"))
-        .args([
-            "launch",
-            "--vehicle",
-            "external",
-            "--json",
-            "--duration",
-            duration,
-            "--layout",
-            layout,
-        ])
-        .arg("--params")
-        .arg(&params)
-        .arg("--logs")
-        .arg(&logs)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let truth = Command::new("python3")
-        .arg(bridge())
-        .args([
-            "run",
-            "--vehicle",
+    let run = Launch {
+        vehicle,
+        rate,
+        steps,
+        duration,
+        extra,
+        layout,
+    };
+    run.against_bridge(&dir, &params)
+}
+
+/// A run of the suite against the bridge: the bridge's vehicle, odometry rate, steps, sim
+/// seconds and further options, and the suite's layout.
+struct Launch<'a> {
+    vehicle: &'a str,
+    rate: &'a str,
+    steps: &'a [&'a str],
+    duration: &'a str,
+    extra: &'a [&'a str],
+    layout: &'a str,
+}
+
+impl Launch<'_> {
+    /// `uvss launch --vehicle external` with `params` and the bridge's `run`, to the end of both.
+    fn against_bridge(&self, dir: &Path, params: &Path) -> Run {
+        let Launch {
             vehicle,
-            "--rate",
             rate,
-            "--duration",
+            steps,
             duration,
-        ])
-        .args(step_args(steps))
-        .args(extra)
-        .output()
-        .unwrap();
-    let suite: Output = suite.wait_with_output().unwrap();
-    assert!(
-        truth.status.success(),
-        "bridge: {}\n{}",
-        String::from_utf8_lossy(&truth.stdout),
-        String::from_utf8_lossy(&truth.stderr)
-    );
-    assert!(
-        suite.status.success(),
-        "uvss launch: {}",
-        String::from_utf8_lossy(&suite.stderr)
-    );
-    let truth: Value = serde_json::from_slice(&truth.stdout).unwrap();
-    let report: Value = serde_json::from_slice(&suite.stdout).unwrap();
-    eprintln!("{name}: bridge {truth}\n{name}: suite {}", report["steps"]);
-    Run {
-        truth,
-        table: report["steps"].as_array().cloned().unwrap_or_default(),
-        c_drift: report["c_drift"].as_array().cloned().unwrap_or_default(),
-        logs,
+            extra,
+            layout,
+        } = *self;
+        let name = dir.display().to_string();
+        let logs = dir.join("logs");
+        let suite = Command::new(env!("CARGO_BIN_EXE_uvss"))
+            .args([
+                "launch",
+                "--vehicle",
+                "external",
+                "--json",
+                "--duration",
+                duration,
+                "--layout",
+                layout,
+            ])
+            .arg("--params")
+            .arg(params)
+            .arg("--logs")
+            .arg(&logs)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let truth = Command::new("python3")
+            .arg(bridge())
+            .args([
+                "run",
+                "--vehicle",
+                vehicle,
+                "--rate",
+                rate,
+                "--duration",
+                duration,
+            ])
+            .args(step_args(steps))
+            .args(extra)
+            .output()
+            .unwrap();
+        let suite: Output = suite.wait_with_output().unwrap();
+        assert!(
+            truth.status.success(),
+            "bridge: {}\n{}",
+            String::from_utf8_lossy(&truth.stdout),
+            String::from_utf8_lossy(&truth.stderr)
+        );
+        assert!(
+            suite.status.success(),
+            "uvss launch: {}",
+            String::from_utf8_lossy(&suite.stderr)
+        );
+        let truth: Value = serde_json::from_slice(&truth.stdout).unwrap();
+        let report: Value = serde_json::from_slice(&suite.stdout).unwrap();
+        eprintln!("{name}: bridge {truth}\n{name}: suite {}", report["steps"]);
+        Run {
+            truth,
+            table: report["steps"].as_array().cloned().unwrap_or_default(),
+            c_drift: report["c_drift"].as_array().cloned().unwrap_or_default(),
+            logs,
+        }
     }
 }
 
@@ -226,6 +285,107 @@ fn shoebox_steps_with_odometry_at_100hz_stay_stable() {
         let c = f(&row(&r.table, dof)["c_final"]);
         assert!((0.2..=40.0).contains(&c), "{dof}: C {c} within its clamps");
     }
+}
+
+/// What a vehicle stack gives: odometry at 50 Hz with 5 mm/s (0.002 rad/s) of noise and an IMU at
+/// 200 Hz (σ_a 0.02 m/s², σ_ω 0.002 rad/s, specific force in `base_link_frd`), and the derived
+/// `sensors` block: the IMU drives the steps, the multirate law runs between them. Bounds on the
+/// model's true velocity (docs/sensing.md has what each step measures).
+#[test]
+fn shoebox_steps_with_noisy_50hz_odometry_and_a_200hz_imu() {
+    let noise = [
+        "--velocity-noise",
+        "0.005",
+        "--angular-noise",
+        "0.002",
+        "--imu-rate",
+        "200",
+        "--imu-noise",
+        "0.02",
+        "--imu-gyro-noise",
+        "0.002",
+    ];
+    for (dof, value) in [("surge", 0.5), ("heave", 0.2), ("yaw", 0.3)] {
+        let step = format!("{dof}={value}@1.0");
+        let r = run_sensed(&format!("{dof}-imu"), "50", &[&step], "5", &noise);
+        assert_eq!(r.truth["nonfinite"], false);
+        assert_eq!(
+            r.truth["late_steps"], 0,
+            "{dof}: every control step answered"
+        );
+        assert!(f(&r.truth["imu_sent"]) > 900.0, "{dof}: {}", r.truth);
+        let truth = &r.truth["steps"][0];
+        assert!(f(&truth["overshoot"]) < 0.03, "{dof}: {truth}");
+        assert!(f(&truth["static_error"]) < 0.01, "{dof}: {truth}");
+        let tuned = r
+            .table
+            .iter()
+            .filter(|x| x["dof"] == dof)
+            .max_by_key(|x| x["cycles"].as_u64())
+            .unwrap();
+        let c = f(&tuned["c_final"]);
+        assert!(c > 3.0 && c < 20.0, "{dof}: C tuned: {tuned}");
+        assert!(f(&tuned["mu_final"]) > 0.7, "{dof}: μ_final {tuned}");
+    }
+}
+
+/// Bad IMU messages (NaN, Inf, a non-unit orientation, an unknown frame, stamps going back) are
+/// refused, named and counted; an IMU that then falls silent for 0.5 s while the odometry goes
+/// on hands the control steps back to the odometry and takes them again when it speaks.
+#[test]
+fn bad_imu_messages_are_refused_and_a_silent_imu_falls_back_to_odometry() {
+    let sensing = [
+        "--imu-rate",
+        "200",
+        "--imu-noise",
+        "0.02",
+        "--imu-gyro-noise",
+        "0.002",
+    ];
+    let mut extra = sensing.to_vec();
+    extra.extend(["--hostile-imu-at", "2.0"]);
+    let dir = temp_dir("hostile-imu");
+    let mut describe = vec!["--sensors"];
+    describe.extend_from_slice(&sensing);
+    let params = derive_with(&dir, "shoebox", "50", &["surge=0.5@1.0"], &describe);
+    let r = Launch {
+        vehicle: "shoebox",
+        rate: "50",
+        steps: &["surge=0.5@1.0"],
+        duration: "3.5",
+        extra: &extra,
+        layout: "composed",
+    }
+    .against_bridge(&dir, &params);
+    assert_eq!(r.truth["hostile_imu"]["sent"], 10);
+    assert_eq!(r.truth["nonfinite"], false);
+    assert_eq!(r.truth["late_steps"], 0, "{}", r.truth);
+    let truth = &r.truth["steps"][0];
+    assert!(f(&truth["overshoot"]) < 0.03, "{truth}");
+    assert!(
+        f(&truth["static_error"]) < 0.01,
+        "held through the silence: {truth}"
+    );
+    let log = std::fs::read_to_string(r.logs.join("container.log")).unwrap();
+    for warned in [
+        "imu: `linear_acceleration.x` = NaN is not finite",
+        "imu: `angular_velocity.z` = inf is not finite",
+        "is not a unit quaternion",
+        "imu: `header.frame_id` `camera_link` is neither",
+        "is not after the previous one",
+        "no IMU for 0.1 s: the control steps follow the odometry (IMU dropouts: 1)",
+    ] {
+        assert!(log.contains(warned), "`{warned}` not in the log:\n{log}");
+    }
+    assert_eq!(
+        log.matches("the IMU drives the control steps").count(),
+        2,
+        "the IMU drives at the start and again after its silence:\n{log}"
+    );
+    assert!(
+        log.contains("[vehicle_interface]: shutting down; rejected inputs: 10,"),
+        "every bad message counted, once:\n{log}"
+    );
 }
 
 /// BlueROV2 Heavy through the allocator: a combined surge and yaw-rate step large enough to

@@ -143,10 +143,15 @@ pub fn step_metrics(samples: &[Sample], tail_s: f64) -> Option<StepMetrics> {
 
 /// The series cut where the setpoint changes: one slice per velocity step, each starting at
 /// the first sample of its new setpoint. Samples before the first change (e.g. at rest) are not
-/// a step unless the series starts away from its setpoint.
+/// a step unless the series starts away from its setpoint by more than 5 % of the largest
+/// setpoint it holds (a noisy velocity at rest is not a step).
 pub fn split_steps(samples: &[Sample]) -> Vec<&[Sample]> {
     let mut starts: Vec<usize> = Vec::new();
-    if samples.first().is_some_and(|x| x.v_d != x.v) {
+    let largest = samples.iter().map(|x| x.v_d.abs()).fold(0.0, f64::max);
+    if samples
+        .first()
+        .is_some_and(|x| (x.v_d - x.v).abs() > 0.05 * largest)
+    {
         starts.push(0);
     }
     for i in 1..samples.len() {
@@ -190,6 +195,8 @@ mod tests {
             2,
             "a series that starts off its setpoint is a step"
         );
+        let noisy = [mk(0.0, 0.004), mk(0.0, -0.003), mk(0.5, 0.002), mk(0.5, 0.4)];
+        assert_eq!(split_steps(&noisy).len(), 1, "noise at rest is no step");
     }
 
     #[test]

@@ -276,7 +276,7 @@ async fn on_odometry(
     let previous = st.odometry.map(|o| o.ns);
     if let Some(last_ns) = previous.filter(|last_ns| ns <= *last_ns) {
         return Err(format!(
-            "`header.stamp` {:.6} s is not after the previous odometry's, {:.6} s",
+            "`header.stamp` {:.6} s is not after the previous one, {:.6} s",
             ns as f64 * 1e-9,
             last_ns as f64 * 1e-9
         ));
@@ -341,7 +341,7 @@ async fn on_imu(
     let ns = m.header.stamp.nanos();
     if let Some(last_ns) = st.imu_ns.filter(|last_ns| ns <= *last_ns) {
         return Err(format!(
-            "`header.stamp` {:.6} s is not after the previous IMU message's, {:.6} s",
+            "`header.stamp` {:.6} s is not after the previous one, {:.6} s",
             ns as f64 * 1e-9,
             last_ns as f64 * 1e-9
         ));
