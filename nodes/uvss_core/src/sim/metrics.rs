@@ -195,7 +195,12 @@ mod tests {
             2,
             "a series that starts off its setpoint is a step"
         );
-        let noisy = [mk(0.0, 0.004), mk(0.0, -0.003), mk(0.5, 0.002), mk(0.5, 0.4)];
+        let noisy = [
+            mk(0.0, 0.004),
+            mk(0.0, -0.003),
+            mk(0.5, 0.002),
+            mk(0.5, 0.4),
+        ];
         assert_eq!(split_steps(&noisy).len(), 1, "noise at rest is no step");
     }
 
