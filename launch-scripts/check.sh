@@ -23,6 +23,9 @@ python3 -m pip install --quiet --disable-pip-version-check cyclonedds==11.0.1 mc
 # The external-vehicle tests' vehicle model (shoeboxpy's 6-DOF Shoebox): its model needs only
 # numpy; its declared scipy and matplotlib serve its plotting, which the bridge does not use.
 python3 -m pip install --quiet --disable-pip-version-check --no-deps shoeboxpy==1.0.0
+# auv-sim-bench's AUV (its dynamics.py is numpy only; its ROS node, which the bridge replaces,
+# needs rclpy).
+python3 -m pip install --quiet --disable-pip-version-check --no-deps auv-sim-bench==0.1.2
 cargo fmt --all -- --check
 cargo clippy --all-targets --workspace --locked -- -D warnings
 launch-scripts/netns.sh cargo test --workspace --locked -- --test-threads=1

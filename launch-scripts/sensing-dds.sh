@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# The multirate law over DDS on a vehicle uvss did not write: shoeboxpy's Shoebox behind the
-# Cyclone bridge (tests/peer/vehicle_bridge.py) in sim time, the suite `uvss launch --vehicle
+# The multirate law over DDS on vehicles uvss did not write: shoeboxpy's Shoebox and
+# auv-sim-bench's AUV behind the Cyclone bridge (tests/peer/vehicle_bridge.py) in sim time, the suite `uvss launch --vehicle
 # external` composed, inside a loopback-only network namespace. Rows: odometry at 50 Hz exact
 # with and without the `sensors` block (multirate against plain law), and 50 Hz odometry with
-# noise plus a 200 Hz IMU in surge, heave and yaw. Prints a Markdown table of the model's true
+# noise plus a 200 Hz IMU in surge, heave and yaw; auv-sim-bench with its DVL at 8 Hz (5 mm/s)
+# and its IMU at 100 Hz. Prints a Markdown table of the model's true
 # overshoot and static error and the tuner's C and μ_final; with `--markdown FILE` it replaces
 # the table between FILE's `<!-- sensing-dds -->` markers.
 #   launch-scripts/sensing-dds.sh [--markdown docs/sensing.md]
@@ -15,27 +16,32 @@ if [[ "${1:-}" == "--markdown" ]]; then out="${2:?--markdown needs a file}"; fi
 cargo build --release --locked -q
 bridge=tests/peer/vehicle_bridge.py
 noise="--velocity-noise 0.005 --angular-noise 0.002 --imu-rate 200 --imu-noise 0.02 --imu-gyro-noise 0.002"
+asb="--velocity-noise 0.005 --imu-rate 100"
+# name|vehicle|odometry rate|step|describe options|run options
 rows=(
-  "odometry 50 Hz exact, plain law (no sensors block)|surge=0.5@1.0||"
-  "odometry 50 Hz exact, multirate law|surge=0.5@1.0|--sensors|"
-  "50 Hz σ 5 mm/s, 0.002 rad/s + IMU 200 Hz σ_a 0.02, σ_ω 0.002|surge=0.5@1.0|--sensors $noise|$noise"
-  "ditto|heave=0.2@1.0|--sensors $noise|$noise"
-  "ditto|yaw=0.3@1.0|--sensors $noise|$noise"
+  "Shoebox, odometry 50 Hz exact, plain law (no sensors block)|shoebox|50|surge=0.5@1.0||"
+  "Shoebox, odometry 50 Hz exact, multirate law|shoebox|50|surge=0.5@1.0|--sensors|"
+  "Shoebox, 50 Hz σ 5 mm/s, 0.002 rad/s + IMU 200 Hz σ_a 0.02, σ_ω 0.002|shoebox|50|surge=0.5@1.0|--sensors $noise|$noise"
+  "ditto|shoebox|50|heave=0.2@1.0|--sensors $noise|$noise"
+  "ditto|shoebox|50|yaw=0.3@1.0|--sensors $noise|$noise"
+  "auv-sim-bench, DVL 8 Hz σ 5 mm/s + its IMU 100 Hz|auv-sim-bench|8|surge=0.3@1.0|--sensors $asb|$asb"
+  "ditto|auv-sim-bench|8|heave=0.2@1.0|--sensors $asb|$asb"
+  "ditto|auv-sim-bench|8|yaw=0.3@1.0|--sensors $asb|$asb"
 )
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 for i in "${!rows[@]}"; do
-  IFS='|' read -r _ step describe extra <<<"${rows[$i]}"
+  IFS='|' read -r _ vehicle rate step describe extra <<<"${rows[$i]}"
   d="$tmp/$i"
   mkdir -p "$d"
   # shellcheck disable=SC2086 # the options are words
-  python3 "$bridge" describe --vehicle shoebox --rate 50 --step "$step" $describe >"$d/vehicle.yaml"
+  python3 "$bridge" describe --vehicle "$vehicle" --rate "$rate" --step "$step" $describe >"$d/vehicle.yaml"
   target/release/uvss params derive "$d/vehicle.yaml" >"$d/params.yaml"
   target/release/uvss launch --vehicle external --json --duration 5 --layout composed \
     --params "$d/params.yaml" --logs "$d/logs" >"$d/suite.json" 2>"$d/suite.err" &
   suite=$!
   # shellcheck disable=SC2086
-  python3 "$bridge" run --vehicle shoebox --rate 50 --duration 5 --step "$step" $extra >"$d/truth.json"
+  python3 "$bridge" run --vehicle "$vehicle" --rate "$rate" --duration 5 --step "$step" $extra >"$d/truth.json"
   wait "$suite"
 done
 table=$(python3 - "$tmp" "${rows[@]}" <<'PY'
@@ -44,7 +50,7 @@ tmp, rows = sys.argv[1], sys.argv[2:]
 print("| feedback | step | overshoot | static error | C | μ_final | late steps |")
 print("|---|---|---|---|---|---|---|")
 for i, row in enumerate(rows):
-    name, step = row.split("|")[:2]
+    name, _, _, step = row.split("|")[:4]
     truth = json.load(open(f"{tmp}/{i}/truth.json"))
     suite = json.load(open(f"{tmp}/{i}/suite.json"))
     dof = step.split("=")[0]

@@ -61,8 +61,48 @@ BLUEROV2_TAM = np.array([
 THRUST_MIN, THRUST_MAX = -40.0, 60.0
 
 
+class AuvSimBench:
+    """auv-sim-bench's `AUVDynamics` (PyPI `auv-sim-bench`, its `dynamics.py`: a 15 kg AUV, linear
+    and quadratic drag, FLU body, ENU world, explicit Euler) seen as the bridge sees a model:
+    `nu` in FRD, `step(tau=FRD)`. Its sensors are its own node's: the IMU reads the model's
+    specific force, ω and orientation (FLU, ENU); the DVL the body velocity with noise."""
+
+    def __init__(self):
+        from auv_sim_bench.dynamics import AUVDynamics
+        self.sim = AUVDynamics()
+        self.p = self.sim.p
+
+    @property
+    def nu(self):
+        return FLU_FRD * np.concatenate([self.sim.s.v, self.sim.s.w])
+
+    @property
+    def eta(self):
+        return np.zeros(6)  # the DVL gives no pose; nothing of the bridge reads it for this model
+
+    def step(self, tau, dt):
+        flu = FLU_FRD * np.asarray(tau, float)
+        self.sim.step(dt, flu[:3], flu[3:])
+
+    def imu(self, t, rng, sigma_a, sigma_w):
+        s = self.sim.s
+        f = self.sim.specific_force + rng.normal(0.0, 1.0, 3) * sigma_a
+        w = s.w + rng.normal(0.0, 1.0, 3) * sigma_w
+        return Imu(header=Header(stamp=stamp(t), frame_id="base_link"),
+                   orientation=Quaternion(x=float(s.q[1]), y=float(s.q[2]), z=float(s.q[3]), w=float(s.q[0])),
+                   angular_velocity=Vector3(*map(float, w)), linear_acceleration=Vector3(*map(float, f)))
+
+    def dvl(self, t, rng, sigma):
+        v = self.sim.s.v + rng.normal(0.0, 1.0, 3) * sigma
+        return Odometry(header=Header(stamp=stamp(t), frame_id="odom"), child_frame_id="base_link",
+                        twist=TwistWithCovariance(twist=Twist(linear=Vector3(*map(float, v)))))
+
+
 def model(vehicle):
-    """The Shoebox: 1.0 × 0.5 × 0.3 m (150 kg), or BlueROV2 Heavy's outline 0.457 × 0.338 × 0.254 m."""
+    """The Shoebox: 1.0 × 0.5 × 0.3 m (150 kg), or BlueROV2 Heavy's outline 0.457 × 0.338 × 0.254 m;
+    or auv-sim-bench's AUV."""
+    if vehicle == "auv-sim-bench":
+        return AuvSimBench()
     size = {"shoebox": (1.0, 0.5, 0.3), "bluerov2": (0.457, 0.338, 0.254)}[vehicle]
     m = Shoebox(*size, GM_phi=0.05, GM_theta=0.05)
     # Submerged and neutral: no waterplane, so no heave stiffness (the model is a surface box).
@@ -72,12 +112,26 @@ def model(vehicle):
 
 def describe(vehicle, rate, steps, sensors=None, imu=None):
     m = model(vehicle)
-    if vehicle == "shoebox":
+    if vehicle == "auv-sim-bench":
+        lines = ["dofs:"]
+        p = m.p
+        # (inertia, linear drag, quadratic drag, largest force) per DOF, from its AUVParams.
+        dofs = {"surge": (p.mass, p.lin_drag[0], p.quad_drag[0], 40.0),
+                "heave": (p.mass, p.lin_drag[2], p.quad_drag[2], 40.0),
+                "yaw": (p.inertia[2], p.ang_drag[2], p.ang_quad_drag[2], 4.0)}
+        for d, (inertia, lin, quad, f) in dofs.items():
+            i = DOFS.index(d)
+            step = max([abs(v) for dof, v, _ in steps if dof == i] + [0.0]) or 1.0
+            lines.append(f"  {d}: {{inertia: {float(inertia)!r}, linear_drag: {float(lin)!r}, "
+                         f"quadratic_drag: {float(quad)!r}, max_force: {f}, typical_step: {step}}}")
+        controlled = {}
+    elif vehicle == "shoebox":
         controlled = {"surge": 2000.0, "heave": 2000.0, "yaw": 300.0}
     else:
         # What the thrusters give in each DOF on the weaker (reverse) side.
         controlled = {"surge": 113.0, "sway": 113.0, "heave": 160.0, "yaw": 30.0}
-    lines = ["dofs:"]
+    if controlled:
+        lines = ["dofs:"]
     for d, f in controlled.items():
         i = DOFS.index(d)
         step = max([abs(v) for dof, v, _ in steps if dof == i] + [0.0]) or 1.0
@@ -222,6 +276,7 @@ def run(args):
     # odometry goes out at its own rate without waiting.
     imu_every = round(1.0 / (args.imu_rate * SIM_DT)) if args.imu_rate else None
     imu_noise = (np.random.default_rng(args.seed + 1), args.imu_noise, args.imu_gyro_noise)
+    dvl_rng = np.random.default_rng(args.seed)
     noise = None
     if args.velocity_noise > 0 or args.angular_noise > 0:
         noise = (np.random.default_rng(args.seed), args.velocity_noise, args.angular_noise)
@@ -249,7 +304,10 @@ def run(args):
             findings["hostile"] = hostile(b, t, m)
         if k % every == 0:
             b.clock.write(Clock(clock=stamp(t)))
-            b.odom.write(odometry(t, m.eta, m.nu, noise))
+            if args.vehicle == "auv-sim-bench":
+                b.odom.write(m.dvl(t, dvl_rng, args.velocity_noise))
+            else:
+                b.odom.write(odometry(t, m.eta, m.nu, noise))
             findings["odometry_sent"] += 1
         imu_paused = args.hostile_imu_at is not None and 0 <= t - args.hostile_imu_at < IMU_PAUSE_S
         if imu_every is not None and k % imu_every == 0 and abs(t - (args.hostile_imu_at or -1)) < SIM_DT / 2:
@@ -263,7 +321,10 @@ def run(args):
         if imu_every is not None and control and not imu_paused:
             if k % every != 0:
                 b.clock.write(Clock(clock=stamp(t)))
-            b.imu.write(imu_message(t, m, FLU_FRD * tau_flu, imu_noise))
+            if args.vehicle == "auv-sim-bench":
+                b.imu.write(m.imu(t, *imu_noise))
+            else:
+                b.imu.write(imu_message(t, m, FLU_FRD * tau_flu, imu_noise))
             findings["imu_sent"] = findings.get("imu_sent", 0) + 1
         if control:
             asked = time.time()
@@ -409,7 +470,7 @@ def step_findings(history, steps):
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("command", choices=["describe", "run"])
-    p.add_argument("--vehicle", choices=["shoebox", "bluerov2"], default="shoebox")
+    p.add_argument("--vehicle", choices=["shoebox", "bluerov2", "auv-sim-bench"], default="shoebox")
     p.add_argument("--rate", type=float, default=1000.0)
     p.add_argument("--duration", type=float, default=4.0)
     p.add_argument("--step", action="append", default=[])

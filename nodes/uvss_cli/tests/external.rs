@@ -329,6 +329,54 @@ fn shoebox_steps_with_noisy_50hz_odometry_and_a_200hz_imu() {
     }
 }
 
+/// auv-sim-bench's AUV (PyPI, its `dynamics.py` and its node's sensor models: the DVL at 8 Hz
+/// with 5 mm/s of noise as the odometry, the IMU at 100 Hz reading specific force), behind the
+/// bridge in sim time. Its heave keeps a static error: its g is 9.81 against REP 145's 9.80665
+/// here, an accelerometer bias of 3.4 mm/s² that the 8 Hz velocities correct only slowly
+/// (docs/sensing.md).
+#[test]
+fn auv_sim_bench_steps_with_its_8hz_dvl_and_100hz_imu() {
+    let sensing = ["--velocity-noise", "0.005", "--imu-rate", "100"];
+    for (dof, value, static_bound) in [
+        ("surge", 0.3, 0.005),
+        ("heave", 0.2, 0.05),
+        ("yaw", 0.3, 0.005),
+    ] {
+        let step = format!("{dof}={value}@1.0");
+        let dir = temp_dir(&format!("asb-{dof}"));
+        let mut describe = vec!["--sensors"];
+        describe.extend_from_slice(&sensing);
+        let params = derive_with(&dir, "auv-sim-bench", "8", &[&step], &describe);
+        let r = Launch {
+            vehicle: "auv-sim-bench",
+            rate: "8",
+            steps: &[&step],
+            duration: "5",
+            extra: &sensing,
+            layout: "composed",
+        }
+        .against_bridge(&dir, &params);
+        assert_eq!(r.truth["nonfinite"], false);
+        assert_eq!(
+            r.truth["late_steps"], 0,
+            "{dof}: every control step answered"
+        );
+        let truth = &r.truth["steps"][0];
+        assert!(f(&truth["overshoot"]) < 0.02, "{dof}: {truth}");
+        assert!(f(&truth["static_error"]) < static_bound, "{dof}: {truth}");
+        let tuned = r
+            .table
+            .iter()
+            .filter(|x| x["dof"] == dof)
+            .max_by_key(|x| x["cycles"].as_u64())
+            .unwrap();
+        assert!(
+            (f(&tuned["mu_final"]) - 0.9).abs() <= 0.07,
+            "{dof}: μ_final {tuned}"
+        );
+    }
+}
+
 /// Bad IMU messages (NaN, Inf, a non-unit orientation, an unknown frame, stamps going back) are
 /// refused, named and counted; an IMU that then falls silent for 0.5 s while the odometry goes
 /// on hands the control steps back to the odometry and takes them again when it speaks.

@@ -20,6 +20,7 @@
 //! still has to find its slope. The covariance of the estimate is kept below its prior, so that
 //! forgetting without excitation (a held setpoint) cannot wind it up.
 
+use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::params::{Checker, ParamError};
@@ -44,6 +45,11 @@ pub struct PredictorParams {
     pub acceleration_noise: f64,
     /// q: density of the jerk the model does not explain, (m/s³)²·s.
     pub jerk_density: f64,
+    /// σ of a measured acceleration's bias at the start (an accelerometer's offset, or its idea
+    /// of g), m/s²: a third state, found from the velocities. 0: no bias.
+    pub acceleration_bias: f64,
+    /// How fast that bias may wander, (m/s²)²/s.
+    pub bias_drift: f64,
     /// Identify m, d₁, d₂ and f online.
     pub identify: bool,
     /// σ of the identification's residual τ − (m·a + d₁·v + d₂·v|v| + f), N: how much one sample
@@ -66,6 +72,8 @@ impl Default for PredictorParams {
             velocity_noise: 1e-5,
             acceleration_noise: 1e-4,
             jerk_density: 1e-4,
+            acceleration_bias: 0.0,
+            bias_drift: 1e-6,
             identify: true,
             force_noise: 1.0,
             forgetting: 0.995,
@@ -84,6 +92,8 @@ impl PredictorParams {
         c.positive("velocity_noise", self.velocity_noise)?;
         c.positive("acceleration_noise", self.acceleration_noise)?;
         c.positive("jerk_density", self.jerk_density)?;
+        c.non_negative("acceleration_bias", self.acceleration_bias)?;
+        c.non_negative("bias_drift", self.bias_drift)?;
         c.positive("force_noise", self.force_noise)?;
         c.half_open("forgetting", self.forgetting, 0.0, 1.0)
     }
@@ -169,8 +179,9 @@ pub struct Prediction {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Predictor {
     params: PredictorParams,
-    x: [f64; 2],
-    p: [[f64; 2]; 2],
+    /// (v, a, the acceleration measurement's bias) and its covariance.
+    x: Vector3<f64>,
+    p: Matrix3<f64>,
     thrust: f64,
     started: bool,
     plant: Identification,
@@ -207,13 +218,18 @@ impl Predictor {
         params.validate("")?;
         Ok(Self {
             plant: Identification::new(&params),
+            p: Self::prior(&params),
             params,
-            x: [0.0; 2],
-            p: [[1.0, 0.0], [0.0, 1e2]],
+            x: Vector3::zeros(),
             thrust: 0.0,
             started: false,
             window: Window::default(),
         })
+    }
+
+    /// Nothing known of v and a; the bias within its stated spread.
+    fn prior(params: &PredictorParams) -> Matrix3<f64> {
+        Matrix3::from_diagonal(&Vector3::new(1.0, 1e2, params.acceleration_bias.powi(2)))
     }
 
     pub fn params(&self) -> &PredictorParams {
@@ -248,6 +264,7 @@ impl Predictor {
         let target = p.actuator_gain * u;
         let thrust = target + (self.thrust - target) * (-h / p.actuator_time_constant_s).exp();
         let slope = d1 + 2.0 * d2 * self.x[0].abs();
+        let bias_var = p.bias_drift * h * f64::from(p.acceleration_bias > 0.0);
         // m·Δa = Δτ − slope·Δv, Δv ≈ h·(a + Δa/2), solved for Δa.
         let da = (thrust - self.thrust - slope * h * self.x[1]) / (m + 0.5 * slope * h);
         let a_new = self.x[1] + da;
@@ -260,32 +277,33 @@ impl Predictor {
         w.velocity += h * v_mid;
         w.drag += h * v_mid * v_mid.abs();
         self.thrust = thrust;
-        // P ← F·P·Fᵀ + Q with F = [[1, h], [0, 1 − slope·h/m]].
-        let f11 = 1.0 - slope * h / m;
-        let [[p00, p01], [p10, p11]] = self.p;
-        let a00 = p00 + h * (p10 + p01) + h * h * p11;
-        let a01 = (p01 + h * p11) * f11;
-        let a11 = f11 * f11 * p11;
+        // P ← F·P·Fᵀ + Q with F = [[1, h, 0], [0, 1 − slope·h/m, 0], [0, 0, 1]].
+        let f = Matrix3::new(1.0, h, 0.0, 0.0, 1.0 - slope * h / m, 0.0, 0.0, 0.0, 1.0);
         // White jerk, plus what the uncertainty of the identified m leaves in Δa = Δτ/m.
         let q = p.jerk_density;
         let da_var = (self.plant.p[0][0] / (m * m)) * da * da;
-        self.p = [
-            [
-                a00 + q * h.powi(3) / 3.0 + 0.25 * h * h * da_var,
-                a01 + q * h * h / 2.0 + 0.5 * h * da_var,
-            ],
-            [
-                a01 + q * h * h / 2.0 + 0.5 * h * da_var,
-                a11 + q * h + da_var,
-            ],
-        ];
+        let q01 = q * h * h / 2.0 + 0.5 * h * da_var;
+        let noise = Matrix3::new(
+            q * h.powi(3) / 3.0 + 0.25 * h * h * da_var,
+            q01,
+            0.0,
+            q01,
+            q * h + da_var,
+            0.0,
+            0.0,
+            0.0,
+            bias_var,
+        );
+        self.p = f * self.p * f.transpose() + noise;
     }
 
     /// Forget v and dv/dt (not the identified plant): the next measured velocity starts afresh.
     pub fn restart(&mut self) {
         self.started = false;
         self.window = Window::default();
-        self.p = [[1.0, 0.0], [0.0, 1e2]];
+        let bias = self.p[(2, 2)];
+        self.p = Self::prior(&self.params);
+        self.p[(2, 2)] = bias;
     }
 
     /// A measured velocity; the part of its noise that reaches (v, a) ([`Predictor::update`]).
@@ -294,17 +312,22 @@ impl Predictor {
             return [0.0; 2];
         }
         if !self.started {
-            self.x = [v, 0.0];
+            self.x[0] = v;
+            self.x[1] = 0.0;
             self.started = true;
             return [0.0; 2];
         }
-        self.update(0, v, self.params.velocity_noise)
+        self.update(Vector3::new(1.0, 0.0, 0.0), v, self.params.velocity_noise)
     }
 
     /// A measured acceleration; the part of its noise that reaches (v, a).
     pub fn correct_acceleration(&mut self, a: f64) -> [f64; 2] {
         if a.is_finite() {
-            self.update(1, a, self.params.acceleration_noise)
+            self.update(
+                Vector3::new(0.0, 1.0, 1.0),
+                a,
+                self.params.acceleration_noise,
+            )
         } else {
             [0.0; 2]
         }
@@ -326,7 +349,7 @@ impl Predictor {
         }
         let (forgetting, noise) = (self.params.forgetting, self.params.force_noise);
         if acceleration_measured {
-            let [v, a] = self.x;
+            let (v, a) = (self.x[0], self.x[1]);
             self.plant
                 .update([a, v, v * v.abs(), 1.0], self.thrust, forgetting, noise);
             return;
@@ -354,21 +377,21 @@ impl Predictor {
         }
     }
 
-    /// Kalman update of state `i` with measurement `z` of standard deviation `sigma`; returns
+    /// Kalman update with the measurement `z` = H·x of standard deviation `sigma`; returns
     /// gain × σ, the standard deviation of the step the measurement's noise gives (v, a).
-    fn update(&mut self, i: usize, z: f64, sigma: f64) -> [f64; 2] {
-        let s = self.p[i][i] + sigma * sigma;
-        let k = [self.p[0][i] / s, self.p[1][i] / s];
-        let innovation = z - self.x[i];
-        self.x[0] += k[0] * innovation;
-        self.x[1] += k[1] * innovation;
-        let row = self.p[i];
-        for (p_r, k_r) in self.p.iter_mut().zip(k) {
-            for (p_rc, row_c) in p_r.iter_mut().zip(row) {
-                *p_rc -= k_r * row_c;
-            }
-        }
+    fn update(&mut self, h: Vector3<f64>, z: f64, sigma: f64) -> [f64; 2] {
+        let ph = self.p * h;
+        let s = h.dot(&ph) + sigma * sigma;
+        let k = ph / s;
+        let innovation = z - h.dot(&self.x);
+        self.x += k * innovation;
+        self.p -= k * ph.transpose();
         [k[0] * sigma, k[1] * sigma]
+    }
+
+    /// The bias the filter holds on a measured acceleration, m/s².
+    pub fn acceleration_bias(&self) -> f64 {
+        self.x[2]
     }
 }
 
