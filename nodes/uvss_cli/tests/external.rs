@@ -200,6 +200,13 @@ impl Launch<'_> {
     }
 }
 
+/// Every one of `lines` is in `log`.
+fn assert_logged(log: &str, lines: &[&str]) {
+    for warned in lines {
+        assert!(log.contains(warned), "`{warned}` not in the log:\n{log}");
+    }
+}
+
 fn row<'a>(table: &'a [Value], dof: &str) -> &'a Value {
     table
         .iter()
@@ -415,16 +422,17 @@ fn bad_imu_messages_are_refused_and_a_silent_imu_falls_back_to_odometry() {
         "held through the silence: {truth}"
     );
     let log = std::fs::read_to_string(r.logs.join("container.log")).unwrap();
-    for warned in [
-        "imu: `linear_acceleration.x` = NaN is not finite",
-        "imu: `angular_velocity.z` = inf is not finite",
-        "is not a unit quaternion",
-        "imu: `header.frame_id` `camera_link` is neither",
-        "is not after the previous one",
-        "no IMU for 0.1 s: the control steps follow the odometry (IMU dropouts: 1)",
-    ] {
-        assert!(log.contains(warned), "`{warned}` not in the log:\n{log}");
-    }
+    assert_logged(
+        &log,
+        &[
+            "imu: `linear_acceleration.x` = NaN is not finite",
+            "imu: `angular_velocity.z` = inf is not finite",
+            "is not a unit quaternion",
+            "imu: `header.frame_id` `camera_link` is neither",
+            "is not after the previous one",
+            "no IMU for 0.1 s: the control steps follow the odometry (IMU dropouts: 1)",
+        ],
+    );
     assert_eq!(
         log.matches("the IMU drives the control steps").count(),
         2,
@@ -494,15 +502,16 @@ fn bad_and_stale_odometry_is_refused_counted_and_zeroes_the_wrench() {
         "zero wrench after {zero_after} s"
     );
     let log = std::fs::read_to_string(r.logs.join("container.log")).unwrap();
-    for warned in [
-        "`twist.twist.linear.x` = NaN is not finite",
-        "`twist.twist.angular.z` = inf is not finite",
-        "`child_frame_id` `camera_link` is neither",
-        "is not after the previous one",
-        "odometry stale for 500ms: zero wrench",
-    ] {
-        assert!(log.contains(warned), "`{warned}` not in the log:\n{log}");
-    }
+    assert_logged(
+        &log,
+        &[
+            "`twist.twist.linear.x` = NaN is not finite",
+            "`twist.twist.angular.z` = inf is not finite",
+            "`child_frame_id` `camera_link` is neither",
+            "is not after the previous one",
+            "odometry stale for 500ms: zero wrench",
+        ],
+    );
     assert!(
         log.contains("[vehicle_interface]: shutting down; rejected inputs: 12,"),
         "every bad message counted, once:\n{log}"

@@ -156,6 +156,30 @@ pub(crate) fn error(source: &str, reason: impl Into<String>) -> ParamError {
     }
 }
 
+/// The first of `checks` — (key, value, whether it holds) — that fails or is not finite, as an
+/// error naming `{prefix}{key}`; `positive(key)`: the bound is > 0 (else ≥ 0).
+pub(crate) fn first_failed(
+    source: &str,
+    prefix: &str,
+    checks: &[(&str, f64, bool)],
+    positive: impl Fn(&str) -> bool,
+) -> Result<(), ParamError> {
+    for &(key, value, ok) in checks {
+        if !(ok && value.is_finite()) {
+            let bound = if positive(key) {
+                "a finite number > 0"
+            } else {
+                "a finite number >= 0"
+            };
+            return Err(error(
+                source,
+                format!("`{prefix}{key}` = {value}: must be {bound}"),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// The DOFs of `d` in surge … yaw order, each checked.
 fn dofs(d: &VehicleDescription, source: &str) -> Result<Vec<(usize, DofDescription)>, ParamError> {
     let mut out = Vec::new();
@@ -180,19 +204,9 @@ fn dofs(d: &VehicleDescription, source: &str) -> Result<Vec<(usize, DofDescripti
             ("max_force", dof.max_force, dof.max_force > 0.0),
             ("typical_step", dof.typical_step, dof.typical_step > 0.0),
         ];
-        for (key, value, ok) in checks {
-            if !(ok && value.is_finite()) {
-                let bound = if key.ends_with("drag") {
-                    "a finite number >= 0"
-                } else {
-                    "a finite number > 0"
-                };
-                return Err(error(
-                    source,
-                    format!("`dofs.{name}.{key}` = {value}: must be {bound}"),
-                ));
-            }
-        }
+        first_failed(source, &format!("dofs.{name}."), &checks, |key| {
+            !key.ends_with("drag")
+        })?;
         out.push((i, dof.clone()));
     }
     if out.is_empty() {

@@ -18,7 +18,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{error, DofDescription};
+use super::{first_failed, DofDescription};
 use crate::control::{MultirateParams, PredictorParams};
 use crate::params::ParamError;
 
@@ -92,20 +92,7 @@ impl Sensors {
                 ),
             ]);
         }
-        for (key, value, ok) in checks {
-            if !(ok && value.is_finite()) {
-                let bound = if key.ends_with("rate_hz") {
-                    "a finite number > 0"
-                } else {
-                    "a finite number >= 0"
-                };
-                return Err(error(
-                    source,
-                    format!("`sensors.{key}` = {value}: must be {bound}"),
-                ));
-            }
-        }
-        Ok(())
+        first_failed(source, "sensors.", &checks, |key| key.ends_with("rate_hz"))
     }
 
     /// The rate of the control messages: the IMU's where there is one, else the odometry's.

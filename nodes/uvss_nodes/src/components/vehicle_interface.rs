@@ -253,6 +253,15 @@ async fn send_feedback(
     st.pending = Some((k, [None; 6]));
 }
 
+/// Why a message whose stamp `ns` is not after its topic's previous one, `last_ns`, is refused.
+fn not_after(ns: u64, last_ns: u64) -> String {
+    format!(
+        "`header.stamp` {:.6} s is not after the previous one, {:.6} s",
+        ns as f64 * 1e-9,
+        last_ns as f64 * 1e-9
+    )
+}
+
 /// An odometry message: refused with the reason, or taken (the warning to give when it skipped
 /// control steps). Without a driving IMU it is a control step.
 async fn on_odometry(
@@ -275,11 +284,7 @@ async fn on_odometry(
     let ns = m.header.stamp.nanos();
     let previous = st.odometry.map(|o| o.ns);
     if let Some(last_ns) = previous.filter(|last_ns| ns <= *last_ns) {
-        return Err(format!(
-            "`header.stamp` {:.6} s is not after the previous one, {:.6} s",
-            ns as f64 * 1e-9,
-            last_ns as f64 * 1e-9
-        ));
+        return Err(not_after(ns, last_ns));
     }
     let dt = previous.map_or(0.0, |last_ns| (ns - last_ns) as f64 * 1e-9);
     let estimate: [f64; 6] = std::array::from_fn(|i| st.estimators[i].update(twist[i], dt));
@@ -340,11 +345,7 @@ async fn on_imu(
     )?;
     let ns = m.header.stamp.nanos();
     if let Some(last_ns) = st.imu_ns.filter(|last_ns| ns <= *last_ns) {
-        return Err(format!(
-            "`header.stamp` {:.6} s is not after the previous one, {:.6} s",
-            ns as f64 * 1e-9,
-            last_ns as f64 * 1e-9
-        ));
+        return Err(not_after(ns, last_ns));
     }
     if st.stale {
         // No odometry: the wrench stays zero until it comes again.
