@@ -536,6 +536,18 @@ fn a_bad_vehicle_description_or_tam_is_named_with_exit_code_2() {
             "dofs:\n  surge: {inertia: 1, max_force: 1}\nactuator_time_constant: 0.1\nthrusters:\n  names: [a, b]\n  min_thrust: -1\n  max_thrust: 1\n  tam: {x: [1, 1], y: [0, 0], z: [0, 0], rx: [0, 0], ry: [0, 0]}\n",
             "yaw row has 0 entries",
         ),
+        (
+            "dofs:\n  surge: {inertia: 1, max_force: 1}\nactuator_time_constant: 0.1\nsensors:\n  odometry: {rate_hz: -5}\n",
+            "`sensors.odometry.rate_hz` = -5",
+        ),
+        (
+            "dofs:\n  surge: {inertia: 1, max_force: 1}\nactuator_time_constant: 0.1\nsensors:\n  odometry: {rate_hz: 50}\n  imu: {rate_hz: 200, acceleration_noise: -0.1}\n",
+            "`sensors.imu.acceleration_noise` = -0.1",
+        ),
+        (
+            "dofs:\n  surge: {inertia: 1, max_force: 1}\nactuator_time_constant: 0.1\nsensors:\n  odometry: {rate_hz: 50, jitter: 1}\n",
+            "unknown field `jitter`",
+        ),
     ];
     for (n, (text, expected)) in cases.iter().enumerate() {
         let file = dir.join(format!("bad{n}.yaml"));
