@@ -309,6 +309,7 @@ pub struct ThrusterCommand {
     pub header: Header,
     pub step: u64,
     pub command: f64,
+    pub saturated: bool,
 }
 ros_message!(ThrusterCommand, "uvss_msgs", "ThrusterCommand");
 

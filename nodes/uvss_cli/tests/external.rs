@@ -445,7 +445,8 @@ fn bad_imu_messages_are_refused_and_a_silent_imu_falls_back_to_odometry() {
 }
 
 /// BlueROV2 Heavy through the allocator: a combined surge and yaw-rate step large enough to
-/// saturate the thrusters. Every thrust within −40 / +60 N, the delivered wrench in the
+/// saturate the thrusters. The velocity controllers hear of it (`thrusters/allocation_scale`,
+/// the thruster controllers' clamp) and learn C only from unsaturated cycles. Every thrust within −40 / +60 N, the delivered wrench in the
 /// commanded direction within 1° when scaled, and every per-thruster topic decoded. Split: the
 /// interface and the allocator in one process, the controllers in another.
 #[test]
@@ -465,7 +466,7 @@ fn bluerov2_through_the_allocator_keeps_limits_and_direction() {
         f(&t["thrust_min"]) >= -40.0 && f(&t["thrust_max"]) <= 60.0,
         "{t}"
     );
-    assert!(f(&t["saturated_steps"]) > 100.0, "the step saturates: {t}");
+    assert!(f(&t["saturated_steps"]) > 20.0, "the step saturates: {t}");
     assert!(f(&t["worst_direction_error_deg"]) < 1.0, "{t}");
     let vectors = t["thrust_vectors"].as_u64().unwrap();
     assert!(vectors > 3900, "{t}");
@@ -479,6 +480,24 @@ fn bluerov2_through_the_allocator_keeps_limits_and_direction() {
     for s in t["steps"].as_array().unwrap() {
         assert!(f(&s["static_error"]) < 0.005, "{s}");
     }
+    let surge = &t["steps"][0];
+    assert!(f(&surge["overshoot"]) < 0.02, "{surge}");
+    let tuned = row(&r.table, "surge");
+    assert!((f(&tuned["mu_final"]) - 0.9).abs() <= 0.07, "{tuned}");
+    // Split: the controllers log to their own process's file.
+    let log = std::fs::read_to_string(r.logs.join("controllers.log")).unwrap();
+    let told = log
+        .lines()
+        .find_map(|l| {
+            l.contains("[velocity_controller_surge]: shutting down; saturated steps: ")
+                .then(|| l.rsplit(' ').next()?.parse::<u64>().ok())
+                .flatten()
+        })
+        .unwrap_or(0);
+    assert!(
+        told > 0,
+        "the surge controller was told of the saturation:\n{log}"
+    );
 }
 
 /// Bad odometry: NaN, Inf, an unknown frame, stamps going backwards (three each) are refused,

@@ -159,6 +159,7 @@ fn every_received_message_type_survives_arbitrary_bytes() {
             header: header(),
             step: 9,
             command: 48.0,
+            saturated: true,
         },
         8,
     );

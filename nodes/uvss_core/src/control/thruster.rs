@@ -173,6 +173,8 @@ pub struct ThrusterCommand {
     pub thrust: f64,
     pub adapting: bool,
     pub parameters: [f64; ESTIMATE_COUNT],
+    /// The reference model's thrust sits at ±`rated_thrust` (thrust-demand mode).
+    pub saturated: bool,
 }
 
 /// Recursive least squares over `D` parameters with forgetting and a covariance cap.
@@ -401,9 +403,12 @@ impl ThrusterController {
         let tau_m = *self.reference.get_or_insert(feedback.thrust);
         let alpha = 1.0 - (-dt_s / p.t_d_s).exp();
         let mut tau_next = tau_m + alpha * (p.k_d * u - tau_m);
+        let mut saturated = false;
         if p.mode == ThrusterControlMode::ThrustDemand {
             // A saturated actuator's model state is the thrust it really delivers.
-            tau_next = tau_next.clamp(-p.rated_thrust, p.rated_thrust);
+            let limited = tau_next.clamp(-p.rated_thrust, p.rated_thrust);
+            saturated = limited != tau_next;
+            tau_next = limited;
         }
         self.reference = Some(tau_next);
         let (command, adapting, parameters) = match &mut self.inversion {
@@ -422,6 +427,7 @@ impl ThrusterController {
             thrust: feedback.thrust,
             adapting,
             parameters,
+            saturated,
         }
     }
 }

@@ -6,7 +6,9 @@
 //! thruster_manager take these) and `thrusters/cmd_thrust_array` (`std_msgs/Float64MultiArray`,
 //! every thruster in TAM column order, in N or, with `normalise_array`, as thrust / limit in
 //! [−1, 1] for Stonefish). Limits are met by scaling every thrust together, so the delivered
-//! wrench keeps the commanded direction. A non-finite wrench is refused; a wrench older than
+//! wrench keeps the commanded direction; `thrusters/allocation_scale` (`std_msgs/Float64`) says
+//! by how much (1: not saturated), for the vehicle interface to tell the velocity controllers
+//! their actuator sat at its limit. A non-finite wrench is refused; a wrench older than
 //! `wrench_timeout_s` (wall time) sends every thruster to zero.
 
 use std::pin::pin;
@@ -110,6 +112,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
             .collect::<Result<_>>()?,
         array: shell.publisher("thrusters/cmd_thrust_array")?,
     };
+    let scale_pub = shell.publisher::<Float64>("thrusters/allocation_scale")?;
     shell.spawn_spinner()?;
     shell.info(&format!(
         "allocating {} to {} thrusters",
@@ -141,6 +144,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
                             saturated += 1;
                         }
                         publish(&out, &params, &a.thrusts).await;
+                        let _ = scale_pub.publish(Float64 { data: a.scale }).await;
                     }
                     Err(e) => shell.reject(&format!("wrench: {e}")),
                 },

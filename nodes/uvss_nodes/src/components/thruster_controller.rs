@@ -114,6 +114,7 @@ impl Loop {
                 header: header.clone(),
                 step: k,
                 command: out.command,
+                saturated: out.saturated,
             };
             self.commands += 1;
             self.last_command = Some(command.clone());

@@ -6,7 +6,8 @@
 //! rule) and the controlled DOFs' `<dof>/thruster_command`. Out: per control step, the controlled
 //! DOFs' `<dof>/feedback` — v, dv/dt and the thrust now applied, each flagged as measured or not
 //! — and, once every controlled DOF's command of that step is in, `wrench`
-//! (`geometry_msgs/WrenchStamped`, FLU, N and N·m).
+//! (`geometry_msgs/WrenchStamped`, FLU, N and N·m). A DOF's feedback says `saturated` when its
+//! last command sat at its limit or the allocator's `thrusters/allocation_scale` was below 1.
 //!
 //! Without an IMU the control step is each odometry message: v as measured, dv/dt from a
 //! constant-acceleration Kalman filter ([`uvss_core::control::estimate`]). With one, the control
@@ -41,7 +42,7 @@ use uvss_core::external::{dof_indices, InterfaceParams};
 use uvss_core::nalgebra::UnitQuaternion;
 use uvss_core::plant::DOF_NAMES;
 use uvss_msgs::{
-    DiagnosticStatus, DofFeedback, Header, Imu, Odometry, ThrusterCommand, WrenchStamped,
+    DiagnosticStatus, DofFeedback, Float64, Header, Imu, Odometry, ThrusterCommand, WrenchStamped,
 };
 
 /// What the node keeps between messages.
@@ -61,6 +62,9 @@ struct State {
     imu_dropouts: u64,
     /// Control steps per odometry period, as the suite says (1 without an IMU).
     steps_per_odometry: u64,
+    /// Each DOF's last command sat at its limit; the allocator scaled the last wrench down.
+    saturated: [bool; 6],
+    allocation_saturated: bool,
     /// The step whose commands are being collected, and those in so far.
     pending: Option<(u64, [Option<f64>; 6])>,
     /// Thrust of the wrench last published, FLU.
@@ -144,6 +148,8 @@ impl State {
             imu_messages: 0,
             imu_dropouts: 0,
             steps_per_odometry: 1,
+            saturated: [false; 6],
+            allocation_saturated: false,
             pending: None,
             applied: [0.0; 6],
             stale: false,
@@ -246,7 +252,7 @@ async fn send_feedback(
                 rotor_speed: 0.0,
                 velocity_measured: v.velocity_measured,
                 acceleration_measured: v.acceleration_measured,
-                saturated: false,
+                saturated: st.saturated[i] || st.allocation_saturated,
             })
             .await;
     }
@@ -423,6 +429,7 @@ async fn on_command(
         return;
     }
     got[i] = Some(m.command);
+    st.saturated[i] = m.saturated;
     let complete = (0..6).all(|d| !st.controlled[d] || got[d].is_some());
     if complete {
         let (step, got) = (*step, *got);
@@ -476,6 +483,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     let rate = shell.suite.control_rate_hz;
     let odometry_sub = shell.subscription::<Odometry>("odometry")?;
     let imu_sub = shell.subscription::<Imu>("imu")?;
+    let scale_sub = shell.subscription::<Float64>("thrusters/allocation_scale")?;
     let wrench_pub = shell.publisher::<WrenchStamped>("wrench")?;
     let DofTopics {
         feedback,
@@ -488,6 +496,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     ));
     let mut odometry = pin!(odometry_sub.async_stream());
     let mut imu = pin!(imu_sub.async_stream());
+    let mut scales = pin!(scale_sub.async_stream());
     let mut commands = pin!(crate::merge::merge(command_subs.iter().map(|(i, s)| {
         let i = *i;
         s.async_stream().map(move |r| (i, r)).boxed_local()
@@ -516,6 +525,11 @@ pub async fn run(args: Vec<String>) -> Result<()> {
                     Err(e) => shell.reject(&format!("odometry: {e}")),
                 },
                 Err(e) => shell.reject(&format!("odometry: undecodable message: {e:?}")),
+            },
+            Some(r) = scales.next() => match r {
+                Ok((m, _)) if m.data.is_finite() => st.allocation_saturated = m.data < 1.0,
+                Ok((m, _)) => shell.reject(&format!("thrusters/allocation_scale: {} is not finite", m.data)),
+                Err(e) => shell.reject(&format!("thrusters/allocation_scale: undecodable message: {e:?}")),
             },
             Some(r) = imu.next() => match r {
                 Ok((m, _)) => match on_imu(&mut st, &m, rate, &feedback, &wrench_pub).await {

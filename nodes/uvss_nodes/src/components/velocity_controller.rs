@@ -391,6 +391,9 @@ pub async fn run(args: Vec<String>) -> Result<()> {
         }
     }
     node.saved_c.save(node.controller.law().c());
-    shell.info("shutting down");
+    shell.info(&format!(
+        "shutting down; saturated steps: {}",
+        node.controller.law().saturated_steps()
+    ));
     Ok(())
 }
