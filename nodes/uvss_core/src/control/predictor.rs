@@ -306,7 +306,7 @@ impl Predictor {
         self.p[(2, 2)] = bias;
     }
 
-    /// A measured velocity; the part of its noise that reaches (v, a) ([`Predictor::update`]).
+    /// A measured velocity; the part of its noise that reaches (v, a): gain × σ.
     pub fn correct_velocity(&mut self, v: f64) -> [f64; 2] {
         if !v.is_finite() {
             return [0.0; 2];

@@ -45,6 +45,11 @@
 //! - **Implausible μ.** Thin-band theory gives μ ≈ (a + C² − b·C)/(2a) ≳ 0.5. A measured μ far
 //!   below means the actuator, not the sliding line, sets the switching (a slow or weak
 //!   thruster); raising C fast on it is how C runs away, so the rate uses max(μ, `mu_floor`).
+//! - **Saturation.** A cycle in which the actuator sat at its limit (`VssInput::saturated`) is
+//!   not the law's: C is not moved until the μ window holds no saturated cycle.
+//! - **Noise band.** Where the measurements are noisy the relay's band may be wider than Δs
+//!   ([`VssController::set_noise_band`]): overshoot is judged beyond the band as it is, the
+//!   freeze by the designed Δs (a band widened for noise would freeze a small step at once).
 //! - **Clamp** C to [c_min, c_max].
 //!
 //! The reported μ (per cycle, [`MuMeter::mu`]) uses switching instants interpolated between
