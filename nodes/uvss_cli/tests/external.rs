@@ -77,24 +77,6 @@ struct Run {
     logs: PathBuf,
 }
 
-/// The Shoebox with the bridge's sensor noise `sensing` (its options), described with a
-/// `sensors` block, the suite composed.
-fn run_sensed(name: &str, rate: &str, steps: &[&str], duration: &str, sensing: &[&str]) -> Run {
-    let dir = temp_dir(name);
-    let mut describe = vec!["--sensors"];
-    describe.extend_from_slice(sensing);
-    let params = derive_with(&dir, "shoebox", rate, steps, &describe);
-    let run = Launch {
-        vehicle: "shoebox",
-        rate,
-        steps,
-        duration,
-        extra: sensing,
-        layout: "composed",
-    };
-    run.against_bridge(&dir, &params)
-}
-
 /// The suite, laid out by `layout`, against the bridge's vehicle for `duration` sim seconds.
 fn run(
     name: &str,
@@ -130,6 +112,16 @@ struct Launch<'a> {
 }
 
 impl Launch<'_> {
+    /// Described with a `sensors` block whose rates and noise are the bridge's `sensing`
+    /// options, derived and run in `temp_dir(name)`.
+    fn sensed(&self, name: &str, sensing: &[&str]) -> Run {
+        let dir = temp_dir(name);
+        let mut describe = vec!["--sensors"];
+        describe.extend_from_slice(sensing);
+        let params = derive_with(&dir, self.vehicle, self.rate, self.steps, &describe);
+        self.against_bridge(&dir, &params)
+    }
+
     /// `uvss launch --vehicle external` with `params` and the bridge's `run`, to the end of both.
     fn against_bridge(&self, dir: &Path, params: &Path) -> Run {
         let Launch {
@@ -314,7 +306,15 @@ fn shoebox_steps_with_noisy_50hz_odometry_and_a_200hz_imu() {
     ];
     for (dof, value) in [("surge", 0.5), ("heave", 0.2), ("yaw", 0.3)] {
         let step = format!("{dof}={value}@1.0");
-        let r = run_sensed(&format!("{dof}-imu"), "50", &[&step], "5", &noise);
+        let r = Launch {
+            vehicle: "shoebox",
+            rate: "50",
+            steps: &[&step],
+            duration: "5",
+            extra: &noise,
+            layout: "composed",
+        }
+        .sensed(&format!("{dof}-imu"), &noise);
         assert_eq!(r.truth["nonfinite"], false);
         assert_eq!(
             r.truth["late_steps"], 0,
@@ -352,10 +352,6 @@ fn auv_sim_bench_steps_with_its_8hz_dvl_and_100hz_imu() {
         ("yaw", 0.3, 0.005, 0.07),
     ] {
         let step = format!("{dof}={value}@1.0");
-        let dir = temp_dir(&format!("asb-{dof}"));
-        let mut describe = vec!["--sensors"];
-        describe.extend_from_slice(&sensing);
-        let params = derive_with(&dir, "auv-sim-bench", "8", &[&step], &describe);
         let r = Launch {
             vehicle: "auv-sim-bench",
             rate: "8",
@@ -364,7 +360,7 @@ fn auv_sim_bench_steps_with_its_8hz_dvl_and_100hz_imu() {
             extra: &sensing,
             layout: "composed",
         }
-        .against_bridge(&dir, &params);
+        .sensed(&format!("asb-{dof}"), &sensing);
         assert_eq!(r.truth["nonfinite"], false);
         assert_eq!(
             r.truth["late_steps"], 0,
@@ -401,10 +397,6 @@ fn bad_imu_messages_are_refused_and_a_silent_imu_falls_back_to_odometry() {
     ];
     let mut extra = sensing.to_vec();
     extra.extend(["--hostile-imu-at", "2.0"]);
-    let dir = temp_dir("hostile-imu");
-    let mut describe = vec!["--sensors"];
-    describe.extend_from_slice(&sensing);
-    let params = derive_with(&dir, "shoebox", "50", &["surge=0.5@1.0"], &describe);
     let r = Launch {
         vehicle: "shoebox",
         rate: "50",
@@ -413,7 +405,7 @@ fn bad_imu_messages_are_refused_and_a_silent_imu_falls_back_to_odometry() {
         extra: &extra,
         layout: "composed",
     }
-    .against_bridge(&dir, &params);
+    .sensed("hostile-imu", &sensing);
     assert_eq!(r.truth["hostile_imu"]["sent"], 10);
     assert_eq!(r.truth["nonfinite"], false);
     assert_eq!(r.truth["late_steps"], 0, "{}", r.truth);

@@ -388,11 +388,6 @@ impl Predictor {
         self.p -= k * ph.transpose();
         [k[0] * sigma, k[1] * sigma]
     }
-
-    /// The bias the filter holds on a measured acceleration, m/s².
-    pub fn acceleration_bias(&self) -> f64 {
-        self.x[2]
-    }
 }
 
 #[cfg(test)]
