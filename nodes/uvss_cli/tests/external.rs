@@ -338,25 +338,26 @@ fn shoebox_steps_with_noisy_50hz_odometry_and_a_200hz_imu() {
 
 /// auv-sim-bench's AUV (PyPI, its `dynamics.py` and its node's sensor models: the DVL at 8 Hz
 /// with 5 mm/s of noise as the odometry, the IMU at 100 Hz reading specific force), behind the
-/// bridge in sim time. Its heave keeps a static error: its g is 9.81 against REP 145's 9.80665
-/// here, an accelerometer bias of 3.4 mm/s² that the 8 Hz velocities correct only slowly
-/// (docs/sensing.md).
+/// bridge in sim time. Its g is 9.81 against REP 145's 9.80665 here: an accelerometer offset of
+/// 3.4 mm/s² in heave, which the law finds from the DVL's velocities; the linear steps come after
+/// 5 s at rest, as after a vehicle's launch, so that it is found before them (docs/sensing.md).
 #[test]
 fn auv_sim_bench_steps_with_its_8hz_dvl_and_100hz_imu() {
     let sensing = ["--velocity-noise", "0.005", "--imu-rate", "100"];
-    // Heave: the bias leaves its static error, and its μ_final varies from run to run with the
-    // order the DVL's and the IMU's samples of one instant arrive in (0.82–0.87 seen).
-    for (dof, value, static_bound, mu_tolerance) in [
-        ("surge", 0.3, 0.005, 0.07),
-        ("heave", 0.2, 0.05, 0.12),
-        ("yaw", 0.3, 0.005, 0.07),
+    // Heave's μ_final varies from run to run with the order the DVL's and the IMU's samples of
+    // one instant arrive in.
+    for (dof, value, at, mu_tolerance) in [
+        ("surge", 0.3, 5.0, 0.07),
+        ("heave", 0.2, 5.0, 0.12),
+        ("yaw", 0.3, 1.0, 0.07),
     ] {
-        let step = format!("{dof}={value}@1.0");
+        let step = format!("{dof}={value}@{at}");
+        let duration = format!("{}", at + 4.0);
         let r = Launch {
             vehicle: "auv-sim-bench",
             rate: "8",
             steps: &[&step],
-            duration: "5",
+            duration: &duration,
             extra: &sensing,
             layout: "composed",
         }
@@ -368,7 +369,7 @@ fn auv_sim_bench_steps_with_its_8hz_dvl_and_100hz_imu() {
         );
         let truth = &r.truth["steps"][0];
         assert!(f(&truth["overshoot"]) < 0.02, "{dof}: {truth}");
-        assert!(f(&truth["static_error"]) < static_bound, "{dof}: {truth}");
+        assert!(f(&truth["static_error"]) < 0.005, "{dof}: {truth}");
         let tuned = r
             .table
             .iter()

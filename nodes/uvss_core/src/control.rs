@@ -2,6 +2,7 @@
 //! allocation of a body wrench to thrusters.
 
 pub mod allocation;
+pub mod drift;
 pub mod estimate;
 pub mod mu_meter;
 pub mod multirate;

@@ -20,9 +20,10 @@
 //! still has to find its slope. The covariance of the estimate is kept below its prior, so that
 //! forgetting without excitation (a held setpoint) cannot wind it up.
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix2, Vector2};
 use serde::{Deserialize, Serialize};
 
+use super::drift::AccelerationDrift;
 use crate::params::{Checker, ParamError};
 
 /// The model and noise of one DOF's predictor.
@@ -45,11 +46,12 @@ pub struct PredictorParams {
     pub acceleration_noise: f64,
     /// q: density of the jerk the model does not explain, (m/s³)²·s.
     pub jerk_density: f64,
-    /// σ of a measured acceleration's bias at the start (an accelerometer's offset, or its idea
-    /// of g), m/s²: a third state, found from the velocities. 0: no bias.
+    /// σ of a measured acceleration's offset (an accelerometer's bias, or its idea of g) before
+    /// anything is measured, m/s²: the offset is then found from the velocities
+    /// ([`AccelerationDrift`]) and taken off each acceleration. 0: none.
     pub acceleration_bias: f64,
-    /// How fast that bias may wander, (m/s²)²/s.
-    pub bias_drift: f64,
+    /// Over how long the velocities find that offset, s (the time constant of their weights).
+    pub bias_window_s: f64,
     /// Identify m, d₁, d₂ and f online.
     pub identify: bool,
     /// σ of the identification's residual τ − (m·a + d₁·v + d₂·v|v| + f), N: how much one sample
@@ -73,7 +75,7 @@ impl Default for PredictorParams {
             acceleration_noise: 1e-4,
             jerk_density: 1e-4,
             acceleration_bias: 0.0,
-            bias_drift: 1e-6,
+            bias_window_s: 10.0,
             identify: true,
             force_noise: 1.0,
             forgetting: 0.995,
@@ -93,7 +95,7 @@ impl PredictorParams {
         c.positive("acceleration_noise", self.acceleration_noise)?;
         c.positive("jerk_density", self.jerk_density)?;
         c.non_negative("acceleration_bias", self.acceleration_bias)?;
-        c.non_negative("bias_drift", self.bias_drift)?;
+        c.positive("bias_window_s", self.bias_window_s)?;
         c.positive("force_noise", self.force_noise)?;
         c.half_open("forgetting", self.forgetting, 0.0, 1.0)
     }
@@ -179,9 +181,10 @@ pub struct Prediction {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Predictor {
     params: PredictorParams,
-    /// (v, a, the acceleration measurement's bias) and its covariance.
-    x: Vector3<f64>,
-    p: Matrix3<f64>,
+    /// (v, a) and its covariance.
+    x: Vector2<f64>,
+    p: Matrix2<f64>,
+    drift: AccelerationDrift,
     thrust: f64,
     started: bool,
     plant: Identification,
@@ -218,18 +221,24 @@ impl Predictor {
         params.validate("")?;
         Ok(Self {
             plant: Identification::new(&params),
-            p: Self::prior(&params),
+            p: Self::prior(),
+            drift: AccelerationDrift::new(
+                params.acceleration_bias,
+                params.velocity_noise,
+                params.acceleration_noise,
+                params.bias_window_s,
+            ),
             params,
-            x: Vector3::zeros(),
+            x: Vector2::zeros(),
             thrust: 0.0,
             started: false,
             window: Window::default(),
         })
     }
 
-    /// Nothing known of v and a; the bias within its stated spread.
-    fn prior(params: &PredictorParams) -> Matrix3<f64> {
-        Matrix3::from_diagonal(&Vector3::new(1.0, 1e2, params.acceleration_bias.powi(2)))
+    /// Nothing known of v and a.
+    fn prior() -> Matrix2<f64> {
+        Matrix2::from_diagonal(&Vector2::new(1.0, 1e2))
     }
 
     pub fn params(&self) -> &PredictorParams {
@@ -264,7 +273,6 @@ impl Predictor {
         let target = p.actuator_gain * u;
         let thrust = target + (self.thrust - target) * (-h / p.actuator_time_constant_s).exp();
         let slope = d1 + 2.0 * d2 * self.x[0].abs();
-        let bias_var = p.bias_drift * h * f64::from(p.acceleration_bias > 0.0);
         // m·Δa = Δτ − slope·Δv, Δv ≈ h·(a + Δa/2), solved for Δa.
         let da = (thrust - self.thrust - slope * h * self.x[1]) / (m + 0.5 * slope * h);
         let a_new = self.x[1] + da;
@@ -277,22 +285,18 @@ impl Predictor {
         w.velocity += h * v_mid;
         w.drag += h * v_mid * v_mid.abs();
         self.thrust = thrust;
-        // P ← F·P·Fᵀ + Q with F = [[1, h, 0], [0, 1 − slope·h/m, 0], [0, 0, 1]].
-        let f = Matrix3::new(1.0, h, 0.0, 0.0, 1.0 - slope * h / m, 0.0, 0.0, 0.0, 1.0);
+        self.drift.advance(h);
+        // P ← F·P·Fᵀ + Q with F = [[1, h], [0, 1 − slope·h/m]].
+        let f = Matrix2::new(1.0, h, 0.0, 1.0 - slope * h / m);
         // White jerk, plus what the uncertainty of the identified m leaves in Δa = Δτ/m.
         let q = p.jerk_density;
         let da_var = (self.plant.p[0][0] / (m * m)) * da * da;
         let q01 = q * h * h / 2.0 + 0.5 * h * da_var;
-        let noise = Matrix3::new(
+        let noise = Matrix2::new(
             q * h.powi(3) / 3.0 + 0.25 * h * h * da_var,
             q01,
-            0.0,
             q01,
             q * h + da_var,
-            0.0,
-            0.0,
-            0.0,
-            bias_var,
         );
         self.p = f * self.p * f.transpose() + noise;
     }
@@ -301,9 +305,7 @@ impl Predictor {
     pub fn restart(&mut self) {
         self.started = false;
         self.window = Window::default();
-        let bias = self.p[(2, 2)];
-        self.p = Self::prior(&self.params);
-        self.p[(2, 2)] = bias;
+        self.p = Self::prior();
     }
 
     /// A measured velocity; the part of its noise that reaches (v, a): gain × σ.
@@ -311,26 +313,30 @@ impl Predictor {
         if !v.is_finite() {
             return [0.0; 2];
         }
+        self.drift.velocity(v, self.x[1]);
         if !self.started {
             self.x[0] = v;
             self.x[1] = 0.0;
             self.started = true;
             return [0.0; 2];
         }
-        self.update(Vector3::new(1.0, 0.0, 0.0), v, self.params.velocity_noise)
+        self.update(Vector2::new(1.0, 0.0), v, self.params.velocity_noise)
     }
 
-    /// A measured acceleration; the part of its noise that reaches (v, a).
+    /// A measured acceleration, less its estimated offset; the part of its noise that reaches
+    /// (v, a).
     pub fn correct_acceleration(&mut self, a: f64) -> [f64; 2] {
-        if a.is_finite() {
-            self.update(
-                Vector3::new(0.0, 1.0, 1.0),
-                a,
-                self.params.acceleration_noise,
-            )
-        } else {
-            [0.0; 2]
+        if !a.is_finite() {
+            return [0.0; 2];
         }
+        self.drift.acceleration(a);
+        let a = a - self.drift.offset();
+        self.update(Vector2::new(0.0, 1.0), a, self.params.acceleration_noise)
+    }
+
+    /// The measured acceleration's estimated offset, m/s².
+    pub fn acceleration_offset(&self) -> f64 {
+        self.drift.offset()
     }
 
     /// A measured thrust replaces the model's.
@@ -379,7 +385,7 @@ impl Predictor {
 
     /// Kalman update with the measurement `z` = H·x of standard deviation `sigma`; returns
     /// gain × σ, the standard deviation of the step the measurement's noise gives (v, a).
-    fn update(&mut self, h: Vector3<f64>, z: f64, sigma: f64) -> [f64; 2] {
+    fn update(&mut self, h: Vector2<f64>, z: f64, sigma: f64) -> [f64; 2] {
         let ph = self.p * h;
         let s = h.dot(&ph) + sigma * sigma;
         let k = ph / s;

@@ -46,6 +46,17 @@ pub struct ImuSensor {
     /// rad/s.
     #[serde(default)]
     pub angular_velocity_noise: f64,
+    /// σ of the accelerometer's offset, m/s²: its bias and the difference between local and
+    /// standard gravity (up to 0.03 m/s²). The law finds the offset from the odometry; 0 trusts
+    /// the accelerometer as unbiased.
+    #[serde(default = "ImuSensor::default_acceleration_bias")]
+    pub acceleration_bias: f64,
+}
+
+impl ImuSensor {
+    fn default_acceleration_bias() -> f64 {
+        0.02
+    }
 }
 
 /// The `sensors` block.
@@ -59,6 +70,11 @@ pub struct Sensors {
 
 /// The smallest σ the predictor is told: a measurement is never trusted as exact.
 const NOISE_FLOOR: [f64; 2] = [1e-5, 1e-4];
+
+/// The smallest σ of a measured acceleration, m/s²: however quiet the accelerometer, the part of
+/// its offset not yet found remains, and a filter that trusts it further carries that offset
+/// into the velocity for seconds between two odometry messages.
+const ACCELEROMETER_FLOOR: f64 = 3e-3;
 
 impl Sensors {
     /// Check every value; errors name the key under `sensors`.
@@ -90,6 +106,11 @@ impl Sensors {
                     i.angular_velocity_noise,
                     i.angular_velocity_noise >= 0.0,
                 ),
+                (
+                    "imu.acceleration_bias",
+                    i.acceleration_bias,
+                    i.acceleration_bias >= 0.0,
+                ),
             ]);
         }
         first_failed(source, "sensors.", &checks, |key| key.ends_with("rate_hz"))
@@ -120,9 +141,12 @@ impl Sensors {
             (Some(imu), false) => imu.angular_velocity_noise,
             _ => self.velocity_noise(i),
         };
-        let acceleration_noise = match (&self.imu, linear) {
-            (Some(imu), true) => imu.acceleration_noise,
-            _ => 0.0,
+        let (acceleration_noise, acceleration_bias) = match (&self.imu, linear) {
+            (Some(imu), true) => (
+                imu.acceleration_noise.max(ACCELEROMETER_FLOOR),
+                imu.acceleration_bias,
+            ),
+            _ => (0.0, 0.0),
         };
         let defaults = PredictorParams::default();
         let velocity_noise = velocity_noise.max(NOISE_FLOOR[0]);
@@ -136,6 +160,7 @@ impl Sensors {
                 actuator_gain: 1.0,
                 velocity_noise,
                 acceleration_noise,
+                acceleration_bias,
                 // The acceleration is a regressor of the identification: its noise times m.
                 // The jerk a step makes scales with the step: so does what the model may miss.
                 jerk_density: defaults.jerk_density * dof.typical_step.powi(2),

@@ -212,13 +212,15 @@ impl Loop {
             ),
         ];
         let mut values = values;
-        if let VelocityLaw::Multirate(m) = &self.controller {
+        if let VelocityLaw::Multirate(law) = &self.controller {
             // What the predictor identified of the DOF: m, d₁, d₂ and the bias f.
-            let [m, d1, d2, f] = m.predictor().identified();
+            let [m, d1, d2, f] = law.predictor().identified();
             values.push(("identified_inertia", format!("{m}")));
             values.push(("identified_linear_drag", format!("{d1}")));
             values.push(("identified_quadratic_drag", format!("{d2}")));
             values.push(("identified_bias", format!("{f}")));
+            let offset = law.predictor().acceleration_offset();
+            values.push(("acceleration_offset", format!("{offset}")));
         }
         (level, message, values)
     }
@@ -391,8 +393,16 @@ pub async fn run(args: Vec<String>) -> Result<()> {
         }
     }
     node.saved_c.save(node.controller.law().c());
+    let found = match &node.controller {
+        VelocityLaw::Multirate(m) => {
+            let [m_, d1, d2, f] = m.predictor().identified();
+            let offset = m.predictor().acceleration_offset();
+            format!("; identified m {m_:.4}, d1 {d1:.4}, d2 {d2:.4}, f {f:.4}, accelerometer offset {offset:.5}")
+        }
+        VelocityLaw::Plain(_) => String::new(),
+    };
     shell.info(&format!(
-        "shutting down; saturated steps: {}",
+        "shutting down; saturated steps: {}{found}",
         node.controller.law().saturated_steps()
     ));
     Ok(())
