@@ -7,7 +7,11 @@
 #      commands of a step not all in within one period of its feedback), feedback publish ->
 #      thruster command arrival p50/p99, recorded of published, the suite's CPU (share of one
 #      core), peak resident memory of the suite's processes.
-#   4. under load: a composed realtime surge step while two CPU-bound processes compete for the
+#   4. the multirate law's cost: composed, realtime, the plant's feedback at each rate of
+#      MULTIRATE_RATES (default "50 200" Hz, as odometry or an IMU gives it) and every velocity
+#      controller running the law at 1 kHz between messages (`uvss params dump paper_light
+#      --feedback-rate R`), beside the composed 1 kHz row of 3;
+#   5. under load: a composed realtime surge step while two CPU-bound processes compete for the
 #      two cores (a stand-in for the rest of a vehicle's software): overshoot, C, μ, missed steps.
 # Prints Markdown tables (and the raw JSON into out/bench/).
 set -euo pipefail
@@ -26,14 +30,20 @@ for l in $layouts; do
   run "${l}_lockstep_rec" --layout "$l" --mode lockstep --duration "${LOCKSTEP_SECONDS:-20}" --record "out/bench/bag_${l}_lockstep_rec"
   run "${l}_realtime" --layout "$l" --mode realtime --duration "${REALTIME_SECONDS:-60}" --record "out/bench/bag_${l}_realtime"
 done
+multirate_rates=${MULTIRATE_RATES:-"50 200"}
+for r in $multirate_rates; do
+  target/release/uvss params dump paper_light --feedback-rate "$r" > "out/bench/multirate_$r.yaml"
+  run "multirate_${r}_realtime" --layout composed --mode realtime --duration "${REALTIME_SECONDS:-60}" \
+    --params "out/bench/multirate_$r.yaml" --record "out/bench/bag_multirate_${r}_realtime"
+done
 # Under load: two busy loops for the length of the run.
 for i in 1 2; do (timeout $(( ${REALTIME_SECONDS:-60} + 30 )) sh -c 'while :; do :; done' &) ; done
 launch-scripts/netns.sh target/release/uvss launch --json --layout composed --mode realtime \
   --thrusters ideal --step surge=-1@0.5 --duration "${LOAD_SECONDS:-10}" --logs out/bench/logs_load \
   > out/bench/composed_realtime_load.json
 pkill -f "while :; do :; done" || true
-python3 - $layouts <<'PY'
-import json, sys
+MULTIRATE_RATES=$multirate_rates python3 - $layouts <<'PY'
+import json, os, sys
 def load(n):
     return json.load(open(f"out/bench/{n}.json"))
 print("| layout | lockstep RTF | lockstep RTF, recording | realtime missed steps | latency p50 / p99 | recorded of published | CPU (one core) | peak RSS |")
@@ -47,6 +57,17 @@ for l in sys.argv[1:]:
           f"| {p['latency_us_p50']:.0f} µs / {p['latency_us_p99']:.0f} µs "
           f"| {rec['recorded']} of {rec['published']} | {100*r['cpu_share']:.0f} % "
           f"| {max(a['peak_rss_bytes'], b['peak_rss_bytes'], r['peak_rss_bytes'])/1e6:.0f} MB |")
+def realtime_row(name, r):
+    p = r["plant"]
+    print(f"| {name} | {p['steps']} | {100*p['missed_steps']/max(p['steps'],1):.3f} % ({p['missed_steps']}) "
+          f"| {p['latency_us_p50']:.0f} µs / {p['latency_us_p99']:.0f} µs | {100*r['cpu_share']:.1f} % |")
+print()
+print("| composed, realtime | steps | missed | latency p50 / p99 | CPU (one core) |")
+print("|---|---|---|---|---|")
+if "composed" in sys.argv[1:]:
+    realtime_row("feedback 1 kHz, the law at 1 kHz on it", load("composed_realtime"))
+for rate in os.environ["MULTIRATE_RATES"].split():
+    realtime_row(f"feedback {rate} Hz, multirate law at 1 kHz", load(f"multirate_{rate}_realtime"))
 d = load("composed_realtime_load")
 step, p = d["steps"][0], d["plant"]
 print()

@@ -4,7 +4,8 @@
 # external` composed, inside a loopback-only network namespace. Rows: odometry at 50 Hz exact
 # with and without the `sensors` block (multirate against plain law), and 50 Hz odometry with
 # noise plus a 200 Hz IMU in surge, heave and yaw; auv-sim-bench with its DVL at 8 Hz (5 mm/s)
-# and its IMU at 100 Hz. Prints a Markdown table of the model's true
+# and its IMU at 100 Hz, its linear steps after 5 s at rest (the accelerometer's offset is
+# found from the DVL first). Each run ends 4 s after its step. Prints a Markdown table of the model's true
 # overshoot and static error and the tuner's C and μ_final; with `--markdown FILE` it replaces
 # the table between FILE's `<!-- sensing-dds -->` markers.
 #   launch-scripts/sensing-dds.sh [--markdown docs/sensing.md]
@@ -24,8 +25,8 @@ rows=(
   "Shoebox, 50 Hz σ 5 mm/s, 0.002 rad/s + IMU 200 Hz σ_a 0.02, σ_ω 0.002|shoebox|50|surge=0.5@1.0|--sensors $noise|$noise"
   "ditto|shoebox|50|heave=0.2@1.0|--sensors $noise|$noise"
   "ditto|shoebox|50|yaw=0.3@1.0|--sensors $noise|$noise"
-  "auv-sim-bench, DVL 8 Hz σ 5 mm/s + its IMU 100 Hz|auv-sim-bench|8|surge=0.3@1.0|--sensors $asb|$asb"
-  "ditto|auv-sim-bench|8|heave=0.2@1.0|--sensors $asb|$asb"
+  "auv-sim-bench, DVL 8 Hz σ 5 mm/s + its IMU 100 Hz|auv-sim-bench|8|surge=0.3@5.0|--sensors $asb|$asb"
+  "ditto|auv-sim-bench|8|heave=0.2@5.0|--sensors $asb|$asb"
   "ditto|auv-sim-bench|8|yaw=0.3@1.0|--sensors $asb|$asb"
 )
 tmp=$(mktemp -d)
@@ -34,14 +35,15 @@ for i in "${!rows[@]}"; do
   IFS='|' read -r _ vehicle rate step describe extra <<<"${rows[$i]}"
   d="$tmp/$i"
   mkdir -p "$d"
+  duration=$(awk -v at="${step#*@}" 'BEGIN { print at + 4 }')
   # shellcheck disable=SC2086 # the options are words
   python3 "$bridge" describe --vehicle "$vehicle" --rate "$rate" --step "$step" $describe >"$d/vehicle.yaml"
   target/release/uvss params derive "$d/vehicle.yaml" >"$d/params.yaml"
-  target/release/uvss launch --vehicle external --json --duration 5 --layout composed \
+  target/release/uvss launch --vehicle external --json --duration "$duration" --layout composed \
     --params "$d/params.yaml" --logs "$d/logs" >"$d/suite.json" 2>"$d/suite.err" &
   suite=$!
   # shellcheck disable=SC2086
-  python3 "$bridge" run --vehicle "$vehicle" --rate "$rate" --duration 5 --step "$step" $extra >"$d/truth.json"
+  python3 "$bridge" run --vehicle "$vehicle" --rate "$rate" --duration "$duration" --step "$step" $extra >"$d/truth.json"
   wait "$suite"
 done
 table=$(python3 - "$tmp" "${rows[@]}" <<'PY'

@@ -9,7 +9,7 @@ use uvss_cli::{
     bench_vehicle, load_vehicle, paper_sets, render_table, run_paper, write_csv, write_figures,
     PaperRow,
 };
-use uvss_core::param_file::{render_vehicle_set, RunMode};
+use uvss_core::param_file::{render_vehicle_set, render_vehicle_set_with, RunMode, SuiteParams};
 use uvss_core::plant::DOF_NAMES;
 use uvss_core::presets::{by_name, PRESET_NAMES};
 use uvss_core::sim::metrics::{split_steps, step_metrics};
@@ -272,7 +272,13 @@ enum BagCommand {
 #[derive(Subcommand)]
 enum ParamsCommand {
     /// Print a preset as a ROS 2 parameter file.
-    Dump { preset: String },
+    Dump {
+        preset: String,
+        /// The simulated plant's feedback at this rate, Hz (its physics as fine as at
+        /// 1 kHz), and each velocity controller on the multirate law between messages.
+        #[arg(long)]
+        feedback_rate: Option<f64>,
+    },
     /// Validate parameter files; a non-zero exit names the first bad parameter.
     Check { files: Vec<PathBuf> },
     /// Print every node's parameters for a vehicle uvss did not model, from a description of
@@ -353,8 +359,27 @@ fn run(cli: Cli) -> Result<()> {
             BagCommand::Recover { file, out } => uvss_cli::bag_cmd::recover(&file, out.as_deref())?,
         },
         Command::Params { command } => match command {
-            ParamsCommand::Dump { preset: name } => {
-                print!("{}", render_vehicle_set(&preset(&name)?)?)
+            ParamsCommand::Dump {
+                preset: name,
+                feedback_rate: None,
+            } => print!("{}", render_vehicle_set(&preset(&name)?)?),
+            ParamsCommand::Dump {
+                preset: name,
+                feedback_rate: Some(hz),
+            } => {
+                let suite = SuiteParams::default();
+                let substeps =
+                    (f64::from(suite.plant_substeps) * suite.control_rate_hz / hz).round();
+                let suite = SuiteParams {
+                    control_rate_hz: hz,
+                    plant_substeps: substeps.clamp(1.0, 10_000.0) as u32,
+                    ..suite
+                };
+                suite
+                    .validate("--feedback-rate")
+                    .map_err(anyhow::Error::from)?;
+                let set = preset(&name)?.with_multirate_law();
+                print!("{}", render_vehicle_set_with(&set, &suite)?)
             }
             ParamsCommand::Derive { description } => {
                 let source = description.display().to_string();

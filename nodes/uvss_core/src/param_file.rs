@@ -474,10 +474,18 @@ fn set_path(tree: &mut Value, path: &str, value: Value) {
 
 /// Write `set` as a ROS 2 parameter file (the `params/` files are made by this).
 pub fn render_vehicle_set(set: &VehicleSet) -> Result<String, ParamError> {
+    render_vehicle_set_with(set, &SuiteParams::default())
+}
+
+/// [`render_vehicle_set`] with the suite's common parameters `suite`.
+pub fn render_vehicle_set_with(
+    set: &VehicleSet,
+    suite: &SuiteParams,
+) -> Result<String, ParamError> {
     let err = |e: serde_yaml::Error| file_error(&set.name, e.to_string());
     let mut top = Mapping::new();
     let mut wildcard = Mapping::new();
-    let common = serde_yaml::to_value(SuiteParams::default()).map_err(err)?;
+    let common = serde_yaml::to_value(suite).map_err(err)?;
     wildcard.insert("ros__parameters".into(), common);
     top.insert("/**".into(), Value::Mapping(wildcard));
 

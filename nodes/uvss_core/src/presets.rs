@@ -30,7 +30,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::control::thruster::{ThrusterControlMode, ThrusterControlParams};
-use crate::control::{PredictorParams, VssParams};
+use crate::control::{MultirateParams, PredictorParams, VssParams};
 use crate::plant::{Rotor, ThrustMapKind, ThrusterKind, ThrusterParams, VehicleParams};
 
 /// Target loop gain a = K_d·k_u1/(T_d·m), s⁻²: the paper's surge value.
@@ -69,6 +69,18 @@ pub struct VehicleSet {
 }
 
 impl VehicleSet {
+    /// Every velocity controller on the multirate law (1 kHz on a predictor modelled on this
+    /// description), for feedback slower than the law's rate.
+    pub fn with_multirate_law(mut self) -> Self {
+        for dof in 0..6 {
+            self.velocity[dof].multirate = Some(MultirateParams {
+                predictor: self.predictor(dof),
+                ..MultirateParams::default()
+            });
+        }
+        self
+    }
+
     /// The predictor of DOF `dof`'s multirate law, modelled on this description: its apparent
     /// mass and drag, and the first-order thruster the law assumes.
     pub fn predictor(&self, dof: usize) -> PredictorParams {
