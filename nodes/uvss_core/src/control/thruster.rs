@@ -404,16 +404,24 @@ impl ThrusterController {
         let alpha = 1.0 - (-dt_s / p.t_d_s).exp();
         let mut tau_next = tau_m + alpha * (p.k_d * u - tau_m);
         let mut saturated = false;
+        // The demand a vehicle holds over the interval: the first-order thrust's mean over it,
+        // so that the vehicle gets the impulse the law's model gives (the thrust at the
+        // interval's end, held, would lead the model by an interval: 20 ms at 50 Hz).
+        let mut demand = if dt_s > 0.0 {
+            p.k_d * u + (tau_m - p.k_d * u) * alpha * p.t_d_s / dt_s
+        } else {
+            tau_m
+        };
         if p.mode == ThrusterControlMode::ThrustDemand {
             // A saturated actuator's model state is the thrust it really delivers.
-            let limited = tau_next.clamp(-p.rated_thrust, p.rated_thrust);
-            saturated = limited != tau_next;
-            tau_next = limited;
+            let limit = |x: f64| x.clamp(-p.rated_thrust, p.rated_thrust);
+            saturated = limit(tau_next) != tau_next || limit(demand) != demand;
+            (tau_next, demand) = (limit(tau_next), limit(demand));
         }
         self.reference = Some(tau_next);
         let (command, adapting, parameters) = match &mut self.inversion {
             None if p.mode == ThrusterControlMode::ThrustDemand => {
-                (tau_next, false, [f64::NAN; ESTIMATE_COUNT])
+                (demand, false, [f64::NAN; ESTIMATE_COUNT])
             }
             None => (u, false, [f64::NAN; ESTIMATE_COUNT]),
             Some(inv) => {
@@ -446,9 +454,11 @@ mod tests {
             ..ThrusterControlParams::default()
         };
         let mut tc = ThrusterController::new(params).unwrap();
-        let dt = 1e-3;
+        let dt = 0.02;
         let mut thrust = 0.0;
-        for k in 0..1000 {
+        // ∫ 10·(1 − e^(−t/T_d)) dt from 0 to t.
+        let impulse = |t: f64| 10.0 * (t - 0.1 * (1.0 - (-t / 0.1).exp()));
+        for k in 0..50 {
             let out = tc.step(
                 10.0,
                 &ThrusterFeedback {
@@ -457,11 +467,17 @@ mod tests {
                 },
                 dt,
             );
-            let t = (k + 1) as f64 * dt;
+            let (t0, t) = (k as f64 * dt, (k + 1) as f64 * dt);
             let exact = 10.0 * (1.0 - (-t / 0.1).exp());
-            assert!((out.command - exact).abs() < 1e-9, "step {k}");
-            assert_eq!(out.command, out.thrust_reference);
-            thrust = out.command;
+            assert!((out.thrust_reference - exact).abs() < 1e-9, "step {k}");
+            // Held over the interval, the demand gives the model's impulse.
+            let mean = (impulse(t) - impulse(t0)) / dt;
+            assert!(
+                (out.command - mean).abs() < 1e-9,
+                "step {k}: demand {}",
+                out.command
+            );
+            thrust = out.thrust_reference;
         }
         let out = tc.step(
             1000.0,
