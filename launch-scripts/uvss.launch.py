@@ -8,7 +8,7 @@ process, topics delivered in-process), `isolated` (each node its own process) or
 plant simulator in one process, the controllers in another). `vehicle:=external` starts, in the
 plant's place, the vehicle interface (and the thruster allocator when the parameter file has a
 `thruster_allocator` block) and controllers only for `vehicle_interface.dofs`: the file is what
-`uvss params derive` prints (README, "Use uvss on your own vehicle"). Velocity steps come from
+`uvss params derive` prints (docs/own-vehicle.md). Velocity steps come from
 `ros2 topic pub /uuv/cmd_vel geometry_msgs/msg/Twist ...`. Discovery follows the usual ROS
 variables (ROS_DOMAIN_ID, ROS_AUTOMATIC_DISCOVERY_RANGE, ROS_LOCALHOST_ONLY).
 """

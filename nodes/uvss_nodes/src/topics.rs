@@ -1,5 +1,5 @@
 //! The suite's topics, one table: names (relative to the namespace unless absolute), types and
-//! the QoS their publishers offer. The recorder records from it; the README documents it.
+//! the QoS their publishers offer. The recorder records from it; docs/design.md documents it.
 
 use uvss_bag::Qos;
 use uvss_core::plant::DOF_NAMES;

@@ -70,7 +70,7 @@ fn cyclone_peer_commands_the_composed_suite_heavy() {
 }
 
 /// Split runs in lockstep: in realtime its per-step DDS hop between the two processes misses
-/// most steps on this machine (README, "Suite benchmarks"), and the tuner sees late commands.
+/// most steps on this machine (docs/benchmarks.md), and the tuner sees late commands.
 #[test]
 fn cyclone_peer_commands_the_split_suite() {
     peer_commands_the_suite(

@@ -60,8 +60,8 @@ fn sniffed(mut child: Child) -> serde_json::Value {
 // The test command runs it in the security build (`launch-scripts/check.sh`); by hand:
 // `launch-scripts/netns.sh cargo test -p uvss_nodes --features security --test security`.
 // RustDDS 0.15.1 loses what a secure writer sends between the match and the endpoints' key
-// exchange (README, DDS Security), so the runs are realtime: the step's tuning states come after
-// the keys.
+// exchange (docs/faults.md, DDS Security), so the runs are realtime: the step's tuning states
+// come after the keys.
 #[test]
 fn the_suite_runs_encrypted_and_keeps_out_a_participant_without_credentials() {
     let set = paper(PaperVehicle::Light, DragLaw::Quadratic);
