@@ -176,16 +176,37 @@ fn the_shipped_external_bluerov2_params_are_derived_from_its_description() {
 }
 
 /// `uvss launch` without `--duration` runs until SIGINT, as `ros2 launch` does, shows its
-/// progress, and then stops every node cleanly (exit 0, no child left).
+/// progress, and then stops every node cleanly (exit 0, no child left); SIGINT of a run with a
+/// `--duration` ends it the same way, with a one-line summary.
 #[test]
 fn launch_without_a_duration_runs_until_sigint_and_stops_cleanly() {
+    for (name, duration) in [
+        ("until-stopped", None),
+        ("duration-interrupted", Some("600")),
+    ] {
+        let text = interrupt_a_launch(name, duration);
+        assert!(
+            text.contains("stopped by a signal at sim "),
+            "{name}: no summary line: {text}"
+        );
+        assert!(!text.contains("error"), "{name}: {text}");
+    }
+}
+
+/// Launch (realtime), wait for the first progress line, SIGINT it; the launcher's stderr.
+fn interrupt_a_launch(name: &str, duration: Option<&str>) -> String {
     // DDS: the test command runs inside a loopback-only network namespace.
-    let dir = temp_dir("until-stopped");
+    let dir = temp_dir(name);
     let log = dir.join("launcher.log");
-    let mut child = uvss()
+    let mut launch = uvss();
+    launch
         .args(["launch", "--mode", "realtime", "--thrusters", "ideal"])
         .args(["--step", "surge=-1@0.5", "--logs"])
-        .arg(dir.join("logs"))
+        .arg(dir.join("logs"));
+    if let Some(d) = duration {
+        launch.args(["--duration", d]);
+    }
+    let mut child = launch
         .stdout(std::process::Stdio::null())
         .stderr(std::fs::File::create(&log).unwrap())
         .spawn()
@@ -215,7 +236,7 @@ fn launch_without_a_duration_runs_until_sigint_and_stops_cleanly() {
         .success());
     let status = child.wait().unwrap();
     let text = std::fs::read_to_string(&log).unwrap_or_default();
-    assert!(status.success(), "{status}: {text}");
+    assert!(status.success(), "{name}: {status}: {text}");
     // The parameter file of this run names its children.
     let params = format!("uvss-paper-light-{pid}.yaml");
     let left = Command::new("pgrep")
@@ -224,7 +245,8 @@ fn launch_without_a_duration_runs_until_sigint_and_stops_cleanly() {
         .unwrap();
     assert!(
         left.stdout.is_empty(),
-        "children left running: {}",
+        "{name}: children left running: {}",
         String::from_utf8_lossy(&left.stdout)
     );
+    text
 }

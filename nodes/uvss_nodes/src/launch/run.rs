@@ -102,12 +102,13 @@ pub(super) struct Run<'a> {
     caps: Caps,
     realtime: bool,
     external: bool,
-    until_stopped: bool,
     /// Realtime, no respawn: when the plant died, the run still lasts until then.
     plant_dead_until: Option<Instant>,
     goal_pending: Option<[f64; 4]>,
     cmd_pending: VecDeque<(f64, [f64; 6])>,
     failure: Option<String>,
+    /// A signal ended the run (SIGINT, SIGTERM).
+    interrupted: bool,
     plant_done: bool,
     /// The newest sim time the odometry showed (when the launcher reads it).
     sim_s: Option<f64>,
@@ -136,11 +137,11 @@ impl<'a> Run<'a> {
             caps: Caps::new(until_stopped, rate_hz, suite.node_count),
             realtime: opts.run_mode == Some(RunMode::Realtime),
             external,
-            until_stopped,
             plant_dead_until: None,
             goal_pending: opts.goal,
             cmd_pending: opts.cmd_vel.iter().copied().collect(),
             failure: None,
+            interrupted: false,
             plant_done: false,
             sim_s: None,
             drain_until: None,
@@ -179,9 +180,8 @@ impl<'a> Run<'a> {
             tokio::select! {
                 _ = summary_tick.tick() => self.publish_summary(observer, suite).await,
                 _ = &mut shutdown => {
-                    if !self.until_stopped {
-                        self.failure = Some("interrupted".into());
-                    }
+                    // As `ros2 launch`: a signal ends the run, it is no error.
+                    self.interrupted = true;
                     break;
                 }
                 _ = tokio::time::sleep_until(plant_dead.unwrap_or_else(Instant::now)), if plant_dead.is_some() => break,
@@ -408,6 +408,9 @@ impl<'a> Run<'a> {
     /// published, and the plant's summary; an error if the run failed.
     pub async fn finish(mut self, observer: &Observer, mut suite: Suite) -> Result<LaunchReport> {
         self.progress.finish();
+        if self.interrupted {
+            eprintln!("{}", self.progress.stopped_line());
+        }
         self.supervision
             .publish_pending(&observer.status, &observer.shell)
             .await;
