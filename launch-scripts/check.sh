@@ -28,6 +28,7 @@ python3 -m pip install --quiet --disable-pip-version-check --no-deps shoeboxpy==
 python3 -m pip install --quiet --disable-pip-version-check --no-deps auv-sim-bench==0.1.2
 cargo fmt --all -- --check
 cargo clippy --all-targets --workspace --locked -- -D warnings
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked
 launch-scripts/netns.sh cargo test --workspace --locked -- --test-threads=1
 # The DDS Security build: its lints and its end-to-end test (nodes/uvss_nodes/tests/security.rs).
 # Last, since it rebuilds the node binaries with the feature.
