@@ -14,15 +14,15 @@ trap '[ -n "$current" ] && git checkout -- "$current"' EXIT
 # name @@ file @@ old text @@ new text @@ test (cargo test arguments after --release)
 mutations=(
   "a NaN thruster command at step 700 @@ nodes/uvss_nodes/src/components/thruster_controller.rs @@                 command: out.command, @@                 command: if k == 700 { f64::NAN } else { out.command }, @@ -p uvss_nodes --test hostile_input a_flood"
-  "the recorder drops the first message of every batch @@ nodes/uvss_nodes/src/bag_thread.rs @@                 for m in batch { @@                 for m in batch.into_iter().skip(1) { @@ -p uvss_nodes --test recorder a_recorded_run"
-  "the recorder reports one message more flushed than it flushed @@ nodes/uvss_nodes/src/bag_thread.rs @@ flushed.store(handed, Ordering::Relaxed); @@ flushed.store(handed + 1, Ordering::Relaxed); @@ -p uvss_nodes --test recorder sigkill"
+  "the recorder drops the first message of every batch @@ nodes/uvss_nodes/src/bag/writer.rs @@                 for m in batch { @@                 for m in batch.into_iter().skip(1) { @@ -p uvss_nodes --test recorder a_recorded_run"
+  "the recorder reports one message more flushed than it flushed @@ nodes/uvss_nodes/src/bag/writer.rs @@ flushed.store(handed, Ordering::Relaxed); @@ flushed.store(handed + 1, Ordering::Relaxed); @@ -p uvss_nodes --test recorder sigkill"
   "the Cyclone peer reads no odometry @@ tests/peer/interop_peer.py @@ Topic(dp, \"rt/uuv/odometry\", Odometry) @@ Topic(dp, \"rt/uuv/no_odometry\", Odometry) @@ -p uvss_nodes --test interop_cyclone composed_suite_light"
   "the plant stops reporting a zeroed thruster on /diagnostics @@ nodes/uvss_nodes/src/components/plant_simulator.rs @@ format!(\"thrusters zeroed by the watchdog: {}\" @@ format!(\"thrusters off: {}\" @@ -p uvss_nodes --test faults watchdogs"
-  "a node leaves its rejections of linear.y uncounted @@ nodes/uvss_nodes/src/shell.rs @@ self.rejected.set(self.rejected.get() + 1); @@ self.rejected.set(self.rejected.get() + u64::from(!what.contains(\"linear.y\"))); @@ -p uvss_nodes --test hostile_input a_flood"
+  "a node leaves its rejections of linear.y uncounted @@ nodes/uvss_nodes/src/node/shell/log.rs @@ self.rejected.set(self.rejected.get() + 1); @@ self.rejected.set(self.rejected.get() + u64::from(!what.contains(\"linear.y\"))); @@ -p uvss_nodes --test hostile_input a_flood"
   "the recorder loses each DDS writer's 500th sample @@ nodes/uvss_nodes/src/components/recorder.rs @@ || !seen.fresh(writer, id.sequence_number.into()) @@ || !seen.fresh(writer, id.sequence_number.into()) || i64::from(id.sequence_number) == 500 @@ -p uvss_nodes --test hostile_input a_flood"
   "figures draw the μ_max line as a point (its legend entry kept) @@ nodes/uvss_cli/src/plot.rs @@ [(x0, level.at), (x1, level.at)] @@ [(x0, level.at), (x0, level.at)] @@ -p uvss_cli --test bag figures_of_the_reference_bag"
   "the bag report leaves its figures out @@ nodes/uvss_cli/src/report.rs @@         page += &format!(\"<figure>\\n{}\\n</figure>\\n\", inline_svg(svg)); @@         let _ = svg; @@ -p uvss_cli --test bag the_reference_bag_report"
-  "rejected inputs are not counted @@ nodes/uvss_nodes/src/shell.rs @@ self.rejected.set(self.rejected.get() + 1); @@ self.rejected.set(self.rejected.get()); @@ -p uvss_nodes --test hostile_input hostile_input_is_rejected"
+  "rejected inputs are not counted @@ nodes/uvss_nodes/src/node/shell/log.rs @@ self.rejected.set(self.rejected.get() + 1); @@ self.rejected.set(self.rejected.get()); @@ -p uvss_nodes --test hostile_input hostile_input_is_rejected"
 )
 
 echo "| mutation | test | result |"

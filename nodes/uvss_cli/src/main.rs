@@ -348,7 +348,7 @@ fn run(cli: Cli) -> Result<()> {
                 ros_args,
             } => play_cmd(
                 &bag,
-                uvss_nodes::play::PlayOptions {
+                uvss_nodes::bag::play::PlayOptions {
                     rate,
                     topics,
                     clock_hz: clock,
@@ -500,15 +500,19 @@ fn demo_cmd(bags: &Path, logs: PathBuf) -> Result<()> {
 }
 
 /// `uvss bag play`: a bag back onto DDS.
-fn play_cmd(bag: &Path, opts: uvss_nodes::play::PlayOptions) -> Result<()> {
+fn play_cmd(bag: &Path, opts: uvss_nodes::bag::play::PlayOptions) -> Result<()> {
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()?;
     let bar = uvss_cli::progress::bar(0, "playing");
-    let r = runtime.block_on(uvss_nodes::play::play_with(bag, &opts, &mut |n, total| {
-        bar.set_length(total);
-        bar.set_position(n);
-    }))?;
+    let r = runtime.block_on(uvss_nodes::bag::play::play_with(
+        bag,
+        &opts,
+        &mut |n, total| {
+            bar.set_length(total);
+            bar.set_position(n);
+        },
+    ))?;
     bar.finish_and_clear();
     println!("played {} messages in {:.3} s", r.messages, r.wall_s);
     for (t, n) in r.per_topic {
@@ -588,7 +592,7 @@ fn launch_options(args: LaunchArgs) -> Result<(LaunchOptions, Option<PathBuf>)> 
         json: _,
     } = args;
     let duration_s = duration.unwrap_or(f64::INFINITY);
-    let layout: uvss_nodes::layout::Layout = layout.parse()?;
+    let layout: uvss_nodes::host::layout::Layout = layout.parse()?;
     let vehicle: uvss_nodes::launch::Vehicle = vehicle.parse()?;
     if vehicle == uvss_nodes::launch::Vehicle::External {
         if params.is_empty() {

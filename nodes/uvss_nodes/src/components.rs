@@ -1,6 +1,7 @@
 //! The suite's nodes as components: each is an async `run(args)` over the shell's
 //! publish/subscribe/timer interface, and knows nothing of the process it runs in.
 
+pub mod join;
 pub mod plant_simulator;
 pub mod recorder;
 pub mod spatial_attitude_controller;

@@ -11,9 +11,10 @@ use uvss_core::plant::DOF_NAMES;
 use uvss_core::sim::metrics::Sample;
 use uvss_msgs::{Odometry, TuningState};
 
-use crate::layout::{self, Layout, Member, ProcessPlan};
-use crate::shell;
+use crate::host::layout::{self, Layout, Member, ProcessPlan};
+use crate::node::shell;
 
+mod fault_schedule;
 mod observer;
 mod progress;
 mod run;
@@ -128,7 +129,7 @@ pub struct LaunchOptions {
     pub faults: Vec<Fault>,
 }
 
-pub use crate::fault_schedule::{Fault, FaultSignal, FaultWhen};
+pub use crate::launch::fault_schedule::{Fault, FaultSignal, FaultWhen};
 
 /// What a launch observed.
 #[derive(Debug, Clone, Default)]
@@ -614,7 +615,7 @@ pub fn sibling_bin_dir() -> Result<PathBuf> {
 mod tests {
     use super::respawn_plan;
     use super::run::published_counts;
-    use crate::layout::{Member, ProcessPlan};
+    use crate::host::layout::{Member, ProcessPlan};
 
     fn plan(kinds: &[&str]) -> ProcessPlan {
         let own = |kind: &str| {
@@ -660,7 +661,7 @@ mod tests {
     #[test]
     fn a_window_that_lost_the_runs_start_is_cut() {
         let state = |k: u64| uvss_msgs::TuningState {
-            header: crate::stamp::header(k, 1000.0, "base_link"),
+            header: crate::ros::stamp::header(k, 1000.0, "base_link"),
             ..Default::default()
         };
         let mut report = super::LaunchReport::default();

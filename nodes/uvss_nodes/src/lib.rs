@@ -4,28 +4,12 @@
 //! reach DDS only while someone outside listens. The control and physics live in `uvss_core`;
 //! this crate only moves their inputs and outputs.
 
-pub mod bag_thread;
+pub mod bag;
 pub mod components;
-pub mod dds_log;
-pub mod fault_schedule;
-pub mod frames;
 pub mod host;
-pub mod imu;
-pub mod intra;
-pub mod join;
 pub mod launch;
-pub mod layout;
-pub mod merge;
-pub mod names;
-pub mod node_util;
-pub mod pacer;
-pub mod play;
-pub mod priority;
-pub mod raw;
-pub mod ros_args;
-pub mod shell;
-pub mod stamp;
-pub mod topics;
+pub mod node;
+pub mod ros;
 
 /// mimalloc for every uvss process: a message is often allocated on one thread and freed on
 /// another (the recorder's batches, RustDDS's samples), where glibc's arena lock showed in

@@ -14,7 +14,7 @@ fn a_dead_child_is_reported_and_the_suite_stopped() {
     let set = paper(PaperVehicle::Light, DragLaw::Quadratic);
     let mut opts = common::options(&set, "death", 60.0, &["surge=-1@0"], Thrusters::Ideal);
     // One node killed: each node in its own process.
-    opts.layout = uvss_nodes::layout::Layout::Isolated;
+    opts.layout = uvss_nodes::host::layout::Layout::Isolated;
     let params = opts.params[0].display().to_string();
     let plant_log = opts.log_dir.clone().unwrap().join("plant_simulator.log");
     let suite = std::thread::spawn(move || {

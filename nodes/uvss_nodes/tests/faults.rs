@@ -91,7 +91,7 @@ fn realtime_run(
     let set = paper(PaperVehicle::Light, DragLaw::Quadratic);
     let mut opts = options(&set, test, duration_s, steps, Thrusters::Ideal);
     // Faults hit one node: each node in its own process.
-    opts.layout = uvss_nodes::layout::Layout::Isolated;
+    opts.layout = uvss_nodes::host::layout::Layout::Isolated;
     opts.run_mode = Some(RunMode::Realtime);
     opts.faults = faults;
     setup(&mut opts);
@@ -374,7 +374,7 @@ fn a_killed_plant_leaves_the_rest_running_and_with_respawn_the_suite_recovers() 
 fn a_killed_container_is_respawned_with_all_its_nodes() {
     let faults = vec![fault(4.0, "velocity_controller_surge", FaultSignal::Kill)];
     let report = realtime_run("respawn-container", 8.0, &["surge=-1@0.3"], faults, |o| {
-        o.layout = uvss_nodes::layout::Layout::Composed;
+        o.layout = uvss_nodes::host::layout::Layout::Composed;
         o.respawn = true;
     });
     for event in ["container died", "container respawned"] {

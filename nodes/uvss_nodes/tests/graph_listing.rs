@@ -14,8 +14,8 @@ use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 use uvss_core::param_file::RunMode;
 use uvss_core::presets::{paper, DragLaw, PaperVehicle};
+use uvss_nodes::host::layout::Layout;
 use uvss_nodes::launch::Thrusters;
-use uvss_nodes::layout::Layout;
 
 #[derive(Debug, Clone, Copy)]
 enum PeerStarts {

@@ -10,8 +10,8 @@ use std::time::{Duration, Instant};
 use futures::StreamExt;
 use uvss_bag::Qos;
 use uvss_msgs::{Twist, Vector3};
-use uvss_nodes::raw;
-use uvss_nodes::shell::Shell;
+use uvss_nodes::node::raw;
+use uvss_nodes::node::shell::Shell;
 
 const TOPIC: &str = "/in_process/cmd_vel";
 const TYPE: &str = "geometry_msgs/msg/Twist";

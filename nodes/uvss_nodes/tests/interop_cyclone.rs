@@ -11,8 +11,8 @@ mod common;
 
 use uvss_core::param_file::RunMode;
 use uvss_core::presets::{paper, DragLaw, PaperVehicle};
+use uvss_nodes::host::layout::Layout;
 use uvss_nodes::launch::Thrusters;
-use uvss_nodes::layout::Layout;
 
 fn peer_commands_the_suite(
     vehicle: PaperVehicle,

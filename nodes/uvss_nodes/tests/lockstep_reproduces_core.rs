@@ -12,8 +12,8 @@ use uvss_core::control::thruster::{ThrusterControlMode, ThrusterControlParams};
 use uvss_core::nalgebra::Vector6;
 use uvss_core::presets::{paper, DragLaw, PaperVehicle};
 use uvss_core::sim::vehicle::VehicleSim;
+use uvss_nodes::host::layout::Layout;
 use uvss_nodes::launch::Thrusters;
-use uvss_nodes::layout::Layout;
 
 fn reproduces(which: PaperVehicle, layout: Layout) {
     let set = paper(which, DragLaw::Quadratic);

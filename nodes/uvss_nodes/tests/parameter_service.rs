@@ -46,7 +46,7 @@ fn refuses_invalid_and_takes_valid(mut command: std::process::Command) {
         .build()
         .unwrap();
     let outcome = rt.block_on(async {
-        let context = uvss_nodes::shell::context().unwrap();
+        let context = uvss_nodes::node::shell::context().unwrap();
         let mut node = context
             .new_node(
                 NodeName::new("/uuv", "parameter_test").unwrap(),

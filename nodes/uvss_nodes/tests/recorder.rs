@@ -15,10 +15,10 @@ use uvss_bag::analyze::{samples, tuning_series};
 use uvss_bag::{Bag, Qos};
 use uvss_core::presets::{paper, DragLaw, PaperVehicle};
 use uvss_msgs::{Twist, Vector3};
+use uvss_nodes::bag::play::{play, PlayOptions};
 use uvss_nodes::launch::Thrusters;
-use uvss_nodes::play::{play, PlayOptions};
-use uvss_nodes::raw::{self, RawCdr};
-use uvss_nodes::shell::Shell;
+use uvss_nodes::node::raw::{self, RawCdr};
+use uvss_nodes::node::shell::Shell;
 
 fn paper_light() -> uvss_core::presets::VehicleSet {
     paper(PaperVehicle::Light, DragLaw::Quadratic)
@@ -231,7 +231,7 @@ fn a_recorded_run_reads_in_python_with_every_message_and_the_published_bytes() {
 
 /// The recorder's newest `flushed_messages` on `/diagnostics`, once it is at least `at_least`.
 async fn flushed_at_least(
-    diagnostics: &uvss_nodes::shell::Sub<uvss_msgs::DiagnosticArray>,
+    diagnostics: &uvss_nodes::node::shell::Sub<uvss_msgs::DiagnosticArray>,
     at_least: u64,
 ) -> u64 {
     use futures::StreamExt;
@@ -316,7 +316,7 @@ fn sigterm_finishes_a_complete_bag_and_play_reaches_a_cyclone_peer_with_its_spac
         let mut sent = Vec::new();
         for k in 0..40u32 {
             tick.tick().await;
-            sent.push(uvss_nodes::stamp::wall_ns());
+            sent.push(uvss_nodes::ros::stamp::wall_ns());
             w.async_write(RawCdr(cdr(&twist(f64::from(k)))), None)
                 .await
                 .unwrap();
@@ -447,7 +447,7 @@ fn a_replayed_cmd_vel_sequence_reproduces_a_lockstep_run() {
     // The player keeps wall-clock time; a composed lockstep suite runs many times faster than
     // that and would have run its 3 s before the recorded commands came. One process per node
     // runs slower than real time, so the played step lands early in the run.
-    second.layout = uvss_nodes::layout::Layout::Isolated;
+    second.layout = uvss_nodes::host::layout::Layout::Isolated;
     let play_opts = PlayOptions {
         rate: 1.0,
         topics: vec!["/uuv/cmd_vel".into()],

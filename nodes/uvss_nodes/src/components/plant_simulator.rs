@@ -17,12 +17,12 @@ use std::future::Future;
 use std::pin::{pin, Pin};
 use std::time::{Duration, Instant};
 
-use crate::frames::{self, BODY_SIGN};
-use crate::node_util::Staleness;
-use crate::node_util::{array_twist, flag_value};
-use crate::pacer::Paced;
-use crate::shell::{internal_qos, shutdown_signal, Counted, Shell, Sub};
-use crate::stamp;
+use crate::node::pacer::Paced;
+use crate::node::shell::{internal_qos, shutdown_signal, Counted, Shell, Sub};
+use crate::ros::frames::{self, BODY_SIGN};
+use crate::ros::node_util::Staleness;
+use crate::ros::node_util::{array_twist, flag_value};
+use crate::ros::stamp;
 use anyhow::{anyhow, Result};
 use futures::stream::StreamExt;
 use ros2_client::ReadResult;
@@ -199,9 +199,9 @@ impl StepCommands {
 /// pacer's next tick or asked-for wake-up in realtime (after a stall the pacer goes on from now
 /// rather than replaying the missed ticks). `None`: the deadline.
 async fn due(
-    pacer: &mut Option<crate::pacer::Pacer>,
+    pacer: &mut Option<crate::node::pacer::Pacer>,
     deadline: std::pin::Pin<&mut tokio::time::Sleep>,
-) -> Option<crate::pacer::Paced> {
+) -> Option<crate::node::pacer::Paced> {
     match pacer {
         Some(p) => Some(p.next().await),
         None => {
@@ -430,7 +430,7 @@ impl Run {
         &mut self,
         woken: Option<Paced>,
         shell: &Shell,
-        pacer: Option<&crate::pacer::Pacer>,
+        pacer: Option<&crate::node::pacer::Pacer>,
         period: Duration,
         timeout: Duration,
     ) -> bool {
@@ -549,10 +549,12 @@ pub async fn run(args: Vec<String>) -> Result<()> {
         suite.run_mode
     ));
 
-    let mut commands =
-        pin!(crate::merge::merge(command_subs.iter().enumerate().map(
-            |(i, s)| { s.async_stream().map(move |r| (i, r)).boxed_local() }
-        )));
+    let mut commands = pin!(crate::node::merge::merge(
+        command_subs
+            .iter()
+            .enumerate()
+            .map(|(i, s)| { s.async_stream().map(move |r| (i, r)).boxed_local() })
+    ));
     let mut run = Run::new(&suite)?;
     let timeout = Duration::from_secs_f64(suite.step_timeout_s);
     let started = Instant::now();
@@ -565,10 +567,10 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     tokio::pin!(deadline);
     // Realtime starts its pacer after step 0, taken as in lockstep: the wall clock runs once
     // the loop is closed (the first commands of a run took 15 ms, one missed step each run).
-    let mut pacer: Option<crate::pacer::Pacer> = None;
+    let mut pacer: Option<crate::node::pacer::Pacer> = None;
     let diagnostics = shell.diagnostics()?;
     diagnostics.wait_for_recorders(&shell).await;
-    let mut diagnostics_tick = crate::shell::Diagnostics::interval();
+    let mut diagnostics_tick = crate::node::shell::Diagnostics::interval();
     let resend = tokio::time::sleep(RESEND);
     tokio::pin!(resend);
 
@@ -607,7 +609,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
         run.k += 1;
         if pacer.is_none() && suite.run_mode == RunMode::Realtime {
             pacer = Some(
-                crate::pacer::Pacer::start(period, suite.thread_priority)
+                crate::node::pacer::Pacer::start(period, suite.thread_priority)
                     .map_err(|e| anyhow!("cannot start the realtime pacer: {e}"))?,
             );
         }

@@ -19,15 +19,15 @@ use std::path::PathBuf;
 use std::pin::{pin, Pin};
 use std::time::{Duration, SystemTime};
 
-use crate::raw;
-use crate::shell::{best_effort_qos, Shell};
-use crate::topics::{rosout, schema, suite_topics};
+use crate::node::raw;
+use crate::node::shell::{best_effort_qos, Shell};
+use crate::ros::topics::{rosout, schema, suite_topics};
 use anyhow::{anyhow, bail, Result};
 use futures::stream::{Stream, StreamExt};
 use futures::FutureExt;
 use uvss_bag::{Qos, TopicId, TopicInfo};
 
-use crate::bag_thread::BagThread;
+use crate::bag::writer::BagThread;
 use uvss_msgs::Clock;
 
 /// Which topics to record.
@@ -186,7 +186,7 @@ impl DdsReaderState {
 
     /// Whether a DDS writer outside this process is matched (as of the last status seen).
     fn writers_outside(&self, topic: &str) -> bool {
-        (self.matched.max(0) as usize) > crate::intra::local_dds_writers_of(topic)
+        (self.matched.max(0) as usize) > crate::node::intra::local_dds_writers_of(topic)
     }
 }
 
@@ -199,10 +199,10 @@ struct Recording {
     /// Per reader: its matched DDS writers, and whether it might hold samples (see
     /// [`DdsReaderState`]).
     dds_state: Vec<DdsReaderState>,
-    /// One copy of each DDS sample per reader (see [`crate::intra::Dedup`]).
-    seen: Vec<crate::intra::Dedup>,
+    /// One copy of each DDS sample per reader (see [`crate::node::intra::Dedup`]).
+    seen: Vec<crate::node::intra::Dedup>,
     /// What the nodes of this process publish on each topic, delivered in-process.
-    local: Vec<std::rc::Rc<crate::intra::Queue<crate::intra::RawSample>>>,
+    local: Vec<std::rc::Rc<crate::node::intra::Queue<crate::node::intra::RawSample>>>,
     use_sim_time: bool,
     /// The newest `/clock`, ns.
     clock_ns: u64,
@@ -221,9 +221,9 @@ impl Recording {
             ));
             return Ok(false);
         };
-        let local = crate::intra::subscribe_raw(name, type_name, raw::READER_DEPTH)?;
+        let local = crate::node::intra::subscribe_raw(name, type_name, raw::READER_DEPTH)?;
         let reader = raw::reader(shell, name, type_name, &qos)?;
-        crate::intra::add_raw_dds_reader(name);
+        crate::node::intra::add_raw_dds_reader(name);
         let id = self.writer.add_topic(&TopicInfo {
             name: name.to_string(),
             type_name: type_name.to_string(),
@@ -234,7 +234,7 @@ impl Recording {
         self.readers.push(reader);
         self.dds_state.push(DdsReaderState::default());
         self.local.push(local);
-        self.seen.push(crate::intra::Dedup::default());
+        self.seen.push(crate::node::intra::Dedup::default());
         Ok(true)
     }
 
@@ -243,7 +243,7 @@ impl Recording {
         if self.use_sim_time {
             self.clock_ns
         } else {
-            crate::stamp::wall_ns()
+            crate::ros::stamp::wall_ns()
         }
     }
 
@@ -308,7 +308,7 @@ struct Destination<'a> {
 fn take_dds(
     reader: &mut raw::RawReader,
     dds_state: &mut DdsReaderState,
-    seen: &crate::intra::Dedup,
+    seen: &crate::node::intra::Dedup,
     to: Destination,
     log_ns: u64,
 ) -> usize {
@@ -324,7 +324,9 @@ fn take_dds(
     for s in batch {
         let id = s.sample_info().sample_identity();
         let writer = id.writer_guid.into();
-        if crate::intra::is_own_writer(&writer) || !seen.fresh(writer, id.sequence_number.into()) {
+        if crate::node::intra::is_own_writer(&writer)
+            || !seen.fresh(writer, id.sequence_number.into())
+        {
             continue;
         }
         taken += 1;
@@ -482,7 +484,7 @@ impl Recording {
 
 /// Run the node with its command line `args` (program name left out) until shut down.
 pub async fn run(args: Vec<String>) -> Result<()> {
-    let own = crate::node_util::own_args(&args)?;
+    let own = crate::ros::node_util::own_args(&args)?;
     let (mut shell, _) = Shell::start("recorder", args)?;
     let options = parse_options(&own)?;
     let selection = Selection::of(&options, &shell)?;
@@ -496,10 +498,10 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     ));
 
     let diagnostics = shell.diagnostics()?;
-    let mut diagnostics_tick = crate::shell::Diagnostics::interval();
+    let mut diagnostics_tick = crate::node::shell::Diagnostics::interval();
     let mut clocks = pin!(clock_sub.async_stream());
     // Last in a container: after every node that could still publish.
-    let mut shutdown = pin!(crate::host::stopped(crate::host::Stage::Last));
+    let mut shutdown = pin!(crate::node::stop::stopped(crate::node::stop::Stage::Last));
     let mut poll = tokio::time::interval(POLL_PERIOD);
     poll.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
     let mut flush = tokio::time::interval(options.flush_interval);

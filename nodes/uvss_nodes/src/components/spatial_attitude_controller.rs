@@ -9,9 +9,9 @@
 
 use std::pin::pin;
 
-use crate::node_util::{array_twist, twist_array};
-use crate::shell::{best_effort_qos, shutdown_signal, Shell};
-use crate::stamp;
+use crate::node::shell::{best_effort_qos, shutdown_signal, Shell};
+use crate::ros::node_util::{array_twist, twist_array};
+use crate::ros::stamp;
 use anyhow::Result;
 use futures::StreamExt;
 use uvss_core::control::spatial::{
@@ -49,7 +49,7 @@ struct Loop {
     steps_per_odometry: u64,
     sent: Vec<TwistStamped>,
     /// Realtime watchdog on the odometry: a goal is aborted when it goes stale.
-    odometry_age: crate::node_util::Staleness,
+    odometry_age: crate::ros::node_util::Staleness,
     aborted: u64,
     stale_reported: bool,
 }
@@ -204,8 +204,8 @@ fn planar_pose(shell: &Shell, m: &Odometry) -> Option<PlanarPose> {
     };
     Some(if m.header.frame_id.ends_with("_ned") {
         PlanarPose {
-            position: crate::frames::world_position([p.x, p.y, p.z]),
-            yaw: crate::frames::enu_yaw_of_heading(yaw),
+            position: crate::ros::frames::world_position([p.x, p.y, p.z]),
+            yaw: crate::ros::frames::enu_yaw_of_heading(yaw),
         }
     } else {
         PlanarPose {
@@ -217,7 +217,7 @@ fn planar_pose(shell: &Shell, m: &Odometry) -> Option<PlanarPose> {
 
 /// Run the node with its command line `args` (program name left out) until shut down.
 pub async fn run(args: Vec<String>) -> Result<()> {
-    let own = crate::node_util::own_args(&args)?;
+    let own = crate::ros::node_util::own_args(&args)?;
     let (mut shell, _, live) = Shell::start_with_params(
         "spatial_attitude_controller",
         args,
@@ -236,7 +236,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     let setpoint_pub = shell.publisher::<TwistStamped>("velocity_setpoint")?;
     shell.spawn_spinner()?;
     // `--wait-readers N`: the setpoint of step 0 must reach all N velocity controllers.
-    let wait_readers = crate::node_util::count_flag(&own, "--wait-readers")?;
+    let wait_readers = crate::ros::node_util::count_flag(&own, "--wait-readers")?;
     shell.wait_for_readers(&setpoint_pub, wait_readers).await;
 
     let mut cmds = pin!(cmd_sub.async_stream());
@@ -244,7 +244,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     let mut odometry = pin!(odometry_sub.async_stream());
     let mut shutdown = pin!(shutdown_signal());
     let mut clock = pin!(clock_sub.async_stream());
-    let odometry_age = crate::node_util::Staleness::new(&shell.suite);
+    let odometry_age = crate::ros::node_util::Staleness::new(&shell.suite);
     let mut watchdog = odometry_age.timer();
     let mut node = Loop {
         rate,
@@ -262,7 +262,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     };
     let diagnostics = shell.diagnostics()?;
     diagnostics.wait_for_recorders(&shell).await;
-    let mut diagnostics_tick = crate::shell::Diagnostics::interval();
+    let mut diagnostics_tick = crate::node::shell::Diagnostics::interval();
     loop {
         if let Some(new) = live.take_update() {
             node.update_params(&shell, new);

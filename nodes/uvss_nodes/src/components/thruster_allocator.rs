@@ -13,8 +13,8 @@
 
 use std::pin::pin;
 
-use crate::node_util::{first_non_finite, wrench_array, Staleness, WRENCH_FIELDS};
-use crate::shell::{shutdown_signal, Counted, Shell};
+use crate::node::shell::{shutdown_signal, Counted, Shell};
+use crate::ros::node_util::{first_non_finite, wrench_array, Staleness, WRENCH_FIELDS};
 use anyhow::{anyhow, Result};
 use futures::StreamExt;
 use uvss_core::control::allocation::Allocator;
@@ -127,7 +127,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     let mut stale_count = 0u64;
     let mut saturated = 0u64;
     let diagnostics = shell.diagnostics()?;
-    let mut diagnostics_tick = crate::shell::Diagnostics::interval();
+    let mut diagnostics_tick = crate::node::shell::Diagnostics::interval();
     loop {
         if let Some(new) = live.take_update() {
             update_params(&shell, &mut params, &mut allocator, new);
@@ -169,7 +169,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
                     ("watchdog_trips", stale_count.to_string()),
                     ("rejected_inputs", shell.rejected().to_string()),
                 ];
-                diagnostics.publish(&shell, crate::stamp::wall(), level, message, &values).await;
+                diagnostics.publish(&shell, crate::ros::stamp::wall(), level, message, &values).await;
             }
         }
     }

@@ -8,10 +8,10 @@
 
 use std::pin::pin;
 
-use crate::join::StepJoin;
-use crate::node_util::dof_arg;
-use crate::shell::{internal_qos, shutdown_signal, Shell};
-use crate::stamp;
+use crate::components::join::StepJoin;
+use crate::node::shell::{internal_qos, shutdown_signal, Shell};
+use crate::ros::node_util::dof_arg;
+use crate::ros::stamp;
 use anyhow::Result;
 use futures::StreamExt;
 use uvss_core::control::thruster::{ThrusterControlParams, ThrusterController, ThrusterFeedback};
@@ -148,7 +148,7 @@ impl Loop {
 
 /// Run the node with its command line `args` (program name left out) until shut down.
 pub async fn run(args: Vec<String>) -> Result<()> {
-    let own = crate::node_util::own_args(&args)?;
+    let own = crate::ros::node_util::own_args(&args)?;
     let dof = dof_arg(&own)?;
     let dof_name = DOF_NAMES[dof];
     let defaults = paper(PaperVehicle::Light, DragLaw::Quadratic).thruster_control[dof].clone();
@@ -190,7 +190,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     };
     let diagnostics = shell.diagnostics()?;
     diagnostics.wait_for_recorders(&shell).await;
-    let mut diagnostics_tick = crate::shell::Diagnostics::interval();
+    let mut diagnostics_tick = crate::node::shell::Diagnostics::interval();
     loop {
         let again = tokio::select! {
             _ = &mut shutdown => break,

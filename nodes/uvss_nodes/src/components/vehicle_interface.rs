@@ -12,7 +12,7 @@
 //! Without an IMU the control step is each odometry message: v as measured, dv/dt from a
 //! constant-acceleration Kalman filter ([`uvss_core::control::estimate`]). With one, the control
 //! step is each IMU message: in the linear DOFs dv/dt measured (the specific force with gravity
-//! and the rotating frame taken out, [`crate::imu`]) and v the last odometry's (flagged as
+//! and the rotating frame taken out, [`crate::ros::imu`]) and v the last odometry's (flagged as
 //! measured once), in the rotational DOFs ω measured. The velocity controllers' predictors fuse
 //! the two by their stamps. An IMU silent for `imu_timeout_s` (by the stamps) hands the control
 //! steps back to the odometry until it speaks again.
@@ -31,10 +31,10 @@
 
 use std::pin::pin;
 
-use crate::frames::odometry_body_twist;
-use crate::node_util::Staleness;
-use crate::shell::{internal_qos, shutdown_signal, Counted, Shell, Sub};
-use crate::stamp;
+use crate::node::shell::{internal_qos, shutdown_signal, Counted, Shell, Sub};
+use crate::ros::frames::odometry_body_twist;
+use crate::ros::node_util::Staleness;
+use crate::ros::stamp;
 use anyhow::Result;
 use futures::StreamExt;
 use uvss_core::control::estimate::AccelerationEstimator;
@@ -163,7 +163,7 @@ impl State {
 fn wrench(header: Header, f: &[f64; 6]) -> WrenchStamped {
     WrenchStamped {
         header,
-        wrench: crate::node_util::array_wrench(f),
+        wrench: crate::ros::node_util::array_wrench(f),
     }
 }
 
@@ -280,7 +280,7 @@ async fn on_odometry(
     let twist = odometry_body_twist(m, &st.params)?;
     let frame = st.params.body_frame(&m.child_frame_id);
     let orientation =
-        frame.and_then(|f| crate::frames::flu_in_enu(&m.pose.pose.orientation, f).ok());
+        frame.and_then(|f| crate::ros::frames::flu_in_enu(&m.pose.pose.orientation, f).ok());
     if st.stale {
         // After a silence any stamp starts afresh: a simulator reset counts from 0 again.
         st.last = None;
@@ -343,7 +343,7 @@ async fn on_imu(
 ) -> Result<(Option<String>, bool), String> {
     let odometry = st.odometry;
     let v = odometry.map_or([0.0; 3], |o| [o.twist[0], o.twist[1], o.twist[2]]);
-    let reading = crate::imu::read(
+    let reading = crate::ros::imu::read(
         m,
         &st.params,
         odometry.and_then(|o| o.orientation).as_ref(),
@@ -497,16 +497,18 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     let mut odometry = pin!(odometry_sub.async_stream());
     let mut imu = pin!(imu_sub.async_stream());
     let mut scales = pin!(scale_sub.async_stream());
-    let mut commands = pin!(crate::merge::merge(command_subs.iter().map(|(i, s)| {
-        let i = *i;
-        s.async_stream().map(move |r| (i, r)).boxed_local()
-    })));
+    let mut commands = pin!(crate::node::merge::merge(command_subs.iter().map(
+        |(i, s)| {
+            let i = *i;
+            s.async_stream().map(move |r| (i, r)).boxed_local()
+        }
+    )));
     let mut shutdown = pin!(shutdown_signal());
     let mut age = Staleness::always(st.params.odometry_timeout_s);
     let mut watchdog = age.timer();
     let diagnostics = shell.diagnostics()?;
     diagnostics.wait_for_recorders(&shell).await;
-    let mut diagnostics_tick = crate::shell::Diagnostics::interval();
+    let mut diagnostics_tick = crate::node::shell::Diagnostics::interval();
     loop {
         tokio::select! {
             _ = &mut shutdown => break,

@@ -7,10 +7,10 @@
 
 use std::pin::pin;
 
-use crate::join::StepJoin;
-use crate::node_util::{dof_arg, twist_array, TWIST_FIELDS};
-use crate::shell::{internal_qos, shutdown_signal, Shell};
-use crate::stamp;
+use crate::components::join::StepJoin;
+use crate::node::shell::{internal_qos, shutdown_signal, Shell};
+use crate::ros::node_util::{dof_arg, twist_array, TWIST_FIELDS};
+use crate::ros::stamp;
 use anyhow::Result;
 use futures::StreamExt;
 use uvss_core::control::{Measurement, VelocityLaw, VssController, VssOutput, VssParams};
@@ -40,7 +40,7 @@ struct SavedC {
 impl SavedC {
     /// The node's state file, if it has one, and C resumed from it into `controller`.
     fn resume(own: &[String], shell: &Shell, controller: &mut VssController) -> Self {
-        let file = crate::node_util::flag_value(own, "--state-dir")
+        let file = crate::ros::node_util::flag_value(own, "--state-dir")
             .map(|d| std::path::Path::new(d).join(format!("{}.c", shell.name)));
         if let Some(text) = file.as_ref().and_then(|f| std::fs::read_to_string(f).ok()) {
             let shown = file
@@ -91,7 +91,7 @@ struct Loop {
     last_step: Option<u64>,
     last_output: Option<(ControlSignal, TuningState)>,
     /// Realtime watchdog on the feedback: when it last came, and whether it is stale now.
-    feedback_age: crate::node_util::Staleness,
+    feedback_age: crate::ros::node_util::Staleness,
     stale: bool,
     stale_count: u64,
     losses_reported: u32,
@@ -304,7 +304,7 @@ impl Loop {
 
 /// Run the node with its command line `args` (program name left out) until shut down.
 pub async fn run(args: Vec<String>) -> Result<()> {
-    let own = crate::node_util::own_args(&args)?;
+    let own = crate::ros::node_util::own_args(&args)?;
     let dof = dof_arg(&own)?;
     let dof_name = DOF_NAMES[dof];
     let defaults = paper(PaperVehicle::Light, DragLaw::Quadratic).velocity[dof].clone();
@@ -328,7 +328,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     shell.info(&format!("controlling {dof_name} at {rate} Hz"));
     // `--wait-state-readers N`: hold step 0 until N readers listen to the tuning state, so that
     // an observer started with the suite sees every step.
-    let wait_state_readers = crate::node_util::count_flag(&own, "--wait-state-readers")?;
+    let wait_state_readers = crate::ros::node_util::count_flag(&own, "--wait-state-readers")?;
     shell.wait_for_readers(&state_pub, wait_state_readers).await;
     // The thruster controller must hear step 0.
     shell.wait_for_readers(&control_pub, 1).await;
@@ -336,7 +336,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     let mut setpoints = pin!(setpoint_sub.async_stream());
     let mut feedback = pin!(feedback_sub.async_stream());
     let mut shutdown = pin!(shutdown_signal());
-    let feedback_age = crate::node_util::Staleness::new(&shell.suite);
+    let feedback_age = crate::ros::node_util::Staleness::new(&shell.suite);
     let mut watchdog = feedback_age.timer();
     let mut node = Loop {
         dof,
@@ -354,7 +354,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     };
     let diagnostics = shell.diagnostics()?;
     diagnostics.wait_for_recorders(&shell).await;
-    let mut diagnostics_tick = crate::shell::Diagnostics::interval();
+    let mut diagnostics_tick = crate::node::shell::Diagnostics::interval();
     let publish = |(control, state): (ControlSignal, TuningState)| async {
         let _ = control_pub.publish(control).await;
         let _ = state_pub.publish(state).await;

@@ -7,7 +7,7 @@ use uvss_core::plant::DOF_NAMES;
 use uvss_msgs::{DiagnosticArray, Log, Odometry, PoseStamped, TuningState, Twist};
 
 use super::{namespace_args, LaunchOptions};
-use crate::shell::{self, Counted, Diagnostics, Shell, Sub};
+use crate::node::shell::{self, Counted, Diagnostics, Shell, Sub};
 
 pub(super) struct Observer {
     pub shell: Shell,

@@ -20,9 +20,9 @@ use super::{
     cpu_seconds, members, respawn_plan, rss_bytes, spawn, Fault, LaunchOptions, LaunchReport,
     Process,
 };
-use crate::fault_schedule::FaultSchedule;
-use crate::layout;
-use crate::shell::{self, Diagnostics};
+use crate::host::layout;
+use crate::launch::fault_schedule::FaultSchedule;
+use crate::node::shell::{self, Diagnostics};
 
 /// The suite's running processes.
 pub(super) struct Suite {
@@ -223,7 +223,7 @@ impl<'a> Run<'a> {
             .status
             .publish(
                 &observer.shell,
-                crate::stamp::wall(),
+                crate::ros::stamp::wall(),
                 level,
                 &message,
                 &values,
@@ -321,7 +321,7 @@ impl<'a> Run<'a> {
                 break;
             }
             self.cmd_pending.pop_front();
-            let twist = crate::node_util::array_twist(&v);
+            let twist = crate::ros::node_util::array_twist(&v);
             let _ = observer.cmd_vel.publish(twist).await;
         }
     }

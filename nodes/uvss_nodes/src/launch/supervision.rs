@@ -6,7 +6,7 @@ use std::time::Duration;
 use uvss_msgs::DiagnosticStatus;
 
 use super::{Fault, Process};
-use crate::shell::{Diagnostics, Shell};
+use crate::node::shell::{Diagnostics, Shell};
 
 /// What the launcher tells `/diagnostics` about the nodes it supervises: every death, respawn
 /// and injected fault as it happens, and once a second a summary (ERROR while a node is dead).
@@ -75,7 +75,7 @@ impl Supervision {
         let values = self.values();
         for (level, text) in self.pending.drain(..) {
             diagnostics
-                .publish(shell, crate::stamp::wall(), level, &text, &values)
+                .publish(shell, crate::ros::stamp::wall(), level, &text, &values)
                 .await;
         }
     }

@@ -42,7 +42,7 @@ pub fn count_flag(args: &[String], name: &str) -> Result<usize> {
 
 /// The node's own arguments among `args`: those outside `--ros-args`.
 pub fn own_args(args: &[String]) -> Result<Vec<String>> {
-    Ok(crate::ros_args::parse(args)?.0)
+    Ok(crate::ros::ros_args::parse(args)?.0)
 }
 
 /// A twist as six numbers: linear xyz, angular xyz.

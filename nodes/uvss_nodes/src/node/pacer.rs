@@ -43,7 +43,7 @@ pub struct Pacer {
 
 impl Pacer {
     /// Ticks every `period`, from a thread at realtime `priority` where the system allows it
-    /// (0: normal; see [`crate::priority`]; a refusal was reported by the node's own thread).
+    /// (0: normal; see [`crate::node::priority`]; a refusal was reported by the node's own thread).
     pub fn start(period: Duration, priority: u32) -> std::io::Result<Self> {
         let start = Instant::now();
         let (tx, counts) = watch::channel(Counts {
@@ -57,7 +57,7 @@ impl Pacer {
         let thread = std::thread::Builder::new()
             .name("uvss pacer".into())
             .spawn(move || {
-                let _ = crate::priority::make_this_thread_realtime(priority);
+                let _ = crate::node::priority::make_this_thread_realtime(priority);
                 let mut next = start + period;
                 while !stopped.load(Ordering::Relaxed) {
                     let now = Instant::now();

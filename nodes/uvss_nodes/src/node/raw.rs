@@ -8,7 +8,7 @@ use rustdds::no_key::{self, DataReader, DataWriter};
 use rustdds::RepresentationIdentifier;
 use uvss_bag::Qos;
 
-use crate::shell::Shell;
+use crate::node::shell::Shell;
 
 /// One message: the 4-byte encapsulation header (representation, options), then the body.
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -193,7 +193,7 @@ impl BagThread {
 /// container's nodes run before the bag's compression, which can wait. A failure changes only
 /// the timing, so it is ignored.
 fn yield_to_the_nodes() {
-    crate::priority::make_this_thread_normal();
+    crate::node::priority::make_this_thread_normal();
     let _ = rustix::process::setpriority_process(None, 10);
 }
 

@@ -49,7 +49,7 @@ pub fn read(
         None
     } else {
         Some(
-            crate::frames::flu_in_enu(&m.orientation, frame)
+            crate::ros::frames::flu_in_enu(&m.orientation, frame)
                 .map_err(|e| format!("`orientation`: {e}"))?,
         )
     };

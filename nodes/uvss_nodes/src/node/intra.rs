@@ -1,7 +1,7 @@
 //! In-process delivery: the process's topic bus. A message published by a node reaches the
 //! subscribers of its topic in the same process as a clone, in publish order, without DDS;
 //! it goes to DDS as well only while a reader outside the process is matched (rclcpp's
-//! intra-process rule, see [`crate::shell::Counted::publish`]).
+//! intra-process rule, see [`crate::node::shell::Counted::publish`]).
 //!
 //! The bus belongs to the thread: a host runs all its nodes on one single-threaded runtime, so
 //! delivery order is the order of the publish calls and lockstep stays deterministic.
@@ -188,7 +188,7 @@ impl<M: 'static> TopicHandle<M> {
             if let Some(cdr) = serialize(m) {
                 let sample = RawSample {
                     cdr,
-                    published_ns: crate::stamp::wall_ns(),
+                    published_ns: crate::ros::stamp::wall_ns(),
                 };
                 for q in others.iter().filter_map(Weak::upgrade) {
                     q.push(sample.clone());

@@ -80,9 +80,9 @@ pub fn odometry_body_twist(
             m.child_frame_id, params.flu_frame, params.frd_frame
         ));
     };
-    let twist = crate::node_util::twist_array(&m.twist.twist);
+    let twist = crate::ros::node_util::twist_array(&m.twist.twist);
     if let Some((field, v)) =
-        crate::node_util::first_non_finite(&twist, &crate::node_util::TWIST_FIELDS)
+        crate::ros::node_util::first_non_finite(&twist, &crate::ros::node_util::TWIST_FIELDS)
     {
         return Err(format!("`twist.twist.{field}` = {v} is not finite"));
     }

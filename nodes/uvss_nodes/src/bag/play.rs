@@ -10,8 +10,8 @@ use anyhow::{anyhow, bail, Result};
 use uvss_bag::{Bag, Qos};
 use uvss_msgs::{Clock, Time};
 
-use crate::raw::{self, RawCdr};
-use crate::shell::{shutdown_signal, Shell};
+use crate::node::raw::{self, RawCdr};
+use crate::node::shell::{shutdown_signal, Shell};
 
 /// After the wanted readers matched, how long their side of discovery gets before playback.
 const DISCOVERY_SETTLE: Duration = Duration::from_millis(250);
@@ -79,7 +79,9 @@ pub async fn play_with(
         );
     }
     let clock_pub = match opts.clock_hz {
-        Some(_) => Some(shell.publisher_with::<Clock>("/clock", crate::shell::best_effort_qos())?),
+        Some(_) => {
+            Some(shell.publisher_with::<Clock>("/clock", crate::node::shell::best_effort_qos())?)
+        }
         None => None,
     };
     shell.spawn_spinner()?;
