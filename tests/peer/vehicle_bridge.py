@@ -222,7 +222,7 @@ def parse_step(s):
 
 
 class Bridge:
-    def __init__(self, vehicle):
+    def __init__(self, vehicle, odometry_topic="/uuv/odometry"):
         self.vehicle = vehicle
         self.dp = DomainParticipant(0)
         dp = self.dp
@@ -231,7 +231,7 @@ class Bridge:
         deep = Qos(Policy.Reliability.Reliable(max_blocking_time=duration(seconds=1)),
                    Policy.History.KeepLast(5000))
         self.cmd = DataWriter(dp, Topic(dp, "rt/uuv/cmd_vel", Twist), qos=reliable)
-        self.odom = DataWriter(dp, Topic(dp, "rt/uuv/odometry", Odometry), qos=reliable)
+        self.odom = DataWriter(dp, Topic(dp, "rt" + odometry_topic, Odometry), qos=reliable)
         self.imu = DataWriter(dp, Topic(dp, "rt/uuv/imu", Imu), qos=reliable)
         self.clock = DataWriter(dp, Topic(dp, "rt/clock", Clock),
                                 qos=Qos(Policy.Reliability.BestEffort, Policy.History.KeepLast(1)))
@@ -263,7 +263,7 @@ class Bridge:
 
 
 def run(args):
-    b = Bridge(args.vehicle)
+    b = Bridge(args.vehicle, args.odometry_topic)
     m = model(args.vehicle)
     steps = [parse_step(s) for s in args.step]
     findings = {"late_steps": 0, "odometry_sent": 0, "nonfinite": False, "slowest_answer_s": 0.0}
@@ -478,6 +478,8 @@ def main():
     # after the writer's next heartbeat, and a bridge waiting for that answer sends nothing that
     # would show the gap sooner.
     p.add_argument("--wait", type=float, default=2.0)
+    p.add_argument("--odometry-topic", default="/uuv/odometry",
+                   help="the ROS name the odometry goes out on (the suite remaps its `odometry` to it)")
     p.add_argument("--velocity-noise", type=float, default=0.0,
                    help="σ of the odometry's linear velocity, m/s (seeded Gaussian)")
     p.add_argument("--angular-noise", type=float, default=0.0,

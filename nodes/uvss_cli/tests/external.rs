@@ -100,6 +100,17 @@ fn run(
     run.against_bridge(&dir, &params)
 }
 
+/// The suite's `--remap odometry:=NAME` where the bridge sends its odometry elsewhere
+/// (`--odometry-topic NAME`), as a user remaps the suite onto a simulator's odometry.
+fn odometry_remap(bridge_options: &[&str]) -> Vec<String> {
+    bridge_options
+        .iter()
+        .position(|o| *o == "--odometry-topic")
+        .and_then(|i| bridge_options.get(i + 1))
+        .map(|name| vec!["--remap".to_string(), format!("odometry:={name}")])
+        .unwrap_or_default()
+}
+
 /// A run of the suite against the bridge: the bridge's vehicle, odometry rate, steps, sim
 /// seconds and further options, and the suite's layout.
 struct Launch<'a> {
@@ -149,6 +160,7 @@ impl Launch<'_> {
             .arg(params)
             .arg("--logs")
             .arg(&logs)
+            .args(odometry_remap(extra))
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
             .spawn()
@@ -443,7 +455,8 @@ fn bad_imu_messages_are_refused_and_a_silent_imu_falls_back_to_odometry() {
 /// saturate the thrusters. The velocity controllers hear of it (`thrusters/allocation_scale`,
 /// the thruster controllers' clamp) and learn C only from unsaturated cycles. Every thrust within −40 / +60 N, the delivered wrench in the
 /// commanded direction within 1° when scaled, and every per-thruster topic decoded. Split: the
-/// interface and the allocator in one process, the controllers in another.
+/// interface and the allocator in one process, the controllers in another; the odometry on
+/// `/model/bluerov2/odometry`, the suite's `odometry` remapped to it.
 #[test]
 fn bluerov2_through_the_allocator_keeps_limits_and_direction() {
     let r = run(
@@ -452,7 +465,9 @@ fn bluerov2_through_the_allocator_keeps_limits_and_direction() {
         "1000",
         &["surge=1.5@1.0", "yaw=2.0@1.0"],
         "4",
-        &[],
+        // Its odometry where a BlueROV2 simulator puts it; the suite remapped onto it
+        // (README, "Your own vehicle").
+        &["--odometry-topic", "/model/bluerov2/odometry"],
         "split",
     );
     let t = &r.truth;
