@@ -16,6 +16,6 @@ pub mod ros;
 /// `perf record`, and the nodes allocate many small short-lived messages. With the crate's
 /// `override` feature C code's `malloc` (zstd's, in the bag writer) is mimalloc's too: through
 /// glibc, the compression context made anew for each file of a split bag left a glibc arena
-/// that grew from 4.7 to 9.3 MB resident while the Rust heap stayed at 19 MB (soak, 2026-12-18).
+/// that grew from 4.7 to 9.3 MB resident while the Rust heap stayed at 19 MB (`launch-scripts/soak.sh`).
 #[global_allocator]
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
