@@ -26,6 +26,9 @@ python3 -m pip install --quiet --disable-pip-version-check --no-deps shoeboxpy==
 # auv-sim-bench's AUV (its dynamics.py is numpy only; its ROS node, which the bridge replaces,
 # needs rclpy).
 python3 -m pip install --quiet --disable-pip-version-check --no-deps auv-sim-bench==0.1.2
+# Every mutation of launch-scripts/mutations.sh still applies (a refactor that moves a mutated
+# line fails here, before any build).
+launch-scripts/mutations.sh --check
 cargo fmt --all -- --check
 cargo clippy --all-targets --workspace --locked -- -D warnings
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked
