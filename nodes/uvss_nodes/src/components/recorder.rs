@@ -15,6 +15,11 @@
 //! writer's source timestamp.
 //! SIGINT/SIGTERM drain what has arrived and finish the bag (summary and metadata.yaml).
 
+mod dds;
+mod options;
+use dds::*;
+use options::*;
+
 use std::path::PathBuf;
 use std::pin::{pin, Pin};
 use std::time::{Duration, SystemTime};
@@ -42,151 +47,6 @@ impl Selection {
         self.all
             || self.names.iter().any(|n| n == name)
             || self.pattern.as_ref().is_some_and(|p| p.is_match(name))
-    }
-}
-
-struct Options {
-    output: PathBuf,
-    flush_interval: Duration,
-    split: uvss_bag::write::Split,
-    topics: Vec<String>,
-    pattern: Option<String>,
-    all: bool,
-}
-
-fn parse_options(own: &[String]) -> Result<Options> {
-    let mut o = Options {
-        output: PathBuf::from(default_name(SystemTime::now())),
-        flush_interval: Duration::from_secs(1),
-        split: Default::default(),
-        topics: Vec::new(),
-        pattern: None,
-        all: false,
-    };
-    let mut it = own.iter();
-    while let Some(a) = it.next() {
-        let mut value = |flag: &str| {
-            it.next()
-                .cloned()
-                .ok_or_else(|| anyhow!("{flag} needs a value"))
-        };
-        match a.as_str() {
-            "-o" | "--output" => o.output = PathBuf::from(value(a)?),
-            "-e" | "--regex" => o.pattern = Some(value(a)?),
-            "-a" | "--all" => o.all = true,
-            "--flush-interval" => {
-                let s = number_in(a, &value(a)?, 0.0, 3600.0, "seconds")?;
-                o.flush_interval = Duration::from_secs_f64(s);
-            }
-            // As `ros2 bag record`: a new file once the open one spans this many seconds or
-            // holds this many bytes (checked at each flush).
-            "-d" | "--max-bag-duration" => {
-                let s = number_in(a, &value(a)?, 0.0, f64::INFINITY, "seconds")?;
-                o.split.max_duration_ns = Some((s * 1e9) as u64);
-            }
-            "-b" | "--max-bag-size" => {
-                let b = number_in(a, &value(a)?, 0.0, f64::INFINITY, "bytes")?;
-                o.split.max_bytes = Some(b as u64);
-            }
-            s if s.starts_with('-') => bail!("unknown option {s}"),
-            name => o.topics.push(name.to_string()),
-        }
-    }
-    if o.topics.is_empty() && o.pattern.is_none() {
-        o.all = true;
-    }
-    Ok(o)
-}
-
-/// The value `v` of option `flag`: a number in (`lo`, `hi`] of `unit`.
-fn number_in(flag: &str, v: &str, lo: f64, hi: f64, unit: &str) -> Result<f64> {
-    v.parse()
-        .ok()
-        .filter(|x: &f64| x.is_finite() && *x > lo && *x <= hi)
-        .ok_or_else(|| match hi.is_finite() {
-            true => anyhow!("{flag} {v}: expected {unit} in ({lo}, {hi}]"),
-            false => anyhow!("{flag} {v}: expected {unit}, more than {lo}"),
-        })
-}
-
-/// `rosbag2_YYYY_MM_DD-HH_MM_SS` (UTC), as `ros2 bag record` names its bags.
-fn default_name(now: SystemTime) -> String {
-    let secs = now
-        .duration_since(SystemTime::UNIX_EPOCH)
-        .map_or(0, |d| d.as_secs());
-    let [y, m, d, hh, mm, ss] = uvss_bag::utc_fields(secs);
-    format!("rosbag2_{y:04}_{m:02}_{d:02}-{hh:02}_{mm:02}_{ss:02}")
-}
-
-/// A discovered DDS topic as a ROS name and type: `rt/uuv/odometry`,
-/// `nav_msgs::msg::dds_::Odometry_` → `/uuv/odometry`, `nav_msgs/msg/Odometry`.
-fn ros_topic(dds_name: &str, dds_type: &str) -> Option<(String, String)> {
-    let name = format!("/{}", dds_name.strip_prefix("rt/")?);
-    let (pkg, rest) = dds_type.split_once("::msg::dds_::")?;
-    Some((name, format!("{pkg}/msg/{}", rest.strip_suffix('_')?)))
-}
-
-/// How often the readers are emptied. RustDDS's sample stream takes one sample per call and
-/// each take scans the reader's whole cache, so a recorder that fell behind (caches full, 5,000
-/// samples each) slowed down by the cache's depth and never caught up: in a 30-minute soak it
-/// kept 2.9 % of the messages. A batch take per poll scans once for all that has arrived.
-const POLL_PERIOD: Duration = Duration::from_millis(1);
-
-/// Whether a recorder's DDS reader is worth a take. A take locks the reader's cache and scans
-/// it, and the recorder polls every reader each millisecond: in a composed suite, where every
-/// publisher is in the process and nothing arrives over DDS, those takes were a share of the
-/// container's thread between two control steps. So a reader is taken from while a writer
-/// outside the process is matched, and once more after anything changed, until a take finds it
-/// empty (samples of a writer that has gone stay in the cache). The matched count comes from the
-/// reader's status events, which RustDDS drops once 16 wait untaken: a reader that matched many
-/// writers of this process at start (`/diagnostics`: one per node) could miss the event that
-/// counted the outside one, and then took nothing until the end, when its keep-last cache held
-/// only the newest 5,000 samples (a 30-minute soak kept 315 of the launcher's 1,803). So every
-/// reader is also taken from every [`SWEEP_POLLS`] polls whatever its count says.
-#[derive(Default)]
-struct DdsReaderState {
-    matched: i32,
-    maybe_holding: bool,
-    /// Not yet taken from: everything is unknown.
-    started: bool,
-    /// Polls since the last take.
-    idle_polls: u32,
-}
-
-/// A reader is taken from at least this often (in polls of [`POLL_PERIOD`]): its cache of 5,000
-/// then overflows only past 50,000 samples a second.
-const SWEEP_POLLS: u32 = 100;
-
-impl DdsReaderState {
-    fn worth_taking(&mut self, reader: &raw::RawReader, topic: &str) -> bool {
-        use rustdds::{DataReaderStatus, StatusEvented};
-        while let Some(status) = reader.try_recv_status() {
-            if let DataReaderStatus::SubscriptionMatched { current, .. } = status {
-                self.matched = current.count();
-                self.maybe_holding = true;
-            }
-        }
-        let outside = self.writers_outside(topic);
-        self.due(outside)
-    }
-
-    /// Whether this poll takes, given whether a writer outside is counted.
-    fn due(&mut self, outside: bool) -> bool {
-        if !self.started {
-            self.started = true;
-            return true;
-        }
-        self.idle_polls += 1;
-        let take = outside || self.maybe_holding || self.idle_polls >= SWEEP_POLLS;
-        if take {
-            self.idle_polls = 0;
-        }
-        take
-    }
-
-    /// Whether a DDS writer outside this process is matched (as of the last status seen).
-    fn writers_outside(&self, topic: &str) -> bool {
-        (self.matched.max(0) as usize) > crate::node::intra::local_dds_writers_of(topic)
     }
 }
 
@@ -293,51 +153,6 @@ impl Recording {
         self.writer.hand_over()?;
         Ok(taken)
     }
-}
-
-/// Where a DDS reader's samples go: the bag's topic, and the count of unreadable takes.
-struct Destination<'a> {
-    writer: &'a mut BagThread,
-    unreadable: &'a mut u64,
-    index: usize,
-    topic: TopicId,
-}
-
-/// Take what `reader` holds into the bag, leaving out this process's own (they came
-/// in-process) and repeats; how many samples were stored.
-fn take_dds(
-    reader: &mut raw::RawReader,
-    dds_state: &mut DdsReaderState,
-    seen: &crate::node::intra::Dedup,
-    to: Destination,
-    log_ns: u64,
-) -> usize {
-    let batch = match reader.take(raw::READER_DEPTH, rustdds::ReadCondition::not_read()) {
-        Ok(b) => b,
-        Err(_) => {
-            *to.unreadable += 1;
-            return 0;
-        }
-    };
-    dds_state.maybe_holding = !batch.is_empty();
-    let mut taken = 0;
-    for s in batch {
-        let id = s.sample_info().sample_identity();
-        let writer = id.writer_guid.into();
-        if crate::node::intra::is_own_writer(&writer)
-            || !seen.fresh(writer, id.sequence_number.into())
-        {
-            continue;
-        }
-        taken += 1;
-        let publish_ns = s
-            .sample_info()
-            .source_timestamp()
-            .map_or(log_ns, raw::timestamp_ns);
-        to.writer
-            .write(to.index, to.topic, log_ns, publish_ns, &s.value().0);
-    }
-    taken
 }
 
 impl Selection {
