@@ -15,6 +15,7 @@ use crate::host::layout::{self, Layout, Member, ProcessPlan};
 use crate::node::shell;
 
 mod fault_schedule;
+mod observed;
 mod observer;
 mod plan;
 mod progress;
@@ -307,8 +308,8 @@ pub fn sibling_bin_dir() -> Result<PathBuf> {
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
+    use super::observed::published_counts;
     use super::plan::respawn_plan;
-    use super::run::published_counts;
     use crate::host::layout::{Member, ProcessPlan};
 
     fn plan(kinds: &[&str]) -> ProcessPlan {
