@@ -361,25 +361,27 @@ fn run(cli: Cli) -> Result<()> {
         Command::Params { command } => match command {
             ParamsCommand::Dump {
                 preset: name,
-                feedback_rate: None,
-            } => print!("{}", render_vehicle_set(&preset(&name)?)?),
-            ParamsCommand::Dump {
-                preset: name,
-                feedback_rate: Some(hz),
+                feedback_rate,
             } => {
-                let suite = SuiteParams::default();
-                let substeps =
-                    (f64::from(suite.plant_substeps) * suite.control_rate_hz / hz).round();
-                let suite = SuiteParams {
-                    control_rate_hz: hz,
-                    plant_substeps: substeps.clamp(1.0, 10_000.0) as u32,
-                    ..suite
+                let set = preset(&name)?;
+                let text = match feedback_rate {
+                    None => render_vehicle_set(&set)?,
+                    Some(hz) => {
+                        let suite = SuiteParams::default();
+                        let substeps =
+                            (f64::from(suite.plant_substeps) * suite.control_rate_hz / hz).round();
+                        let suite = SuiteParams {
+                            control_rate_hz: hz,
+                            plant_substeps: substeps.clamp(1.0, 10_000.0) as u32,
+                            ..suite
+                        };
+                        suite
+                            .validate("--feedback-rate")
+                            .map_err(anyhow::Error::from)?;
+                        render_vehicle_set_with(&set.with_multirate_law(), &suite)?
+                    }
                 };
-                suite
-                    .validate("--feedback-rate")
-                    .map_err(anyhow::Error::from)?;
-                let set = preset(&name)?.with_multirate_law();
-                print!("{}", render_vehicle_set_with(&set, &suite)?)
+                print!("{text}")
             }
             ParamsCommand::Derive { description } => {
                 let source = description.display().to_string();

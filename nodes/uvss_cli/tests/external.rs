@@ -218,6 +218,22 @@ fn row<'a>(table: &'a [Value], dof: &str) -> &'a Value {
         .unwrap_or_else(|| panic!("no {dof} step in {table:?}"))
 }
 
+/// The step table's row of `dof` with the most switching cycles: the step it tuned on (a run
+/// lists every controlled DOF, the unstepped ones with a few cycles of noise).
+fn most_tuned<'a>(table: &'a [Value], dof: &str) -> &'a Value {
+    table
+        .iter()
+        .filter(|x| x["dof"] == dof)
+        .max_by_key(|x| x["cycles"].as_u64())
+        .unwrap_or_else(|| panic!("no {dof} step in {table:?}"))
+}
+
+/// Nothing non-finite reached the model, and every control step was answered in time.
+fn assert_every_step_answered(truth: &Value, dof: &str) {
+    assert_eq!(truth["nonfinite"], false, "{dof}: {truth}");
+    assert_eq!(truth["late_steps"], 0, "{dof}: every control step answered");
+}
+
 fn f(v: &Value) -> f64 {
     v.as_f64().unwrap_or(f64::NAN)
 }
@@ -327,21 +343,12 @@ fn shoebox_steps_with_noisy_50hz_odometry_and_a_200hz_imu() {
             layout: "composed",
         }
         .sensed(&format!("{dof}-imu"), &noise);
-        assert_eq!(r.truth["nonfinite"], false);
-        assert_eq!(
-            r.truth["late_steps"], 0,
-            "{dof}: every control step answered"
-        );
+        assert_every_step_answered(&r.truth, dof);
         assert!(f(&r.truth["imu_sent"]) > 900.0, "{dof}: {}", r.truth);
         let truth = &r.truth["steps"][0];
         assert!(f(&truth["overshoot"]) < 0.03, "{dof}: {truth}");
         assert!(f(&truth["static_error"]) < 0.01, "{dof}: {truth}");
-        let tuned = r
-            .table
-            .iter()
-            .filter(|x| x["dof"] == dof)
-            .max_by_key(|x| x["cycles"].as_u64())
-            .unwrap();
+        let tuned = most_tuned(&r.table, dof);
         let c = f(&tuned["c_final"]);
         assert!(c > 3.0 && c < 20.0, "{dof}: C tuned: {tuned}");
         assert!(f(&tuned["mu_final"]) > 0.7, "{dof}: μ_final {tuned}");
@@ -374,20 +381,11 @@ fn auv_sim_bench_steps_with_its_8hz_dvl_and_100hz_imu() {
             layout: "composed",
         }
         .sensed(&format!("asb-{dof}"), &sensing);
-        assert_eq!(r.truth["nonfinite"], false);
-        assert_eq!(
-            r.truth["late_steps"], 0,
-            "{dof}: every control step answered"
-        );
+        assert_every_step_answered(&r.truth, dof);
         let truth = &r.truth["steps"][0];
         assert!(f(&truth["overshoot"]) < 0.02, "{dof}: {truth}");
         assert!(f(&truth["static_error"]) < 0.005, "{dof}: {truth}");
-        let tuned = r
-            .table
-            .iter()
-            .filter(|x| x["dof"] == dof)
-            .max_by_key(|x| x["cycles"].as_u64())
-            .unwrap();
+        let tuned = most_tuned(&r.table, dof);
         assert!(
             (f(&tuned["mu_final"]) - 0.9).abs() <= mu_tolerance,
             "{dof}: μ_final {tuned}"

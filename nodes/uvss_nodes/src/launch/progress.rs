@@ -47,11 +47,10 @@ impl Progress {
     /// back), and shown as "–" until wall time has passed since then.
     fn next_line(&mut self) -> Option<String> {
         let (step, missed, wall_s) = self.plant?;
-        let (t0, k0) = *self.first.get_or_insert((wall_s, step));
-        if step < k0 || wall_s < t0 {
-            self.first = Some((wall_s, step));
-        }
-        let (t0, k0) = self.first.unwrap_or((wall_s, step));
+        let (t0, k0) = match self.first {
+            Some((t0, k0)) if step >= k0 && wall_s >= t0 => (t0, k0),
+            _ => *self.first.insert((wall_s, step)),
+        };
         let sim = step as f64 / self.rate_hz;
         let rtf = if wall_s > t0 {
             format!("{:.2}", (step - k0) as f64 / self.rate_hz / (wall_s - t0))
