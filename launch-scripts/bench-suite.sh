@@ -13,7 +13,7 @@
 #      --feedback-rate R`), beside the composed 1 kHz row of 3;
 #   5. under load: a composed realtime surge step while two CPU-bound processes compete for the
 #      two cores (a stand-in for the rest of a vehicle's software): overshoot, C, μ, missed steps.
-# Prints Markdown tables (and the raw JSON into out/bench/).
+# Prints Markdown tables with the targets' verdicts (and the raw JSON into out/bench/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --quiet
@@ -36,43 +36,12 @@ for r in $multirate_rates; do
   run "multirate_${r}_realtime" --layout composed --mode realtime --duration "${REALTIME_SECONDS:-60}" \
     --params "out/bench/multirate_$r.yaml" --record "out/bench/bag_multirate_${r}_realtime"
 done
-# Under load: two busy loops for the length of the run.
-for i in 1 2; do (timeout $(( ${REALTIME_SECONDS:-60} + 30 )) sh -c 'while :; do :; done' &) ; done
+# Under load: two busy loops for the length of the run, ended by their ids.
+busy=()
+for i in 1 2; do sh -c 'while :; do :; done' & busy+=($!); done
+trap 'kill "${busy[@]}" 2>/dev/null || true' EXIT
 launch-scripts/netns.sh target/release/uvss launch --json --layout composed --mode realtime \
   --thrusters ideal --step surge=-1@0.5 --duration "${LOAD_SECONDS:-10}" --logs out/bench/logs_load \
   > out/bench/composed_realtime_load.json
-pkill -f "while :; do :; done" || true
-MULTIRATE_RATES=$multirate_rates python3 - $layouts <<'PY'
-import json, os, sys
-def load(n):
-    return json.load(open(f"out/bench/{n}.json"))
-print("| layout | lockstep RTF | lockstep RTF, recording | realtime missed steps | latency p50 / p99 | recorded of published | CPU (one core) | peak RSS |")
-print("|---|---|---|---|---|---|---|---|")
-for l in sys.argv[1:]:
-    a, b, r = load(f"{l}_lockstep"), load(f"{l}_lockstep_rec"), load(f"{l}_realtime")
-    p = r["plant"]
-    rec = r["recording"]
-    print(f"| {l} | {a['plant']['real_time_factor']:.1f}× | {b['plant']['real_time_factor']:.1f}× "
-          f"| {100*p['missed_steps']/max(p['steps'],1):.3f} % ({p['missed_steps']} of {p['steps']}) "
-          f"| {p['latency_us_p50']:.0f} µs / {p['latency_us_p99']:.0f} µs "
-          f"| {rec['recorded']} of {rec['published']} | {100*r['cpu_share']:.0f} % "
-          f"| {max(a['peak_rss_bytes'], b['peak_rss_bytes'], r['peak_rss_bytes'])/1e6:.0f} MB |")
-def realtime_row(name, r):
-    p = r["plant"]
-    print(f"| {name} | {p['steps']} | {100*p['missed_steps']/max(p['steps'],1):.3f} % ({p['missed_steps']}) "
-          f"| {p['latency_us_p50']:.0f} µs / {p['latency_us_p99']:.0f} µs | {100*r['cpu_share']:.1f} % |")
-print()
-print("| composed, realtime | steps | missed | latency p50 / p99 | CPU (one core) |")
-print("|---|---|---|---|---|")
-if "composed" in sys.argv[1:]:
-    realtime_row("feedback 1 kHz, the law at 1 kHz on it", load("composed_realtime"))
-for rate in os.environ["MULTIRATE_RATES"].split():
-    realtime_row(f"feedback {rate} Hz, multirate law at 1 kHz", load(f"multirate_{rate}_realtime"))
-d = load("composed_realtime_load")
-step, p = d["steps"][0], d["plant"]
-print()
-print("| under load (composed, realtime, two busy loops) | overshoot | static error | C final | μ final | missed steps |")
-print("|---|---|---|---|---|---|")
-print(f"| surge step −1 m/s | {100*step['overshoot']:.2f} % | {100*step['static_error']:.3f} % | {step['c_final']:.2f} "
-      f"| {step['mu_final']:.3f} | {100*p['missed_steps']/max(p['steps'],1):.2f} % ({p['missed_steps']} of {p['steps']}) |")
-PY
+kill "${busy[@]}"
+MULTIRATE_RATES=$multirate_rates python3 launch-scripts/bench_tables.py suite out/bench $layouts

@@ -8,7 +8,8 @@ set -euo pipefail
 command -v cyclictest > /dev/null || apt-get install -y -q rt-tests > /dev/null
 loops=${TIMER_FLOOR_LOOPS:-20000}
 dir=$(mktemp -d)
-trap 'pkill -f "uvss-timer-floor-busy" || true; rm -rf "$dir"' EXIT
+busy=()
+trap 'kill "${busy[@]}" 2>/dev/null || true; rm -rf "$dir"' EXIT
 measure() {
   local label=$1
   grep '^cpu ' /proc/stat > "$dir/before"
@@ -37,6 +38,7 @@ echo "| machine | wake-ups | ≥ 200 µs late | ≥ 500 µs late | ≥ 1 ms late
 echo "|---|---|---|---|---|---|"
 measure "idle"
 for cpu in $(seq 0 $(( $(nproc) - 1 ))); do
-  taskset -c "$cpu" chrt -i 0 bash -c 'exec -a uvss-timer-floor-busy bash -c "while :; do :; done"' &
+  taskset -c "$cpu" chrt -i 0 sh -c 'while :; do :; done' &
+  busy+=($!)
 done
 measure "a SCHED_IDLE busy loop on each CPU"
