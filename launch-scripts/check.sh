@@ -32,7 +32,12 @@ launch-scripts/mutations.sh --check
 cargo fmt --all -- --check
 cargo clippy --all-targets --workspace --locked -- -D warnings
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked
+# Tests that retry a run say so in this file (nodes/uvss_nodes/tests/common: `note`), printed
+# after the tests.
+notes=target/tmp/test-notes.log
+rm -f "$notes"
 launch-scripts/netns.sh cargo test --workspace --locked -- --test-threads=1
+if [ -s "$notes" ]; then echo "notes of the tests:"; cat "$notes"; fi
 # The DDS Security build: its lints and its end-to-end test (nodes/uvss_nodes/tests/security.rs).
 # Last, since it rebuilds the node binaries with the feature.
 cargo clippy -p uvss_nodes --features security --all-targets --locked -- -D warnings

@@ -421,8 +421,11 @@ def direction_error(a, b):
     """Angle between the commanded and delivered wrenches, degrees (force and torque as one
     vector, both in N and N·m)."""
     na, nb = np.linalg.norm(a), np.linalg.norm(b)
-    if na < 1e-9 or nb < 1e-9:
+    if na < 1e-9 and nb < 1e-9:
         return 0.0
+    if na < 1e-9 or nb < 1e-9:
+        # Nothing delivered for a command, or something for none: no part of it points the way.
+        return 180.0
     return math.degrees(math.acos(max(-1.0, min(1.0, float(a @ b) / (na * nb)))))
 
 

@@ -649,25 +649,42 @@ fn launch_options(args: LaunchArgs) -> Result<(LaunchOptions, Option<PathBuf>)> 
     Ok((opts, temp))
 }
 
-/// A recording against what the nodes say they published, topic by topic.
+/// A recording against what the nodes say they published, topic by topic: every topic in the
+/// bag and every topic the recorder was given, so that one missing from the bag counts. A topic
+/// no node of the suite published on (an external vehicle's odometry) has no published count.
 fn recording_summary(dir: &Path, report: &LaunchReport) -> Result<serde_json::Value> {
     let bag = uvss_bag::Bag::open(dir)?;
-    let topics: Vec<serde_json::Value> = bag
-        .topics()?
+    let mut counts: std::collections::BTreeMap<String, u64> = report
+        .recorded_topics
         .iter()
-        .map(|t| {
-            let sent = report.published.get(&t.name).copied().unwrap_or(0);
-            serde_json::json!({ "topic": t.name, "recorded": t.count, "published": sent })
+        .map(|t| (t.clone(), 0))
+        .collect();
+    for t in bag.topics()? {
+        counts.insert(t.name, t.count);
+    }
+    let topics: Vec<serde_json::Value> = counts
+        .iter()
+        .map(|(name, recorded)| {
+            // Zero: the suite has a publisher there that sent nothing (the launcher's
+            // `cmd_vel` when something else steps the vehicle).
+            let sent = report.published.get(name).filter(|n| **n > 0);
+            serde_json::json!({ "topic": name, "recorded": recorded, "published": sent })
         })
         .collect();
     let short: Vec<&serde_json::Value> = topics
         .iter()
-        .filter(|t| t["recorded"] != t["published"])
+        .filter(|t| !t["published"].is_null() && t["recorded"] != t["published"])
         .collect();
     Ok(serde_json::json!({
         "bag": dir.display().to_string(),
-        "recorded": topics.iter().filter_map(|t| t["recorded"].as_u64()).sum::<u64>(),
+        // Of the topics the suite published, to compare with "published".
+        "recorded": topics
+            .iter()
+            .filter(|t| !t["published"].is_null())
+            .filter_map(|t| t["recorded"].as_u64())
+            .sum::<u64>(),
         "published": topics.iter().filter_map(|t| t["published"].as_u64()).sum::<u64>(),
+        "topics": topics,
         "topics_short": short,
         "recorder_cpu_share": report.recorder_cpu_share,
     }))

@@ -74,6 +74,8 @@ struct Run {
     table: Vec<Value>,
     /// C when each DOF's adaptation stopped against C at the end.
     c_drift: Vec<Value>,
+    /// The recording against what the suite published, when it recorded.
+    recording: Value,
     logs: PathBuf,
 }
 
@@ -96,6 +98,7 @@ fn run(
         duration,
         extra,
         layout,
+        record: false,
     };
     run.against_bridge(&dir, &params)
 }
@@ -120,6 +123,8 @@ struct Launch<'a> {
     duration: &'a str,
     extra: &'a [&'a str],
     layout: &'a str,
+    /// Record the run into `bag` beside its logs.
+    record: bool,
 }
 
 impl Launch<'_> {
@@ -142,6 +147,7 @@ impl Launch<'_> {
             duration,
             extra,
             layout,
+            record,
         } = *self;
         let name = dir.display().to_string();
         let logs = dir.join("logs");
@@ -161,6 +167,12 @@ impl Launch<'_> {
             .arg("--logs")
             .arg(&logs)
             .args(odometry_remap(extra))
+            .args(
+                record
+                    .then(|| ["--record".into(), dir.join("bag")])
+                    .into_iter()
+                    .flatten(),
+            )
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
             .spawn()
@@ -199,6 +211,7 @@ impl Launch<'_> {
             truth,
             table: report["steps"].as_array().cloned().unwrap_or_default(),
             c_drift: report["c_drift"].as_array().cloned().unwrap_or_default(),
+            recording: report["recording"].clone(),
             logs,
         }
     }
@@ -341,6 +354,7 @@ fn shoebox_steps_with_noisy_50hz_odometry_and_a_200hz_imu() {
             duration: "5",
             extra: &noise,
             layout: "composed",
+            record: false,
         }
         .sensed(&format!("{dof}-imu"), &noise);
         assert_every_step_answered(&r.truth, dof);
@@ -379,6 +393,7 @@ fn auv_sim_bench_steps_with_its_8hz_dvl_and_100hz_imu() {
             duration: &duration,
             extra: &sensing,
             layout: "composed",
+            record: false,
         }
         .sensed(&format!("asb-{dof}"), &sensing);
         assert_every_step_answered(&r.truth, dof);
@@ -415,6 +430,7 @@ fn bad_imu_messages_are_refused_and_a_silent_imu_falls_back_to_odometry() {
         duration: "3.5",
         extra: &extra,
         layout: "composed",
+        record: false,
     }
     .sensed("hostile-imu", &sensing);
     assert_eq!(r.truth["hostile_imu"]["sent"], 10);
@@ -476,8 +492,10 @@ fn bluerov2_through_the_allocator_keeps_limits_and_direction() {
     );
     assert!(f(&t["saturated_steps"]) > 20.0, "the step saturates: {t}");
     assert!(f(&t["worst_direction_error_deg"]) < 1.0, "{t}");
+    // One thrust vector for each of the 4001 odometry steps, none late.
     let vectors = t["thrust_vectors"].as_u64().unwrap();
-    assert!(vectors > 3900, "{t}");
+    assert_eq!(vectors, 4001, "{t}");
+    assert_eq!(t["late_steps"], 0, "{t}");
     for n in t["per_thruster_decoded"].as_array().unwrap() {
         assert_eq!(
             n.as_u64(),
@@ -507,6 +525,64 @@ fn bluerov2_through_the_allocator_keeps_limits_and_direction() {
         told > 0,
         "the surge controller was told of the saturation:\n{log}"
     );
+}
+
+/// A recorded external run with the allocator, in every layout: the bag holds every topic the
+/// suite published (the wrench, each thruster's topic and the array) with as many messages as
+/// were published, the vehicle's odometry as received, and no topic of a node not launched (the
+/// plant's `/tf`, the uncontrolled pitch and roll).
+#[test]
+fn a_recorded_external_run_holds_what_the_suite_published_in_every_layout() {
+    for layout in ["composed", "split", "isolated"] {
+        let steps = ["surge=1.0@0.5"];
+        let launch = Launch {
+            vehicle: "bluerov2",
+            rate: "100",
+            steps: &steps,
+            duration: "1.5",
+            extra: &[],
+            layout,
+            record: true,
+        };
+        let dir = temp_dir(&format!("recorded-{layout}"));
+        let r = launch.against_bridge(&dir, &derive(&dir, "bluerov2", "100", &steps));
+        let rec = &r.recording;
+        let topics = rec["topics"].as_array().expect("a recording");
+        let count = |name: &str| {
+            let t = topics.iter().find(|t| t["topic"] == name);
+            t.map(|t| (t["recorded"].as_u64().unwrap(), t["published"].as_u64()))
+        };
+        assert_eq!(
+            rec["topics_short"],
+            serde_json::json!([]),
+            "{layout}: {rec}"
+        );
+        let mut wanted = vec![
+            "/uuv/wrench".to_string(),
+            "/uuv/thrusters/cmd_thrust_array".into(),
+            "/uuv/thrusters/allocation_scale".into(),
+            "/uuv/surge/tuning_state".into(),
+            "/uuv/yaw/thruster_command".into(),
+        ];
+        wanted.extend((1..=8).map(|i| format!("/uuv/thrusters/thruster{i}/cmd_thrust")));
+        for name in &wanted {
+            let (recorded, published) =
+                count(name).unwrap_or_else(|| panic!("{layout}: no {name}: {rec}"));
+            assert!(
+                recorded > 100 && Some(recorded) == published,
+                "{layout} {name}: {rec}"
+            );
+        }
+        let odometry =
+            count("/uuv/odometry").unwrap_or_else(|| panic!("{layout}: no odometry: {rec}"));
+        assert!(odometry.0 > 100 && odometry.1.is_none(), "{layout}: {rec}");
+        for t in topics {
+            let name = t["topic"].as_str().unwrap();
+            let foreign =
+                name == "/tf" || name.starts_with("/uuv/pitch/") || name.starts_with("/uuv/roll/");
+            assert!(!foreign, "{layout}: {name} is of no launched node: {rec}");
+        }
+    }
 }
 
 /// Bad odometry: NaN, Inf, an unknown frame, stamps going backwards (three each) are refused,

@@ -61,9 +61,16 @@ impl std::str::FromStr for Vehicle {
     }
 }
 
-/// What an external vehicle's parameter files ask for: the DOFs controlled, and whether there
-/// is a thruster allocator.
-fn external_setup(params: &[PathBuf]) -> Result<([bool; 6], bool)> {
+/// What an external vehicle's parameter files ask for.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct ExternalSetup {
+    /// The DOFs the suite controls.
+    pub(crate) controlled: [bool; 6],
+    /// The thruster allocator's thruster names, when there is an allocator.
+    pub(crate) thrusters: Option<Vec<String>>,
+}
+
+fn external_setup(params: &[PathBuf]) -> Result<ExternalSetup> {
     let mut file = uvss_core::param_file::ParamFile::default();
     for p in params {
         let text =
@@ -81,8 +88,21 @@ fn external_setup(params: &[PathBuf]) -> Result<([bool; 6], bool)> {
     interface.validate("vehicle_interface")?;
     let controlled =
         uvss_core::external::dof_indices(&interface.dofs, "vehicle_interface", "dofs")?;
-    let allocate = file.nodes().any(|n| n == "thruster_allocator");
-    Ok((controlled, allocate))
+    let thrusters = match file.nodes().any(|n| n == "thruster_allocator") {
+        true => {
+            let allocator: uvss_core::external::AllocatorParams = file.typed(
+                "thruster_allocator",
+                "",
+                &uvss_core::external::AllocatorParams::default(),
+            )?;
+            Some(allocator.thruster_names)
+        }
+        false => None,
+    };
+    Ok(ExternalSetup {
+        controlled,
+        thrusters,
+    })
 }
 
 /// How to launch the suite.
@@ -165,6 +185,9 @@ pub struct LaunchReport {
     /// The children's summed resident memory over the run: (wall seconds since the plant
     /// started, bytes), every 200 ms.
     pub rss_samples: Vec<(f64, u64)>,
+    /// The topics (absolute names) the recorder was given: by default those of the nodes
+    /// started, or those `--record-arg` named; empty when the run records nothing or all (`-a`).
+    pub recorded_topics: Vec<String>,
 }
 
 /// CPU time (user + system) of process `pid` from /proc, seconds.
@@ -224,7 +247,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
         Vehicle::External => Some(external_setup(&opts.params)?),
     };
     let mut observed = observed_dofs(opts);
-    if let Some((controlled, _)) = external {
+    if let Some(ExternalSetup { controlled, .. }) = &external {
         // Every controlled DOF, and only these, has a tuning state: an external vehicle's steps
         // come on cmd_vel from anywhere, not from a schedule.
         observed = controlled.map(|c| c && opts.observe);
@@ -237,7 +260,7 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
         || !opts.faults.is_empty()
         || (external.is_some() && opts.duration_s.is_finite());
     let observer = Observer::open(opts, &observed, needs_odometry)?;
-    let mut suite = Suite::start(opts, &observed, external)?;
+    let mut suite = Suite::start(opts, &observed, external.as_ref())?;
     let mut run = Run::new(opts, external.is_some(), &observer, &suite);
     run.until_done(&observer, &mut suite).await;
     run.finish(&observer, suite).await
@@ -265,31 +288,56 @@ fn check(opts: &LaunchOptions) -> Result<()> {
     Ok(())
 }
 
-/// The topics a recorder with arguments `args` records, as one regular expression over
-/// resolved names; `None` when it records every suite topic. Relative names are taken in the
-/// default namespace.
-fn recorded_pattern(args: &[String]) -> Option<String> {
-    let mut parts = Vec::new();
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        match a.as_str() {
-            // Options with a value that is not a topic.
-            "--flush-interval" | "-d" | "--max-bag-duration" | "-b" | "--max-bag-size" => {
-                it.next();
-            }
-            "-e" | "--regex" => parts.extend(it.next().map(|re| format!("(?:{re})"))),
-            "-a" | "--all" => return None,
-            name => {
-                let full = if name.starts_with('/') {
-                    name.to_string()
-                } else {
-                    format!("{}/{name}", shell::DEFAULT_NAMESPACE)
-                };
-                parts.push(format!("^{}$", regex_lite::escape(&full)));
-            }
+/// Names as the suite's nodes resolve them: in the run's namespace, with its remaps.
+fn suite_resolver(opts: &LaunchOptions) -> crate::ros::names::Resolver {
+    let remaps = opts
+        .remaps
+        .iter()
+        .filter_map(|r| r.split_once(":="))
+        .map(|(from, to)| (from.to_string(), to.to_string()))
+        .collect();
+    let namespace = opts
+        .namespace
+        .as_deref()
+        .unwrap_or(shell::DEFAULT_NAMESPACE);
+    crate::ros::names::Resolver::new(namespace, "recorder", remaps)
+}
+
+/// The topics the run's recorder records, resolved: those its arguments chose, or by default
+/// those of the nodes the launch starts; `None` when it records every topic it can (`-a`).
+fn recorded_names(opts: &LaunchOptions, external: Option<&ExternalSetup>) -> Option<Vec<String>> {
+    use crate::components::recorder::{topic_choice, TopicChoice};
+    let resolver = suite_resolver(opts);
+    match topic_choice(&opts.record_args) {
+        TopicChoice::All => None,
+        TopicChoice::Default => Some(
+            recorded_by_default(external)
+                .iter()
+                .map(|t| resolver.resolve(&t.name))
+                .collect(),
+        ),
+        TopicChoice::Chosen { names, .. } => {
+            Some(names.iter().map(|n| resolver.resolve(n)).collect())
         }
     }
-    (!parts.is_empty()).then(|| parts.join("|"))
+}
+
+/// [`recorded_names`] and the arguments' pattern as one regular expression, for the nodes'
+/// wait for the recorder; `None` when it records every topic it can.
+fn recorded_pattern(opts: &LaunchOptions, external: Option<&ExternalSetup>) -> Option<String> {
+    use crate::components::recorder::{topic_choice, TopicChoice};
+    let names = recorded_names(opts, external)?;
+    let mut parts: Vec<String> = names
+        .iter()
+        .map(|n| format!("^{}$", regex_lite::escape(n)))
+        .collect();
+    if let TopicChoice::Chosen {
+        pattern: Some(re), ..
+    } = topic_choice(&opts.record_args)
+    {
+        parts.push(format!("(?:{re})"));
+    }
+    Some(parts.join("|"))
 }
 
 /// The directory of the running executable, where cargo puts the node binaries.

@@ -299,9 +299,9 @@ fn killed_nodes_are_respawned_and_a_velocity_controller_keeps_its_c() {
         "the respawned controller resumed with its C"
     );
     let away = (after.header.stamp.nanos() - before.header.stamp.nanos()) as f64 * 1e-9;
-    // A new process, a participant and discovery: about a second; 3.1 s was seen on a day the
-    // machine ran this whole test at a third of its usual speed.
-    assert!(away < 5.0, "rejoined after {away} s");
+    // A new process, a participant and discovery: 0.5–0.7 s measured (printed here).
+    eprintln!("the surge controller rejoined after {away:.3} s");
+    assert!(away < 2.0, "rejoined after {away} s");
     assert!(logged(
         &report,
         "velocity_controller_surge",

@@ -234,16 +234,23 @@ fn a_flood_of_ten_thousand_bad_messages_is_counted_harmless_and_recorded() {
             "{node} warned {n} times in {wall:?} of `{kind}`"
         );
     }
-    // The run's bag is complete: every topic holds all the suite sent (its recorder takes the
+    // The run's bag is complete: every topic the suite published (but `/rosout`, recorded only
+    // when asked for) is in it, and each holds all the suite sent (its recorder takes the
     // container's topics in-process) and all the peer sent, by the reasoning above.
-    for t in b.topics().unwrap() {
-        let own = report.published.get(&t.name).copied().unwrap_or(0);
-        let peer = to(t.name.trim_start_matches("/uuv/"));
-        assert_eq!(
-            t.count,
-            own + peer,
-            "{}: recorded of {own} + {peer}",
-            t.name
-        );
+    let in_bag: std::collections::BTreeMap<String, u64> = b
+        .topics()
+        .unwrap()
+        .into_iter()
+        .map(|t| (t.name, t.count))
+        .collect();
+    let published = report
+        .published
+        .iter()
+        .filter(|(n, c)| **c > 0 && *n != "/rosout");
+    for name in published.map(|(n, _)| n).chain(in_bag.keys()) {
+        let own = report.published.get(name).copied().unwrap_or(0);
+        let peer = to(name.trim_start_matches("/uuv/"));
+        let recorded = in_bag.get(name).copied().unwrap_or(0);
+        assert_eq!(recorded, own + peer, "{name}: recorded of {own} + {peer}");
     }
 }

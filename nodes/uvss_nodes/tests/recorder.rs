@@ -138,11 +138,9 @@ fn a_recorded_run_reads_in_python_with_every_message_and_the_published_bytes() {
     let report = run(&opts);
     let bag = Bag::open(&dir).unwrap();
     let topics = bag.topics().unwrap();
-    assert_eq!(
-        topics.len(),
-        38,
-        "every suite topic plus /clock, /tf, /diagnostics and /rosout"
-    );
+    // `-a`: every topic of the suite's table, an external vehicle's interface and allocator
+    // included (empty here), and /rosout.
+    assert_eq!(topics.len(), 42, "every topic of the table plus /rosout");
     // Every message every node published is in the bag (/rosout is ros2-client's own writer,
     // which the nodes do not count).
     for t in &topics {
@@ -151,7 +149,10 @@ fn a_recorded_run_reads_in_python_with_every_message_and_the_published_bytes() {
             continue;
         }
         let sent = report.published.get(&t.name).copied().unwrap_or(0);
-        assert!(sent > 0, "{}: nothing published", t.name);
+        // An external vehicle's interface and allocator are not in this run.
+        let external = ["/uuv/wrench", "/uuv/imu", "/uuv/thrusters/"];
+        let simulated = !external.iter().any(|e| t.name.starts_with(e));
+        assert!(sent > 0 || !simulated, "{}: nothing published", t.name);
         assert_eq!(t.count, sent, "{}: recorded {} of {sent}", t.name, t.count);
     }
     assert!(report.published["/uuv/odometry"] >= 1500);

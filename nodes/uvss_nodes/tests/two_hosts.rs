@@ -100,24 +100,34 @@ impl Drop for Hosts {
 /// A run whose plant missed more than this share of its steps tells of the machine, not of the
 /// controllers: it did not carry the two processes at 1 kHz (CI once missed 3,044 of 6,000 steps
 /// with feedback answered in 718 µs at p50, where this test's runs here answer in 300-450 µs and
-/// miss 10-300). Such a run is made again, up to [`RUNS`] runs.
+/// miss 10-300). Such a run is made once more; a second such run fails the test, and so does a
+/// counted run that missed more than [`MISS_CEILING`].
 const OVERLOADED: f64 = 0.1;
-const RUNS: usize = 3;
+/// The most a counted run may miss: 300 of 6,000 steps, the most seen on an unloaded machine.
+const MISS_CEILING: f64 = 0.05;
 
 #[test]
 fn split_across_two_hosts_meets_the_paper_bounds_in_realtime() {
     let mut overloaded = Vec::new();
-    for run in 0..RUNS {
+    for run in 0.. {
         let (plant, r) = run_split(run);
         let missed = plant["missed_steps"].as_f64().unwrap();
         let steps = plant["steps"].as_f64().unwrap();
         if missed > OVERLOADED * steps {
-            eprintln!(
-                "run {run}: the machine did not keep up ({missed} of {steps} steps missed); again"
-            );
+            common::note(&format!(
+                "two_hosts run {run}: the machine did not keep up ({missed} of {steps} steps missed)"
+            ));
             overloaded.push(plant);
+            assert!(
+                overloaded.len() < 2,
+                "two of the runs overloaded: {overloaded:?}"
+            );
             continue;
         }
+        assert!(
+            missed <= MISS_CEILING * steps,
+            "missed {missed} of {steps} steps"
+        );
         assert!(r.overshoot < 0.01, "overshoot {}", r.overshoot);
         assert!(r.static_error < 0.001, "static error {}", r.static_error);
         assert!((r.mu_final - 0.9).abs() <= 0.05, "μ final {}", r.mu_final);
@@ -132,7 +142,6 @@ fn split_across_two_hosts_meets_the_paper_bounds_in_realtime() {
         );
         return;
     }
-    panic!("in none of {RUNS} runs did the plant miss at most {OVERLOADED} of its steps: {overloaded:?}");
 }
 
 /// One realtime run of the split suite on two fresh hosts: the plant's closing figures and the

@@ -240,7 +240,9 @@ mod tests {
         let out = a.allocate(&[10.0, 99.0, 99.0, 99.0, 99.0, 1.0]);
         let delivered = a.wrench_of(&out.thrusts);
         assert!((delivered[0] - 10.0).abs() < 1e-9 && (delivered[5] - 1.0).abs() < 1e-9);
-        assert_eq!(&delivered[1..5], &[0.0; 4]);
+        // The commands of the uncontrolled DOFs change no thruster.
+        let without = a.allocate(&[10.0, 0.0, 0.0, 0.0, 0.0, 1.0]);
+        assert_eq!(out.thrusts, without.thrusts);
     }
 
     #[test]

@@ -525,39 +525,201 @@ mod tests {
     use super::*;
     use crate::plant::{OneDofParams, OneDofPlant, Thruster, ThrusterParams};
 
-    /// The paper's light surge step at 1 kHz with the actuator reported saturated over
-    /// `saturated` (s); the C after each 0.05 s.
-    fn run(saturated: impl Fn(f64) -> bool) -> Vec<(f64, f64, bool)> {
+    /// What acts on the paper's vehicle besides the law: the actuator, a bound on |u| at t (a
+    /// thruster that weakens), an external force at t (N), and what the law is told of
+    /// saturation at t.
+    struct Conditions {
+        thruster: ThrusterParams,
+        limit: Box<dyn Fn(f64) -> f64>,
+        force: Box<dyn Fn(f64) -> f64>,
+        saturated: Box<dyn Fn(f64) -> bool>,
+    }
+
+    fn ideal() -> Conditions {
+        Conditions {
+            thruster: ThrusterParams::default(),
+            limit: Box::new(|_| f64::INFINITY),
+            force: Box::new(|_| 0.0),
+            saturated: Box::new(|_| false),
+        }
+    }
+
+    /// The paper's light surge step of −1 m/s at 1 kHz for `seconds` under `on`: `law`'s output
+    /// at every step.
+    fn surge_step(mut law: VssController, on: Conditions, seconds: f64) -> Vec<(f64, VssOutput)> {
+        let Conditions {
+            thruster,
+            limit,
+            force,
+            saturated,
+        } = on;
         let mut plant = OneDofPlant::new(
             OneDofParams {
                 mass: 700.0,
                 linear_damping: 0.0,
                 quadratic_damping: 500.0,
             },
-            Thruster::new(ThrusterParams::default()).unwrap(),
+            Thruster::new(thruster).unwrap(),
         )
         .unwrap();
-        let mut law = VssController::new(VssParams::default()).unwrap();
         let (mut u, mut trace) = (0.0, Vec::new());
-        for k in 0..1500 {
+        for k in 0..(seconds * 1e3) as usize {
             let t = k as f64 * 1e-3;
             let out = law.step(
                 &VssInput {
                     setpoint: -1.0,
                     velocity: plant.velocity(),
-                    acceleration: Some(plant.acceleration(u, 0.0)),
+                    acceleration: Some(plant.acceleration(u, force(t))),
                     thrust: plant.thruster_reading().thrust,
                     saturated: saturated(t),
                 },
                 1e-3,
             );
-            u = out.u;
-            plant.step(u, 0.0, 1e-3, 4);
-            if k % 50 == 0 {
-                trace.push((t, out.c, saturated(t)));
-            }
+            u = out.u.clamp(-limit(t), limit(t));
+            plant.step(u, force(t), 1e-3, 4);
+            trace.push((t, out));
         }
         trace
+    }
+
+    fn paper_law() -> VssController {
+        VssController::new(VssParams::default()).unwrap()
+    }
+
+    /// The paper's step with the actuator reported saturated over `saturated` (s); the C after
+    /// each 0.05 s.
+    fn run(saturated: impl Fn(f64) -> bool + Clone + 'static) -> Vec<(f64, f64, bool)> {
+        let on = Conditions {
+            saturated: Box::new(saturated.clone()),
+            ..ideal()
+        };
+        let trace = surge_step(paper_law(), on, 1.5);
+        trace
+            .iter()
+            .step_by(50)
+            .map(|(t, out)| (*t, out.c, saturated(*t)))
+            .collect()
+    }
+
+    /// The step at which the phase first became `phase`, and C just before it.
+    fn first(trace: &[(f64, VssOutput)], phase: TuningPhase) -> Option<(usize, f64)> {
+        let k = trace.iter().position(|(_, o)| o.phase == phase)?;
+        Some((k, trace[k.checked_sub(1)?].1.c))
+    }
+
+    #[test]
+    fn an_actuator_that_weakens_while_sliding_freezes_c_without_a_back_off() {
+        // From 0.3 s the thruster gives at most 100 N of the 500 N the step needs: |e| stops
+        // shrinking far above the freeze threshold.
+        let weak = Conditions {
+            limit: Box::new(|t| if t < 0.3 { f64::INFINITY } else { 2.0 }),
+            ..ideal()
+        };
+        let trace = surge_step(paper_law(), weak, 2.0);
+        let (k, c_before) = first(&trace, TuningPhase::SlidingLost).expect("sliding lost");
+        let last = trace.last().unwrap().1;
+        assert!(trace[k].0 > 0.3, "lost at {} s", trace[k].0);
+        assert_eq!(last.phase, TuningPhase::SlidingLost);
+        assert_eq!(last.sliding_losses, 1);
+        assert!(last.e.abs() > 0.3, "e {}", last.e);
+        assert!(c_before > 1.0, "C {c_before} had been tuned");
+        assert!(
+            trace[k..].iter().all(|(_, o)| o.c == c_before),
+            "C moved after the loss"
+        );
+    }
+
+    #[test]
+    fn an_overshoot_backs_c_off_once_and_freezes_it() {
+        // A push of GUST N for 20 ms at 0.5 s (70 m/s², 0.07 m/s a sample) carries the error
+        // across the freeze band between two samples, as a coarse or noisy measurement does,
+        // while C is still adapting.
+        let gust = Conditions {
+            force: Box::new(|t| if (0.5..0.52).contains(&t) { GUST } else { 0.0 }),
+            ..ideal()
+        };
+        let trace = surge_step(paper_law(), gust, 1.0);
+        let (k, c_before) = first(&trace, TuningPhase::SlidingLost).expect("sliding lost");
+        let at_loss = trace[k].1;
+        assert!(at_loss.e > 0.0, "the error changed sign: e {}", at_loss.e);
+        let backed_off = c_before * VssParams::default().back_off_factor;
+        assert!(
+            (at_loss.c - backed_off).abs() < 1e-12,
+            "C {c_before} → {}",
+            at_loss.c
+        );
+        assert!(trace[k..]
+            .iter()
+            .all(|(_, o)| o.c == at_loss.c && o.sliding_losses == 1));
+    }
+    const GUST: f64 = 50000.0;
+
+    #[test]
+    fn a_mu_far_below_one_half_raises_c_at_the_floors_rate() {
+        // A thruster five times slower than the law's model: the actuator sets the switching and
+        // μ falls far below 0.5. With the floor C rises more slowly than on the raw μ.
+        let with_floor = |floor: f64| {
+            let law = VssController::new(VssParams {
+                mu_floor: floor,
+                ..VssParams::default()
+            })
+            .unwrap();
+            let slow = Conditions {
+                thruster: ThrusterParams {
+                    t_d_s: 0.5,
+                    ..ThrusterParams::default()
+                },
+                ..ideal()
+            };
+            surge_step(law, slow, 0.6)
+        };
+        let (floored, raw) = (with_floor(0.4), with_floor(0.0));
+        let low_mu = raw.iter().any(|(_, o)| o.mu_effective < 0.3);
+        assert!(low_mu, "μ never fell below 0.3");
+        let (c_floored, c_raw) = (floored.last().unwrap().1.c, raw.last().unwrap().1.c);
+        assert!(
+            c_floored < 0.9 * c_raw,
+            "C {c_floored} with the floor, {c_raw} without"
+        );
+    }
+
+    #[test]
+    fn increases_of_c_fade_out_while_s_is_held_outside_the_band() {
+        // e held at −0.5 and dv/dt chosen so that s is +1 (hyperbolic) or −1 (the other
+        // structure): five cycles of 20 ms + 10 ms (μ 0.67, C rises), 20 ms hyperbolic, then the
+        // other structure held for 60 ms, six times its last interval.
+        let mut law = paper_law();
+        let mut pattern: Vec<(bool, usize)> =
+            (0..5).flat_map(|_| [(true, 20), (false, 10)]).collect();
+        pattern.extend([(true, 20), (false, 60)]);
+        let mut c = Vec::new();
+        for (hyperbolic, ms) in pattern {
+            for _ in 0..ms {
+                let s = if hyperbolic { 1.0 } else { -1.0 };
+                let out = law.step(
+                    &VssInput {
+                        setpoint: -1.0,
+                        velocity: -0.5,
+                        acceleration: Some(-0.5 * law.c() - s),
+                        thrust: 0.0,
+                        saturated: false,
+                    },
+                    1e-3,
+                );
+                c.push((out.c, out.phase));
+            }
+        }
+        let held = c.len() - 60;
+        assert!(c[held..].iter().all(|(_, p)| *p == TuningPhase::Adapting));
+        let c: Vec<f64> = c.iter().map(|(c, _)| *c).collect();
+        assert!(c[held] > 1.0, "C rose while switching: {}", c[held]);
+        // Within one last interval C still rises, fading to nothing at twice it.
+        assert!(c[held + 15] > c[held + 5] && c[held + 5] > c[held]);
+        assert!(
+            c[held + 21..].iter().all(|x| *x == c[held + 20]),
+            "C rose on: {:?}",
+            &c[held..]
+        );
     }
 
     #[test]

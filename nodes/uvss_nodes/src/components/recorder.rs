@@ -2,7 +2,8 @@
 //!
 //! Own arguments: `-o DIR` (default `rosbag2_<UTC date-time>`), topic names (absolute or relative
 //! to the namespace), `-e REGEX` (topics whose absolute name matches), `-a` (the default when no
-//! topic or pattern is given: every suite topic under the namespace plus `/clock` and `/tf`),
+//! topic or pattern is given: every suite topic under the namespace plus `/clock`, `/tf` and
+//! `/diagnostics`; the launcher instead names the topics of the nodes it started),
 //! `--flush-interval SECONDS` (default 1: at most that much is lost to a SIGKILL, and
 //! `uvss bag recover` saves the rest), `-d/--max-bag-duration SECONDS` and `-b/--max-bag-size
 //! BYTES` (split into `<dir>_1.mcap`, … as `ros2 bag record` does; an unsplit recording holds
@@ -19,6 +20,7 @@ mod dds;
 mod options;
 use dds::*;
 use options::*;
+pub use options::{topic_choice, TopicChoice};
 
 use std::path::PathBuf;
 use std::pin::{pin, Pin};
@@ -26,7 +28,7 @@ use std::time::{Duration, SystemTime};
 
 use crate::node::raw;
 use crate::node::shell::{best_effort_qos, Shell};
-use crate::ros::topics::{rosout, schema, suite_topics};
+use crate::ros::topics::{rosout, schema, suite_topics, thruster_topic};
 use anyhow::{anyhow, bail, Result};
 use futures::stream::{Stream, StreamExt};
 use futures::FutureExt;
@@ -207,14 +209,19 @@ impl Recording {
             unreadable: 0,
         };
         let r = rosout();
-        let known = suite_topics()
+        let known: Vec<_> = suite_topics()
             .into_iter()
             .map(|t| (shell.resolver.resolve(&t.name), t.type_name, t.qos))
-            .chain([(r.name, r.type_name, r.qos)]);
-        for (name, type_name, qos) in known {
-            if selection.takes_known(&name) {
-                rec.add(shell, &name, type_name, qos)?;
+            .chain([(r.name, r.type_name, r.qos)])
+            .collect();
+        for (name, type_name, qos) in &known {
+            if selection.takes_known(name) {
+                rec.add(shell, name, type_name, *qos)?;
             }
+        }
+        // Named topics the table has a rule for: an allocator's thrusters.
+        for t in selection.names.iter().filter_map(|n| thruster_topic(n)) {
+            rec.add(shell, &t.name, t.type_name, t.qos)?;
         }
         Ok(rec)
     }

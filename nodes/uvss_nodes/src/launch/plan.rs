@@ -2,6 +2,7 @@
 //! files, the recorder's start waits, the plan of a respawn, and the child process itself.
 
 use super::*;
+use crate::ros::topics::{topics_of, SuiteNode, SuiteTopic};
 
 /// A running process of the layout.
 pub(super) struct Process {
@@ -94,23 +95,27 @@ pub(super) fn observed_dofs(opts: &LaunchOptions) -> [bool; 6] {
 }
 
 /// The suite's nodes with their arguments, recorder first and plant last.
-/// `external`: the DOFs controlled and whether to allocate, for an external vehicle.
+/// `external`: the external vehicle's set-up (the DOFs controlled, the allocator's thrusters).
 pub(super) fn members(
     opts: &LaunchOptions,
     observed: &[bool; 6],
     stats: &Path,
     state_dir: Option<&Path>,
-    external: Option<([bool; 6], bool)>,
+    external: Option<&ExternalSetup>,
 ) -> Vec<Member> {
     let params = NodeParams::new(opts, external.is_some());
-    let waits = RecorderWait::new(opts);
+    let waits = RecorderWait::new(opts, external);
     let mut out = Vec::new();
     if let Some(dir) = &opts.record {
         let mut own = vec!["-o".to_string(), dir.display().to_string()];
         own.extend(opts.record_args.iter().cloned());
+        let choice = crate::components::recorder::topic_choice(&opts.record_args);
+        if choice == crate::components::recorder::TopicChoice::Default {
+            own.extend(recorded_by_default(external).into_iter().map(|t| t.name));
+        }
         out.push(member("recorder", "recorder", own, &params.common));
     }
-    let controlled = external.map_or([true; 6], |(c, _)| c);
+    let controlled = external.map_or([true; 6], |e| e.controlled);
     for (i, d) in DOF_NAMES.iter().enumerate().filter(|(i, _)| controlled[*i]) {
         let readers = if observed[i] { "1" } else { "0" };
         let mut own = vec![
@@ -143,8 +148,8 @@ pub(super) fn members(
         &params.spatial,
     ));
     match external {
-        Some((_, allocate)) => {
-            if allocate {
+        Some(e) => {
+            if e.thrusters.is_some() {
                 let kind = "thruster_allocator";
                 out.push(member(kind, kind, waits.add(vec![]), &params.common));
             }
@@ -165,6 +170,30 @@ pub(super) fn members(
         }
     }
     out
+}
+
+/// What a run's bag holds unless the user selects topics: the topics of the nodes the launch
+/// starts, as `ros2 bag record -a` would see them, and no topic of a node it does not start.
+pub(super) fn recorded_by_default(external: Option<&ExternalSetup>) -> Vec<SuiteTopic> {
+    let controlled = external.map_or([true; 6], |e| e.controlled);
+    let dofs: Vec<&str> = DOF_NAMES
+        .iter()
+        .zip(controlled)
+        .filter_map(|(d, c)| c.then_some(*d))
+        .collect();
+    let mut nodes = vec![SuiteNode::SpatialAttitudeController];
+    for d in &dofs {
+        nodes.push(SuiteNode::VelocityController(d));
+        nodes.push(SuiteNode::ThrusterController(d));
+    }
+    match external {
+        Some(e) => {
+            nodes.push(SuiteNode::VehicleInterface(&dofs));
+            nodes.extend(e.thrusters.as_deref().map(SuiteNode::ThrusterAllocator));
+        }
+        None => nodes.push(SuiteNode::PlantSimulator),
+    }
+    topics_of(&nodes)
 }
 
 pub(super) fn member(kind: &str, name: &str, own: Vec<String>, params: &[String]) -> Member {
@@ -239,10 +268,10 @@ pub(super) struct RecorderWait {
 }
 
 impl RecorderWait {
-    pub(super) fn new(opts: &LaunchOptions) -> Self {
+    pub(super) fn new(opts: &LaunchOptions, external: Option<&ExternalSetup>) -> Self {
         Self {
             recording: opts.record.is_some(),
-            recorded: recorded_pattern(&opts.record_args),
+            recorded: recorded_pattern(opts, external),
         }
     }
 

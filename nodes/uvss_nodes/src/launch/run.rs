@@ -18,8 +18,8 @@ use super::observer::Observer;
 use super::progress::Progress;
 use super::supervision::{inject, stop, Supervision};
 use super::{
-    cpu_seconds, members, respawn_plan, rss_bytes, spawn, Fault, LaunchOptions, LaunchReport,
-    Process,
+    cpu_seconds, members, recorded_names, respawn_plan, rss_bytes, spawn, ExternalSetup, Fault,
+    LaunchOptions, LaunchReport, Process,
 };
 use crate::host::layout;
 use crate::launch::fault_schedule::FaultSchedule;
@@ -34,6 +34,8 @@ pub(super) struct Suite {
     started: Instant,
     /// CPU seconds of the processes when they had started.
     cpu_at_start: f64,
+    /// The topics the recorder was given (resolved), if it was given names.
+    recorded: Vec<String>,
 }
 
 impl Suite {
@@ -42,7 +44,7 @@ impl Suite {
     pub fn start(
         opts: &LaunchOptions,
         observed: &[bool; 6],
-        external: Option<([bool; 6], bool)>,
+        external: Option<&ExternalSetup>,
     ) -> Result<Self> {
         let stats =
             std::env::temp_dir().join(format!("uvss-plant-stats-{}.json", std::process::id()));
@@ -70,12 +72,17 @@ impl Suite {
             .collect::<Result<_>>()?;
         let started = Instant::now();
         let cpu_at_start = Self::cpu_seconds(&processes);
+        let recorded = match opts.record {
+            Some(_) => recorded_names(opts, external).unwrap_or_default(),
+            None => Vec::new(),
+        };
         Ok(Self {
             processes,
             stats,
             node_count,
             started,
             cpu_at_start,
+            recorded,
         })
     }
 
@@ -442,6 +449,7 @@ impl<'a> Run<'a> {
         for (topic, n) in observer.shell.published_counts() {
             *report.published.entry(topic).or_insert(0) += n;
         }
+        report.recorded_topics = std::mem::take(&mut suite.recorded);
         report.plant_stats = std::fs::read_to_string(&suite.stats).ok();
         let _ = std::fs::remove_file(&suite.stats);
         for t in report.tuning.iter_mut() {

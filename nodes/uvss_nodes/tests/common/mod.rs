@@ -113,3 +113,22 @@ pub fn reliable_volatile_qos(depth: i32) -> rustdds::QosPolicies {
         .history(History::KeepLast { depth })
         .build()
 }
+
+/// Where [`note`] writes: the test command prints it after the tests, where CI shows it (a
+/// passing test's own output is captured and dropped).
+pub fn notes_file() -> PathBuf {
+    PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("test-notes.log")
+}
+
+/// A line for the test command's summary: a retried run, say.
+pub fn note(line: &str) {
+    use std::io::Write;
+    eprintln!("{line}");
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(notes_file());
+    if let Ok(mut f) = file {
+        let _ = writeln!(f, "{line}");
+    }
+}

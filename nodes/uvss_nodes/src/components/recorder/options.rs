@@ -55,6 +55,39 @@ pub(super) fn parse_options(own: &[String]) -> Result<Options> {
     Ok(o)
 }
 
+/// What the recorder's arguments choose to record.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TopicChoice {
+    /// Nothing chosen: the recorder takes every suite topic, a launcher names those of the
+    /// nodes it started.
+    Default,
+    /// `-a`: every topic it can.
+    All,
+    /// Names as given (relative or absolute) and a pattern over resolved names.
+    Chosen {
+        names: Vec<String>,
+        pattern: Option<String>,
+    },
+}
+
+/// What the recorder's arguments `own` choose (arguments it refuses choose nothing: the
+/// recorder names them when it starts).
+pub fn topic_choice(own: &[String]) -> TopicChoice {
+    let Ok(o) = parse_options(own) else {
+        return TopicChoice::Default;
+    };
+    if own.iter().any(|a| a == "-a" || a == "--all") {
+        TopicChoice::All
+    } else if o.topics.is_empty() && o.pattern.is_none() {
+        TopicChoice::Default
+    } else {
+        TopicChoice::Chosen {
+            names: o.topics,
+            pattern: o.pattern,
+        }
+    }
+}
+
 /// The value `v` of option `flag`: a number in (`lo`, `hi`] of `unit`.
 pub(super) fn number_in(flag: &str, v: &str, lo: f64, hi: f64, unit: &str) -> Result<f64> {
     v.parse()
