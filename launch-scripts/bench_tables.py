@@ -118,10 +118,13 @@ def recorder(d, modes):
         r = load(f"{d}/recorder-{mode}.json")
         rec = r["recording"]
         cpu = rec.get("recorder_cpu_share")
-        cpu_cell = "in the container" if cpu is None else f"{100 * cpu:.1f} %"
-        ok = recorded_all(rec) and (cpu is None or cpu < 0.25)
+        # A recorder in a container shares its process's CPU figure: none of its own to judge.
+        cpu_cell = "in the container's" if cpu is None else f"{100 * cpu:.1f} %"
+        target = f"no loss: {met(recorded_all(rec))}"
+        if cpu is not None:
+            target += f"; < 25 % of a core: {met(cpu < 0.25)}"
         print(f"| {mode} | {r['plant']['real_time_factor']:.2f} | {rec['recorded']} of {rec['published']} "
-              f"| {len(rec['topics_short'])} | {cpu_cell} | no loss, < 25 % of a core: {met(ok)} |")
+              f"| {len(rec['topics_short'])} | {cpu_cell} | {target} |")
 
 
 def fleet_holds(d):
