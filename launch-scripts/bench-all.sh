@@ -37,7 +37,9 @@ for name in "${names[@]}"; do
   fi
 done
 if [ -n "$out" ] && [ $# -eq 0 ]; then
+  # On its own line, so that a failure stops the script (set -e) instead of emptying the table.
+  headline=$(python3 launch-scripts/bench_tables.py headline out)
   python3 launch-scripts/replace-table.py README.md bench-headline \
     "Commit $(git rev-parse --short HEAD), $cpu, $(nproc) cores, $(date -u +%Y-%m-%d); \`launch-scripts/bench-all.sh --markdown docs/benchmarks.md\`" \
-    "$(python3 launch-scripts/bench_tables.py headline out)"
+    "$headline"
 fi

@@ -43,5 +43,5 @@ trap 'kill "${busy[@]}" 2>/dev/null || true' EXIT
 launch-scripts/netns.sh target/release/uvss launch --json --layout composed --mode realtime \
   --thrusters ideal --step surge=-1@0.5 --duration "${LOAD_SECONDS:-10}" --logs out/bench/logs_load \
   > out/bench/composed_realtime_load.json
-kill "${busy[@]}"
+kill "${busy[@]}" || true
 MULTIRATE_RATES=$multirate_rates python3 launch-scripts/bench_tables.py suite out/bench $layouts

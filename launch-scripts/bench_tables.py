@@ -92,6 +92,8 @@ def soak(path):
     r = load(path)
     p, rec, mem, step = r["plant"], r["recording"], r["memory"], r["steps"][0]
     first, last = mem["second_minute_bytes"], mem["last_minute_bytes"]
+    if first is None or last is None:
+        sys.exit("soak: the run is under two minutes, no memory growth to measure")
     growth = 100 * (last - first) / first
     drift = r["c_drift"][0]
     print("| measure | result | target |")
@@ -118,10 +120,13 @@ def recorder(d, modes):
         r = load(f"{d}/recorder-{mode}.json")
         rec = r["recording"]
         cpu = rec.get("recorder_cpu_share")
-        cpu_cell = "in the container" if cpu is None else f"{100 * cpu:.1f} %"
-        ok = recorded_all(rec) and (cpu is None or cpu < 0.25)
+        # A recorder in a container shares its process's CPU figure: none of its own to judge.
+        cpu_cell = "in the container's" if cpu is None else f"{100 * cpu:.1f} %"
+        target = f"no loss: {met(recorded_all(rec))}"
+        if cpu is not None:
+            target += f"; < 25 % of a core: {met(cpu < 0.25)}"
         print(f"| {mode} | {r['plant']['real_time_factor']:.2f} | {rec['recorded']} of {rec['published']} "
-              f"| {len(rec['topics_short'])} | {cpu_cell} | no loss, < 25 % of a core: {met(ok)} |")
+              f"| {len(rec['topics_short'])} | {cpu_cell} | {target} |")
 
 
 def fleet_holds(d):

@@ -12,12 +12,14 @@ cd "$(dirname "$0")/.."
 # gets them here.
 # The DDS Security build needs OpenSSL's development files and pkg-config; the keystore script
 # the openssl command.
-# The bag report's test renders the page in Debian's headless Chromium.
+# The bag report's test renders the page in Debian's headless Chromium. The RustDDS patch check
+# fetches the pristine crate with curl and applies the queue with patch.
 if ! command -v ip >/dev/null || ! command -v unshare >/dev/null || ! command -v pkill >/dev/null \
   || ! command -v openssl >/dev/null || ! command -v pkg-config >/dev/null \
-  || ! dpkg -s libssl-dev >/dev/null 2>&1 || ! command -v chromium >/dev/null; then
+  || ! dpkg -s libssl-dev >/dev/null 2>&1 || ! command -v chromium >/dev/null \
+  || ! command -v curl >/dev/null || ! command -v patch >/dev/null; then
   apt-get update -qq && apt-get install -y -qq iproute2 util-linux procps openssl pkg-config libssl-dev \
-    chromium
+    chromium curl patch
 fi
 python3 -m pip install --quiet --disable-pip-version-check cyclonedds==11.0.1 mcap-ros2-support==0.6.0 rosbags==0.11.9 numpy
 # The external-vehicle tests' vehicle model (shoeboxpy's 6-DOF Shoebox): its model needs only
@@ -29,6 +31,8 @@ python3 -m pip install --quiet --disable-pip-version-check --no-deps auv-sim-ben
 # Every mutation of launch-scripts/mutations.sh still applies (a refactor that moves a mutated
 # line fails here, before any build).
 launch-scripts/mutations.sh --check
+# vendor/rustdds is exactly the pristine crates.io release plus vendor/rustdds-patches, in order.
+launch-scripts/rustdds-patches.sh check
 cargo fmt --all -- --check
 cargo clippy --all-targets --workspace --locked -- -D warnings
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked

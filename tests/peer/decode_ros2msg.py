@@ -12,7 +12,7 @@ from mcap_ros2._dynamic import generate_dynamic
 def plain(value):
     if hasattr(value, "__slots__"):
         return {k: plain(getattr(value, k)) for k in value.__slots__}
-    if isinstance(value, (list, tuple)):
+    if isinstance(value, (list, tuple, bytes)):
         return [plain(v) for v in value]
     return value
 

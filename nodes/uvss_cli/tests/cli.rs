@@ -78,6 +78,13 @@ fn paper_writes_csv_png_and_json() {
         );
         assert!(overview.contains(&title), "no panel {title:?}");
     }
+    // The README's figure is this overview as `uvss paper` draws it now.
+    let committed = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/figures/overview_quadratic.svg");
+    assert!(
+        std::fs::read_to_string(committed).unwrap() == overview,
+        "docs/figures/overview_quadratic.svg is not what `uvss paper` draws: copy \
+         out/paper/overview_quadratic.svg there"
+    );
 }
 
 fn bad_params(name: &str, yaml: &str, expect: &str) {
@@ -136,6 +143,22 @@ fn missing_file_and_bad_rate_are_errors_not_panics() {
     let out = uvss().args(["paper", "--rate", "NaN"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--rate"));
+}
+
+/// `--respawn` in lockstep (the simulated vehicle's default mode) is refused before anything
+/// starts, with exit code 2 and the reason.
+#[test]
+fn respawn_in_lockstep_is_refused_at_start() {
+    for mode in [&["--mode", "lockstep"][..], &[]] {
+        let out = uvss()
+            .args(["launch", "--respawn", "--duration", "1"])
+            .args(mode)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains("--respawn with --mode lockstep"), "{err}");
+    }
 }
 
 #[test]

@@ -19,12 +19,16 @@ mod observed;
 mod observer;
 mod plan;
 mod progress;
+mod recording;
 mod run;
+mod suite;
 mod supervision;
 
 use observer::Observer;
 use plan::*;
-use run::{Run, Suite};
+use recording::*;
+use run::Run;
+use suite::Suite;
 
 /// What drives the thrust in a launched suite.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -279,6 +283,14 @@ fn check(opts: &LaunchOptions) -> Result<()> {
             bail!("--remap {r}: expected FROM:=TO");
         }
     }
+    if opts.respawn && opts.run_mode == Some(RunMode::Lockstep) {
+        // A lockstep plant waits for every command of a step; a node started again has missed
+        // the step's inputs and cannot answer it.
+        bail!(
+            "--respawn with --mode lockstep: a lockstep run cannot go on past a death (the plant \
+             waits for the dead node's commands); respawn with --mode realtime"
+        );
+    }
     if opts.duration_s.is_nan() || opts.duration_s <= 0.0 {
         bail!(
             "--duration {}: must be a positive number of seconds",
@@ -286,58 +298,6 @@ fn check(opts: &LaunchOptions) -> Result<()> {
         );
     }
     Ok(())
-}
-
-/// Names as the suite's nodes resolve them: in the run's namespace, with its remaps.
-fn suite_resolver(opts: &LaunchOptions) -> crate::ros::names::Resolver {
-    let remaps = opts
-        .remaps
-        .iter()
-        .filter_map(|r| r.split_once(":="))
-        .map(|(from, to)| (from.to_string(), to.to_string()))
-        .collect();
-    let namespace = opts
-        .namespace
-        .as_deref()
-        .unwrap_or(shell::DEFAULT_NAMESPACE);
-    crate::ros::names::Resolver::new(namespace, "recorder", remaps)
-}
-
-/// The topics the run's recorder records, resolved: those its arguments chose, or by default
-/// those of the nodes the launch starts; `None` when it records every topic it can (`-a`).
-fn recorded_names(opts: &LaunchOptions, external: Option<&ExternalSetup>) -> Option<Vec<String>> {
-    use crate::components::recorder::{topic_choice, TopicChoice};
-    let resolver = suite_resolver(opts);
-    match topic_choice(&opts.record_args) {
-        TopicChoice::All => None,
-        TopicChoice::Default => Some(
-            recorded_by_default(external)
-                .iter()
-                .map(|t| resolver.resolve(&t.name))
-                .collect(),
-        ),
-        TopicChoice::Chosen { names, .. } => {
-            Some(names.iter().map(|n| resolver.resolve(n)).collect())
-        }
-    }
-}
-
-/// [`recorded_names`] and the arguments' pattern as one regular expression, for the nodes'
-/// wait for the recorder; `None` when it records every topic it can.
-fn recorded_pattern(opts: &LaunchOptions, external: Option<&ExternalSetup>) -> Option<String> {
-    use crate::components::recorder::{topic_choice, TopicChoice};
-    let names = recorded_names(opts, external)?;
-    let mut parts: Vec<String> = names
-        .iter()
-        .map(|n| format!("^{}$", regex_lite::escape(n)))
-        .collect();
-    if let TopicChoice::Chosen {
-        pattern: Some(re), ..
-    } = topic_choice(&opts.record_args)
-    {
-        parts.push(format!("(?:{re})"));
-    }
-    Some(parts.join("|"))
 }
 
 /// The directory of the running executable, where cargo puts the node binaries.

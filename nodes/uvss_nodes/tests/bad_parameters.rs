@@ -122,3 +122,47 @@ fn parameter_files_are_validated() {
         "/nonexistent.yaml",
     );
 }
+
+/// DDS Security asked of a build without it (`ROS_SECURITY_ENABLE=true` with a keystore, no
+/// `--features security`) stops the node with an error instead of running in the clear: fail
+/// closed. (A node that ran anyway would never exit: it is killed after 30 s and fails.)
+#[cfg(not(feature = "security"))]
+#[test]
+fn security_asked_of_a_build_without_it_stops_the_node() {
+    use std::io::Read;
+    let keystore = std::env::temp_dir().join(format!("uvss-keystore-off-{}", std::process::id()));
+    std::fs::create_dir_all(&keystore).unwrap();
+    for f in [
+        "identity_ca.cert.pem",
+        "permissions_ca.cert.pem",
+        "cert.pem",
+        "key.pem",
+        "governance.p7s",
+        "permissions.p7s",
+    ] {
+        std::fs::write(keystore.join(f), "").unwrap();
+    }
+    let mut node = Command::new(env!("CARGO_BIN_EXE_velocity_controller"))
+        .args(["--dof", "surge"])
+        .env("ROS_LOCALHOST_ONLY", "1")
+        .env("ROS_SECURITY_ENABLE", "true")
+        .env("ROS_SECURITY_KEYSTORE", &keystore)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(30);
+    let status = loop {
+        if let Some(status) = node.try_wait().unwrap() {
+            break status;
+        }
+        if std::time::Instant::now() > deadline {
+            node.kill().unwrap();
+            panic!("the node ran without the security it was asked for");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    let mut err = String::new();
+    node.stderr.take().unwrap().read_to_string(&mut err).unwrap();
+    assert_eq!(status.code(), Some(2), "{err}");
+    assert!(err.contains("this build has no DDS Security"), "{err}");
+}

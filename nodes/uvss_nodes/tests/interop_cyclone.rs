@@ -3,7 +3,7 @@
 //! decodes odometry, the surge tuning state and the internal `surge/control` from outside the
 //! suite's process, sees the surge step within the paper's bounds, and finds all fourteen nodes
 //! in `ros_discovery_info` (`tests/peer/interop_peer.py`). Composed (one container), realtime at
-//! 1 kHz, light and heavy; split (plant | controllers), lockstep.
+//! 1 kHz, light and heavy, and split (plant | controllers).
 
 #![allow(clippy::unwrap_used)] // test helpers: a failed unwrap is a failed test
 
@@ -14,12 +14,8 @@ use uvss_core::presets::{paper, DragLaw, PaperVehicle};
 use uvss_nodes::host::layout::Layout;
 use uvss_nodes::launch::Thrusters;
 
-fn peer_commands_the_suite(
-    vehicle: PaperVehicle,
-    layout: Layout,
-    mode: RunMode,
-    c_range: [&str; 2],
-) {
+/// The peer against the suite in `layout`, realtime at 1 kHz.
+fn peer_commands_the_suite(vehicle: PaperVehicle, layout: Layout, c_range: [&str; 2]) {
     let suite = std::thread::spawn(move || {
         let set = paper(vehicle, DragLaw::Quadratic);
         let mut opts = common::options(
@@ -30,7 +26,7 @@ fn peer_commands_the_suite(
             Thrusters::Ideal,
         );
         opts.layout = layout;
-        opts.run_mode = Some(mode);
+        opts.run_mode = Some(RunMode::Realtime);
         common::run(&opts)
     });
     let out = common::python_peer(
@@ -54,7 +50,6 @@ fn cyclone_peer_commands_the_composed_suite_light() {
     peer_commands_the_suite(
         PaperVehicle::Light,
         Layout::Composed,
-        RunMode::Realtime,
         ["7", "9.5"],
     );
 }
@@ -64,19 +59,18 @@ fn cyclone_peer_commands_the_composed_suite_heavy() {
     peer_commands_the_suite(
         PaperVehicle::Heavy,
         Layout::Composed,
-        RunMode::Realtime,
         ["4.5", "6.8"],
     );
 }
 
-/// Split runs in lockstep: in realtime its per-step DDS hop between the two processes misses
-/// most steps on this machine (docs/benchmarks.md), and the tuner sees late commands.
+/// Split, in realtime as the composed runs: the peer's commands come by the wall clock, and a
+/// lockstep suite, many times faster than real time, would take them at a sim time that depends
+/// on the machine's speed.
 #[test]
 fn cyclone_peer_commands_the_split_suite() {
     peer_commands_the_suite(
         PaperVehicle::Light,
         Layout::Split,
-        RunMode::Lockstep,
         ["7", "9.5"],
     );
 }

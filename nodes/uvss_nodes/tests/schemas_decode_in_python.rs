@@ -1,18 +1,22 @@
-//! The ros2msg schemas and the CDR the suite writes are what the MCAP ecosystem reads: each
-//! message type, encoded as RustDDS encodes it on the wire (with the 4-byte encapsulation
-//! header a bag stores), decodes with mcap-ros2-support (`tests/peer/decode_ros2msg.py`) from
-//! `uvss_msgs::ros2msg_schema` alone, to the values that were written.
+//! The ros2msg schemas and the CDR the suite writes are what the MCAP ecosystem reads: every type
+//! the suite publishes or records (each type of its topic table, and `/rosout`'s), filled with a
+//! value of its own in every field and encoded as RustDDS encodes it on the wire (with the 4-byte
+//! encapsulation header a bag stores), decodes with mcap-ros2-support
+//! (`tests/peer/decode_ros2msg.py`) from `uvss_msgs::ros2msg_schema` alone, to the values that
+//! were written, field for field.
 
 #![allow(clippy::unwrap_used)] // test helpers: a failed unwrap is a failed test
 
 mod common;
+mod sample;
 
 use rustdds::serialization::to_writer_with_rep_id;
 use rustdds::RepresentationIdentifier;
-use serde::Serialize;
+use serde::{de::DeserializeOwned, Serialize};
 use uvss_msgs::*;
 
-fn decoded_by_python<T: Serialize + RosMessage>(value: &T, test: &str) -> serde_json::Value {
+fn decoded_by_python<T: Serialize + RosMessage>(value: &T) -> serde_json::Value {
+    let test = format!("{}-{}", T::PACKAGE, T::NAME);
     let dir = std::env::temp_dir().join(format!("uvss-schema-{test}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let full = format!("{}/{}", T::PACKAGE, T::NAME);
@@ -34,145 +38,45 @@ fn decoded_by_python<T: Serialize + RosMessage>(value: &T, test: &str) -> serde_
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
-fn header() -> Header {
-    Header {
-        stamp: Time {
-            sec: 12,
-            nanosec: 345,
-        },
-        frame_id: "odom".into(),
-    }
+/// `T` with a value of its own in every field decodes in Python to those values; its
+/// `pkg/msg/Type`.
+fn round_trip<T: Serialize + DeserializeOwned + RosMessage>() -> String {
+    let value: T = sample::value();
+    let written = serde_json::to_value(&value).unwrap();
+    let read = decoded_by_python(&value);
+    assert_eq!(read, written, "{}/{}", T::PACKAGE, T::NAME);
+    format!("{}/msg/{}", T::PACKAGE, T::NAME)
 }
 
 #[test]
-fn every_published_type_decodes_from_its_schema() {
-    let t = TuningState {
-        header: header(),
-        dof: "yaw".into(),
-        setpoint: 0.3,
-        c: 7.5,
-        mu: 0.91,
-        relay: 1,
-        cycles: 40,
-        tuning: true,
-        u: -3.25,
-        thrust: 12.0,
-        ..TuningState::default()
-    };
-    let j = decoded_by_python(&t, "tuning");
-    assert_eq!(
-        (
-            j["dof"].as_str(),
-            j["c"].as_f64(),
-            j["mu"].as_f64(),
-            j["relay"].as_i64(),
-            j["cycles"].as_u64(),
-            j["tuning"].as_bool()
-        ),
-        (
-            Some("yaw"),
-            Some(7.5),
-            Some(0.91),
-            Some(1),
-            Some(40),
-            Some(true)
-        )
-    );
-    assert_eq!(j["header"]["stamp"]["nanosec"].as_u64(), Some(345));
-
-    let s = ThrusterState {
-        header: header(),
-        dof: "surge".into(),
-        voltage: 48.0,
-        parameters: vec![0.1, 0.2, 0.3],
-        adapting: true,
-        ..ThrusterState::default()
-    };
-    let j = decoded_by_python(&s, "thruster");
-    assert_eq!(j["parameters"], serde_json::json!([0.1, 0.2, 0.3]));
-    assert_eq!(j["voltage"].as_f64(), Some(48.0));
-
-    let mut cov = [0.0; 36];
-    cov[35] = 9.0;
-    let o = Odometry {
-        header: header(),
-        child_frame_id: "base_link".into(),
-        pose: PoseWithCovariance {
-            pose: Pose {
-                position: Point {
-                    x: 1.0,
-                    y: -2.0,
-                    z: 0.5,
-                },
-                orientation: Quaternion::default(),
-            },
-            covariance: cov,
-        },
-        twist: TwistWithCovariance {
-            twist: Twist {
-                linear: Vector3 {
-                    x: -1.0,
-                    y: 0.0,
-                    z: 0.0,
-                },
-                angular: Vector3 {
-                    x: 0.0,
-                    y: 0.0,
-                    z: 0.3,
-                },
-            },
-            covariance: [0.0; 36],
-        },
-    };
-    let j = decoded_by_python(&o, "odometry");
-    assert_eq!(j["pose"]["pose"]["position"]["y"].as_f64(), Some(-2.0));
-    assert_eq!(j["pose"]["covariance"][35].as_f64(), Some(9.0));
-    assert_eq!(j["twist"]["twist"]["angular"]["z"].as_f64(), Some(0.3));
-    assert_eq!(j["child_frame_id"].as_str(), Some("base_link"));
-
-    let f = DofFeedback {
-        header: header(),
-        step: 12_000,
-        velocity: -0.5,
-        acceleration: 2.0,
-        thrust: 100.0,
-        rotor_speed: 30.0,
-        velocity_measured: true,
-        acceleration_measured: false,
-        saturated: true,
-    };
-    let j = decoded_by_python(&f, "feedback");
-    assert_eq!(
-        (j["step"].as_u64(), j["rotor_speed"].as_f64()),
-        (Some(12_000), Some(30.0))
-    );
-    assert_eq!(
-        (
-            j["velocity_measured"].as_bool(),
-            j["acceleration_measured"].as_bool(),
-            j["saturated"].as_bool()
-        ),
-        (Some(true), Some(false), Some(true))
-    );
-
-    let tf = TfMessage {
-        transforms: vec![TransformStamped {
-            header: header(),
-            child_frame_id: "base_link".into(),
-            transform: Transform::default(),
-        }],
-    };
-    let j = decoded_by_python(&tf, "tf");
-    assert_eq!(
-        j["transforms"][0]["transform"]["rotation"]["w"].as_f64(),
-        Some(1.0)
-    );
-
-    let c = Clock {
-        clock: Time { sec: 4, nanosec: 2 },
-    };
-    assert_eq!(
-        decoded_by_python(&c, "clock")["clock"]["sec"].as_i64(),
-        Some(4)
-    );
+fn every_published_type_decodes_from_its_schema_field_for_field() {
+    let checked = [
+        round_trip::<Twist>(),
+        round_trip::<PoseStamped>(),
+        round_trip::<TwistStamped>(),
+        round_trip::<Odometry>(),
+        round_trip::<Imu>(),
+        round_trip::<Clock>(),
+        round_trip::<WrenchStamped>(),
+        round_trip::<Float64>(),
+        round_trip::<Float64MultiArray>(),
+        round_trip::<TfMessage>(),
+        round_trip::<Log>(),
+        round_trip::<TuningState>(),
+        round_trip::<ThrusterState>(),
+        round_trip::<ControlSignal>(),
+        round_trip::<ThrusterCommand>(),
+        round_trip::<DofFeedback>(),
+        round_trip::<DiagnosticArray>(),
+    ];
+    let table = uvss_nodes::ros::topics::suite_topics();
+    let rosout = uvss_nodes::ros::topics::rosout();
+    for t in table.iter().chain([&rosout]) {
+        assert!(
+            checked.iter().any(|c| c == t.type_name),
+            "{} ({}) is not checked",
+            t.type_name,
+            t.name
+        );
+    }
 }

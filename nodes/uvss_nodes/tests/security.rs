@@ -65,13 +65,23 @@ fn sniffed(mut child: Child) -> serde_json::Value {
 #[test]
 fn the_suite_runs_encrypted_and_keeps_out_a_participant_without_credentials() {
     let set = paper(PaperVehicle::Light, DragLaw::Quadratic);
-    // Control: without security the capture finds the frame id every message carries.
+    // Control: without security the capture finds the frame id every message carries, and the
+    // peer without credentials reads the odometry and commands the suite.
     let capture = sniff(&["base_link", "surge"]);
-    run(&realtime(&set, "sec-plain", 1.0));
+    let opts = realtime(&set, "sec-plain", 4.0);
+    let suite = std::thread::spawn(move || run(&opts));
+    let peer = python_peer("insecure_peer.py", &["3"]);
+    let report = suite.join().unwrap();
     let plain = sniffed(capture);
     assert!(
         plain["found"]["base_link"].as_u64().unwrap() > 100,
         "{plain}"
+    );
+    let p: serde_json::Value = serde_json::from_slice(&peer.stdout).unwrap();
+    assert!(p["odometry_received"].as_u64().unwrap() > 0, "{p}");
+    assert!(
+        report.tuning[0].iter().any(|s| s.setpoint == 0.5),
+        "the peer's cmd_vel reached the suite"
     );
 
     let dir = std::env::temp_dir().join(format!("uvss-keystore-{}", std::process::id()));

@@ -2,7 +2,6 @@
 //! files, the recorder's start waits, the plan of a respawn, and the child process itself.
 
 use super::*;
-use crate::ros::topics::{topics_of, SuiteNode, SuiteTopic};
 
 /// A running process of the layout.
 pub(super) struct Process {
@@ -172,30 +171,6 @@ pub(super) fn members(
     out
 }
 
-/// What a run's bag holds unless the user selects topics: the topics of the nodes the launch
-/// starts, as `ros2 bag record -a` would see them, and no topic of a node it does not start.
-pub(super) fn recorded_by_default(external: Option<&ExternalSetup>) -> Vec<SuiteTopic> {
-    let controlled = external.map_or([true; 6], |e| e.controlled);
-    let dofs: Vec<&str> = DOF_NAMES
-        .iter()
-        .zip(controlled)
-        .filter_map(|(d, c)| c.then_some(*d))
-        .collect();
-    let mut nodes = vec![SuiteNode::SpatialAttitudeController];
-    for d in &dofs {
-        nodes.push(SuiteNode::VelocityController(d));
-        nodes.push(SuiteNode::ThrusterController(d));
-    }
-    match external {
-        Some(e) => {
-            nodes.push(SuiteNode::VehicleInterface(&dofs));
-            nodes.extend(e.thrusters.as_deref().map(SuiteNode::ThrusterAllocator));
-        }
-        None => nodes.push(SuiteNode::PlantSimulator),
-    }
-    topics_of(&nodes)
-}
-
 pub(super) fn member(kind: &str, name: &str, own: Vec<String>, params: &[String]) -> Member {
     Member {
         kind: kind.into(),
@@ -256,34 +231,6 @@ impl NodeParams {
             thruster,
             spatial,
         }
-    }
-}
-
-/// What holds a publisher's first step until the recorder listens. Only when it records
-/// everything, or with the pattern of what it records: a node cannot tell which of its topics
-/// a selection leaves out (and would wait for ever on those).
-pub(super) struct RecorderWait {
-    pub(super) recording: bool,
-    pub(super) recorded: Option<String>,
-}
-
-impl RecorderWait {
-    pub(super) fn new(opts: &LaunchOptions, external: Option<&ExternalSetup>) -> Self {
-        Self {
-            recording: opts.record.is_some(),
-            recorded: recorded_pattern(opts, external),
-        }
-    }
-
-    /// `own`, a node's own arguments, with the wait added when the run records.
-    pub(super) fn add(&self, mut own: Vec<String>) -> Vec<String> {
-        if self.recording {
-            own.extend(["--wait-recorders".to_string(), "1".to_string()]);
-            if let Some(re) = &self.recorded {
-                own.extend(["--wait-recorders-for".to_string(), re.clone()]);
-            }
-        }
-        own
     }
 }
 
