@@ -1,7 +1,6 @@
 //! The suite's processes as the launcher started them, with what it needs of them at the end.
 
 use super::*;
-use anyhow::Context as _;
 use tokio::time::Instant;
 
 /// The suite's running processes.
