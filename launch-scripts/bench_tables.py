@@ -92,6 +92,8 @@ def soak(path):
     r = load(path)
     p, rec, mem, step = r["plant"], r["recording"], r["memory"], r["steps"][0]
     first, last = mem["second_minute_bytes"], mem["last_minute_bytes"]
+    if first is None or last is None:
+        sys.exit("soak: the run is under two minutes, no memory growth to measure")
     growth = 100 * (last - first) / first
     drift = r["c_drift"][0]
     print("| measure | result | target |")
