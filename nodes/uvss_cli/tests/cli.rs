@@ -79,7 +79,10 @@ fn paper_writes_csv_png_and_json() {
         assert!(overview.contains(&title), "no panel {title:?}");
     }
     // The README's figure is this overview as `uvss paper` draws it now.
-    let committed = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/figures/overview_quadratic.svg");
+    let committed = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../docs/figures/overview_quadratic.svg"
+    );
     assert!(
         std::fs::read_to_string(committed).unwrap() == overview,
         "docs/figures/overview_quadratic.svg is not what `uvss paper` draws: copy \

@@ -162,7 +162,11 @@ fn security_asked_of_a_build_without_it_stops_the_node() {
         std::thread::sleep(std::time::Duration::from_millis(20));
     };
     let mut err = String::new();
-    node.stderr.take().unwrap().read_to_string(&mut err).unwrap();
+    node.stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut err)
+        .unwrap();
     assert_eq!(status.code(), Some(2), "{err}");
     assert!(err.contains("this build has no DDS Security"), "{err}");
 }

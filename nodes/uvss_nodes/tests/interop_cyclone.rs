@@ -47,20 +47,12 @@ fn peer_commands_the_suite(vehicle: PaperVehicle, layout: Layout, c_range: [&str
 
 #[test]
 fn cyclone_peer_commands_the_composed_suite_light() {
-    peer_commands_the_suite(
-        PaperVehicle::Light,
-        Layout::Composed,
-        ["7", "9.5"],
-    );
+    peer_commands_the_suite(PaperVehicle::Light, Layout::Composed, ["7", "9.5"]);
 }
 
 #[test]
 fn cyclone_peer_commands_the_composed_suite_heavy() {
-    peer_commands_the_suite(
-        PaperVehicle::Heavy,
-        Layout::Composed,
-        ["4.5", "6.8"],
-    );
+    peer_commands_the_suite(PaperVehicle::Heavy, Layout::Composed, ["4.5", "6.8"]);
 }
 
 /// Split, in realtime as the composed runs: the peer's commands come by the wall clock, and a
@@ -68,9 +60,5 @@ fn cyclone_peer_commands_the_composed_suite_heavy() {
 /// on the machine's speed.
 #[test]
 fn cyclone_peer_commands_the_split_suite() {
-    peer_commands_the_suite(
-        PaperVehicle::Light,
-        Layout::Split,
-        ["7", "9.5"],
-    );
+    peer_commands_the_suite(PaperVehicle::Light, Layout::Split, ["7", "9.5"]);
 }

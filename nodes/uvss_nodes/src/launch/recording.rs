@@ -46,7 +46,10 @@ pub(super) fn suite_resolver(opts: &LaunchOptions) -> crate::ros::names::Resolve
 
 /// The topics the run's recorder records, resolved: those its arguments chose, or by default
 /// those of the nodes the launch starts; `None` when it records every topic it can (`-a`).
-pub(super) fn recorded_names(opts: &LaunchOptions, external: Option<&ExternalSetup>) -> Option<Vec<String>> {
+pub(super) fn recorded_names(
+    opts: &LaunchOptions,
+    external: Option<&ExternalSetup>,
+) -> Option<Vec<String>> {
     use crate::components::recorder::{topic_choice, TopicChoice};
     let resolver = suite_resolver(opts);
     match topic_choice(&opts.record_args) {
@@ -65,7 +68,10 @@ pub(super) fn recorded_names(opts: &LaunchOptions, external: Option<&ExternalSet
 
 /// [`recorded_names`] and the arguments' pattern as one regular expression, for the nodes'
 /// wait for the recorder; `None` when it records every topic it can.
-pub(super) fn recorded_pattern(opts: &LaunchOptions, external: Option<&ExternalSetup>) -> Option<String> {
+pub(super) fn recorded_pattern(
+    opts: &LaunchOptions,
+    external: Option<&ExternalSetup>,
+) -> Option<String> {
     use crate::components::recorder::{topic_choice, TopicChoice};
     let names = recorded_names(opts, external)?;
     let mut parts: Vec<String> = names

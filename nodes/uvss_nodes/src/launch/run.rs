@@ -15,8 +15,8 @@ use uvss_msgs::{DiagnosticArray, Header, Log, Odometry, Pose, PoseStamped};
 
 use super::observer::Observer;
 use super::progress::Progress;
-use super::supervision::{inject, stop, Supervision};
 use super::suite::Suite;
+use super::supervision::{inject, stop, Supervision};
 use super::{cpu_seconds, respawn_plan, rss_bytes, spawn, Fault, LaunchOptions, LaunchReport};
 use crate::launch::fault_schedule::FaultSchedule;
 use crate::node::shell::{self, Diagnostics};

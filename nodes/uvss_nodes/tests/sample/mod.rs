@@ -46,7 +46,10 @@ struct Elements<'a> {
 
 impl<'de> de::SeqAccess<'de> for Elements<'_> {
     type Error = Error;
-    fn next_element_seed<S: DeserializeSeed<'de>>(&mut self, seed: S) -> Result<Option<S::Value>, Error> {
+    fn next_element_seed<S: DeserializeSeed<'de>>(
+        &mut self,
+        seed: S,
+    ) -> Result<Option<S::Value>, Error> {
         if self.left == 0 {
             return Ok(None);
         }
@@ -63,7 +66,10 @@ struct Fields<'a> {
 
 impl<'de> de::MapAccess<'de> for Fields<'_> {
     type Error = Error;
-    fn next_key_seed<K: DeserializeSeed<'de>>(&mut self, seed: K) -> Result<Option<K::Value>, Error> {
+    fn next_key_seed<K: DeserializeSeed<'de>>(
+        &mut self,
+        seed: K,
+    ) -> Result<Option<K::Value>, Error> {
         match self.names.next() {
             Some(name) => seed.deserialize((*name).into_deserializer()).map(Some),
             None => Ok(None),
