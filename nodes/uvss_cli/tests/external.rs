@@ -360,12 +360,12 @@ fn shoebox_steps_with_noisy_50hz_odometry_and_a_200hz_imu() {
         assert_every_step_answered(&r.truth, dof);
         assert!(f(&r.truth["imu_sent"]) > 900.0, "{dof}: {}", r.truth);
         let truth = &r.truth["steps"][0];
-        assert!(f(&truth["overshoot"]) < 0.03, "{dof}: {truth}");
+        assert!(f(&truth["overshoot"]) < 0.02, "{dof}: {truth}");
         assert!(f(&truth["static_error"]) < 0.01, "{dof}: {truth}");
         let tuned = most_tuned(&r.table, dof);
         let c = f(&tuned["c_final"]);
         assert!(c > 3.0 && c < 20.0, "{dof}: C tuned: {tuned}");
-        assert!(f(&tuned["mu_final"]) > 0.7, "{dof}: μ_final {tuned}");
+        assert!(f(&tuned["mu_final"]) > 0.77, "{dof}: μ_final {tuned}");
     }
 }
 

@@ -202,15 +202,18 @@ struct Window {
     thrust: f64,
     velocity: f64,
     drag: f64,
+    /// The DOF was excited at every message of the window.
+    excited: bool,
 }
 
 impl Window {
     /// Shortest window, s: over a shorter one the velocity's noise swamps its change.
     const LENGTH_S: f64 = 0.1;
 
-    fn restart(&mut self, v: f64) {
+    fn restart(&mut self, v: f64, excited: bool) {
         *self = Self {
             start: Some(v),
+            excited,
             ..Self::default()
         };
     }
@@ -348,8 +351,9 @@ impl Predictor {
 
     /// One identification sample after the measurements of a message: from the corrected
     /// (v, a) and the thrust when an acceleration was measured; otherwise, once a window has
-    /// passed, from the measured velocity `v` against the window's start.
-    pub fn identify(&mut self, acceleration_measured: bool, v: Option<f64>) {
+    /// passed, from the measured velocity `v` against the window's start, if the DOF was
+    /// `excited` (a step under way) while it passed.
+    pub fn identify(&mut self, acceleration_measured: bool, v: Option<f64>, excited: bool) {
         if !(self.params.identify && self.started) {
             return;
         }
@@ -366,20 +370,25 @@ impl Predictor {
         let w = self.window;
         match w.start {
             Some(start) if w.length_s >= Window::LENGTH_S => {
-                // The velocity's noise enters Δv twice, times m.
-                let noise = noise.max(
-                    self.plant.theta[0] * self.params.velocity_noise * std::f64::consts::SQRT_2,
-                );
-                self.plant.update(
-                    [v - start, w.velocity, w.drag, w.length_s],
-                    w.thrust,
-                    forgetting,
-                    noise,
-                );
-                self.window.restart(v);
+                // A window's residual is an impulse: the unexplained force over its length,
+                // and the velocity's noise, which enters Δv twice, times m. Weighted so, a
+                // window of a held setpoint would fit m to how the law answers the noise (its
+                // thrust follows the noise at the window's start): only excited windows count.
+                if excited && self.window.excited {
+                    let noise = (noise * w.length_s).hypot(
+                        self.plant.theta[0] * self.params.velocity_noise * std::f64::consts::SQRT_2,
+                    );
+                    self.plant.update(
+                        [v - start, w.velocity, w.drag, w.length_s],
+                        w.thrust,
+                        forgetting,
+                        noise,
+                    );
+                }
+                self.window.restart(v, excited);
             }
-            Some(_) => {}
-            None => self.window.restart(v),
+            Some(_) => self.window.excited &= excited,
+            None => self.window.restart(v, excited),
         }
     }
 
@@ -426,7 +435,7 @@ mod tests {
                 pred.correct_thrust(truth.thruster_reading().thrust);
                 pred.correct_velocity(truth.velocity());
                 pred.correct_acceleration(truth.acceleration(u, 0.0));
-                pred.identify(true, None);
+                pred.identify(true, None, true);
             } else if t > 1.0 {
                 worst =
                     worst.max((pred.prediction().acceleration - truth.acceleration(u, 0.0)).abs());
@@ -477,13 +486,40 @@ mod tests {
                 pred.correct_thrust(truth.thruster_reading().thrust);
                 pred.correct_velocity(truth.velocity());
                 pred.correct_acceleration(truth.acceleration(u, 0.0));
-                pred.identify(true, None);
+                pred.identify(true, None, true);
             }
             pred.predict(1e-3, u);
             truth.step(u, 0.0, 1e-3, 4);
         }
         let m = pred.identified()[0];
         assert!((m - 1500.0).abs() < 75.0, "identified m {m}");
+    }
+
+    #[test]
+    fn a_held_setpoint_leaves_the_described_plant() {
+        // At rest, a law answers the velocity's noise: windows of Δv against ∫τ would fit m to
+        // that answer (it drove m to its clamp over 1 s on the Shoebox's yaw).
+        let params = PredictorParams {
+            velocity_noise: 0.002,
+            ..PredictorParams::default()
+        };
+        let mut pred = Predictor::new(params).unwrap();
+        let mut truth = plant(700.0, 500.0);
+        let mut rng = crate::rng::Rng::new(7);
+        let mut u = 0.0;
+        for k in 0..5000 {
+            if k % 5 == 0 {
+                let v = truth.velocity() + crate::sim::sensing::gaussian(&mut rng, 0.002);
+                u = -400.0 * v;
+                pred.correct_thrust(truth.thruster_reading().thrust);
+                pred.correct_velocity(v);
+                pred.identify(false, Some(v), false);
+            }
+            pred.predict(1e-3, u);
+            truth.step(u, 0.0, 1e-3, 4);
+        }
+        let m = pred.identified()[0];
+        assert!((m - 700.0).abs() < 1e-9, "identified m {m}");
     }
 
     #[test]
@@ -496,7 +532,7 @@ mod tests {
             if k % 20 == 0 {
                 pred.correct_thrust(truth.thruster_reading().thrust);
                 pred.correct_velocity(truth.velocity());
-                pred.identify(false, Some(truth.velocity()));
+                pred.identify(false, Some(truth.velocity()), true);
             }
             pred.predict(1e-3, u);
             truth.step(u, 0.0, 1e-3, 4);
@@ -504,5 +540,34 @@ mod tests {
         let [m, _, d2, _] = pred.identified();
         assert!((m - 1500.0).abs() < 150.0, "identified m {m}");
         assert!(d2 > 500.0, "identified d₂ {d2}");
+    }
+
+    #[test]
+    fn velocity_windows_find_the_mass_within_a_step() {
+        // A window weighs by its velocity's noise (2 mm/s here) and by the force unexplained
+        // over its length: the first second of a step finds the inertia of a small DOF (a
+        // yaw of 17 kg·m² described as 10), while the step's tuning still needs it.
+        let mut pred = Predictor::new(PredictorParams {
+            inertia: 10.0,
+            quadratic_drag: 4.0,
+            velocity_noise: 0.002,
+            ..PredictorParams::default()
+        })
+        .unwrap();
+        let mut truth = plant(17.0, 4.0);
+        let mut rng = crate::rng::Rng::new(3);
+        for k in 0..1000 {
+            let u = if k < 300 { 0.4 } else { 0.1 };
+            if k % 5 == 0 {
+                let v = truth.velocity() + crate::sim::sensing::gaussian(&mut rng, 0.002);
+                pred.correct_thrust(truth.thruster_reading().thrust);
+                pred.correct_velocity(v);
+                pred.identify(false, Some(v), true);
+            }
+            pred.predict(1e-3, u);
+            truth.step(u, 0.0, 1e-3, 4);
+        }
+        let m = pred.identified()[0];
+        assert!((m - 17.0).abs() < 1.7, "identified m {m}");
     }
 }

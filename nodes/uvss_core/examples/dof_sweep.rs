@@ -1,0 +1,137 @@
+//! One DOF of a vehicle description, stepped from rest over several noise seeds with the
+//! velocity measured at a rate and nothing else (a gyro-only yaw, or odometry alone): the
+//! multirate law as `uvss params derive` sets it up, on a plant that is the description itself.
+//! Prints each seed's C, μ_final, overshoot and static error, and their spread.
+//!
+//!   cargo run --release -p uvss_core --example dof_sweep -- DESCRIPTION.yaml DOF STEP RATE_HZ SIGMA SEEDS
+//!
+//! Variants of the law for `docs/sensing.md`, by environment: `DELTA_S_FACTOR` (Δs times),
+//! `TUNING_GAIN` (γ), `MU_WINDOW_CYCLES`.
+
+use std::process::ExitCode;
+
+use uvss_core::control::thruster::{ThrusterControlMode, ThrusterControlParams};
+use uvss_core::control::VssParams;
+use uvss_core::derive::{parse, thruster_params, velocity_params};
+use uvss_core::plant::{OneDofParams, ThrusterParams};
+use uvss_core::sim::experiment::DofExperiment;
+use uvss_core::sim::metrics::step_metrics;
+use uvss_core::sim::sensing::{LawKind, Sensing};
+
+const DOFS: [&str; 6] = ["surge", "sway", "heave", "roll", "pitch", "yaw"];
+
+fn number(name: &str, text: &str) -> Result<f64, String> {
+    text.parse()
+        .map_err(|e| format!("{name} `{text}` is not a number: {e}"))
+}
+
+fn variant(name: &str) -> Result<Option<f64>, String> {
+    std::env::var(name)
+        .ok()
+        .map(|v| number(name, &v))
+        .transpose()
+}
+
+fn experiment(args: &[String]) -> Result<(DofExperiment, u64), String> {
+    let [path, name, step, rate, sigma, seeds] = args else {
+        return Err("usage: dof_sweep DESCRIPTION.yaml DOF STEP RATE_HZ SIGMA SEEDS".into());
+    };
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))?;
+    let description = parse(path, &text).map_err(|e| e.to_string())?;
+    let i = DOFS
+        .iter()
+        .position(|d| d == name)
+        .ok_or_else(|| format!("DOF `{name}` is not one of {DOFS:?}"))?;
+    let dof = description
+        .dofs
+        .get(name.as_str())
+        .ok_or_else(|| format!("{path} does not describe `{name}`"))?;
+    let sensors = description
+        .sensors
+        .as_ref()
+        .ok_or_else(|| format!("{path} has no `sensors` block"))?;
+    let t_d = description.actuator_time_constant;
+    let mut velocity = VssParams {
+        multirate: None,
+        ..velocity_params(dof, t_d)
+    };
+    velocity.delta_s *= variant("DELTA_S_FACTOR")?.unwrap_or(1.0);
+    velocity.tuning_gain = variant("TUNING_GAIN")?.unwrap_or(velocity.tuning_gain);
+    if let Some(n) = variant("MU_WINDOW_CYCLES")? {
+        velocity.mu_window_cycles = n as u32;
+    }
+    let seeds = number("SEEDS", seeds)? as u64;
+    if seeds == 0 {
+        return Err("SEEDS must be at least 1".into());
+    }
+    let x = DofExperiment {
+        vehicle: OneDofParams {
+            mass: dof.inertia,
+            linear_damping: dof.linear_drag,
+            quadratic_damping: dof.quadratic_drag,
+        },
+        // The first-order thruster the law assumes, K_d = 1 as derive sets it.
+        thruster: ThrusterParams {
+            t_d_s: t_d,
+            k_d: 1.0,
+            ..ThrusterParams::default()
+        },
+        thruster_control: ThrusterControlParams {
+            mode: ThrusterControlMode::PassThrough,
+            ..thruster_params(dof, t_d)
+        },
+        velocity,
+        control_rate_hz: number("RATE_HZ", rate)?,
+        plant_substeps: 4,
+        duration_s: 4.0,
+        setpoint: number("STEP", step)?,
+        use_acceleration: false,
+        disturbance: 0.0,
+        sensing: Sensing {
+            velocity_noise: number("SIGMA", sigma)?,
+            law: LawKind::Multirate,
+            multirate: sensors.multirate(i, dof, t_d),
+            ..Sensing::default()
+        },
+    };
+    x.validate().map_err(|e| e.to_string())?;
+    Ok((x, seeds))
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let (x, seeds) = match experiment(&args) {
+        Ok(x) => x,
+        Err(e) => {
+            eprintln!("dof_sweep: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let (mut mus, mut worst_overshoot) = (Vec::new(), 0.0_f64);
+    for seed in 1..=seeds {
+        let mut run = x.clone();
+        run.sensing.seed = seed;
+        let Some(m) = run.run().ok().and_then(|s| step_metrics(&s, 1.0)) else {
+            eprintln!("dof_sweep: seed {seed} gave no step");
+            return ExitCode::FAILURE;
+        };
+        println!(
+            "seed {seed}: C {:.2}, μ_final {:.3}, overshoot {:.2} %, static error {:.3} %",
+            m.c_final,
+            m.mu_final,
+            100.0 * m.overshoot,
+            100.0 * m.static_error
+        );
+        mus.push(m.mu_final);
+        worst_overshoot = worst_overshoot.max(m.overshoot);
+    }
+    mus.sort_by(f64::total_cmp);
+    println!(
+        "μ_final {:.3}–{:.3}, median {:.3}; overshoot up to {:.2} %",
+        mus[0],
+        mus[mus.len() - 1],
+        mus[mus.len() / 2],
+        100.0 * worst_overshoot
+    );
+    ExitCode::SUCCESS
+}
