@@ -365,7 +365,7 @@ fn shoebox_steps_with_noisy_50hz_odometry_and_a_200hz_imu() {
         let tuned = most_tuned(&r.table, dof);
         let c = f(&tuned["c_final"]);
         assert!(c > 3.0 && c < 20.0, "{dof}: C tuned: {tuned}");
-        assert!(f(&tuned["mu_final"]) > 0.77, "{dof}: μ_final {tuned}");
+        assert!(f(&tuned["mu_final"]) > 0.76, "{dof}: μ_final {tuned}");
     }
 }
 

@@ -116,9 +116,10 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         };
         println!(
-            "seed {seed}: C {:.2}, μ_final {:.3}, overshoot {:.2} %, static error {:.3} %",
+            "seed {seed}: C {:.2}, μ_final {:.3} after {} cycles, overshoot {:.2} %, static error {:.3} %",
             m.c_final,
             m.mu_final,
+            m.cycles,
             100.0 * m.overshoot,
             100.0 * m.static_error
         );

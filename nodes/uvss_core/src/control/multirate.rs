@@ -261,7 +261,7 @@ impl MultirateController {
         }
         if m.velocity.is_some() || m.acceleration.is_some() {
             self.predictor
-                .identify(m.acceleration.is_some(), m.velocity, self.law.in_step());
+                .identify(m.acceleration.is_some(), m.velocity);
         }
     }
 

@@ -202,18 +202,17 @@ struct Window {
     thrust: f64,
     velocity: f64,
     drag: f64,
-    /// The DOF was excited at every message of the window.
-    excited: bool,
 }
 
 impl Window {
     /// Shortest window, s: over a shorter one the velocity's noise swamps its change.
     const LENGTH_S: f64 = 0.1;
+    /// A window counts when its Δv exceeds this many times the noise of a Δv.
+    const EXCITATION: f64 = 4.0;
 
-    fn restart(&mut self, v: f64, excited: bool) {
+    fn restart(&mut self, v: f64) {
         *self = Self {
             start: Some(v),
-            excited,
             ..Self::default()
         };
     }
@@ -351,9 +350,9 @@ impl Predictor {
 
     /// One identification sample after the measurements of a message: from the corrected
     /// (v, a) and the thrust when an acceleration was measured; otherwise, once a window has
-    /// passed, from the measured velocity `v` against the window's start, if the DOF was
-    /// `excited` (a step under way) while it passed.
-    pub fn identify(&mut self, acceleration_measured: bool, v: Option<f64>, excited: bool) {
+    /// passed, from the measured velocity `v` against the window's start, if the velocity
+    /// changed over it by more than its noise could.
+    pub fn identify(&mut self, acceleration_measured: bool, v: Option<f64>) {
         if !(self.params.identify && self.started) {
             return;
         }
@@ -373,8 +372,10 @@ impl Predictor {
                 // A window's residual is an impulse: the unexplained force over its length,
                 // and the velocity's noise, which enters Δv twice, times m. Weighted so, a
                 // window of a held setpoint would fit m to how the law answers the noise (its
-                // thrust follows the noise at the window's start): only excited windows count.
-                if excited && self.window.excited {
+                // thrust follows the noise at the window's start): only a window whose Δv the
+                // noise could not make (4σ) counts.
+                let dv_noise = std::f64::consts::SQRT_2 * self.params.velocity_noise;
+                if (v - start).abs() > Window::EXCITATION * dv_noise {
                     let noise = (noise * w.length_s).hypot(
                         self.plant.theta[0] * self.params.velocity_noise * std::f64::consts::SQRT_2,
                     );
@@ -385,10 +386,10 @@ impl Predictor {
                         noise,
                     );
                 }
-                self.window.restart(v, excited);
+                self.window.restart(v);
             }
-            Some(_) => self.window.excited &= excited,
-            None => self.window.restart(v, excited),
+            Some(_) => {}
+            None => self.window.restart(v),
         }
     }
 
@@ -435,7 +436,7 @@ mod tests {
                 pred.correct_thrust(truth.thruster_reading().thrust);
                 pred.correct_velocity(truth.velocity());
                 pred.correct_acceleration(truth.acceleration(u, 0.0));
-                pred.identify(true, None, true);
+                pred.identify(true, None);
             } else if t > 1.0 {
                 worst =
                     worst.max((pred.prediction().acceleration - truth.acceleration(u, 0.0)).abs());
@@ -486,7 +487,7 @@ mod tests {
                 pred.correct_thrust(truth.thruster_reading().thrust);
                 pred.correct_velocity(truth.velocity());
                 pred.correct_acceleration(truth.acceleration(u, 0.0));
-                pred.identify(true, None, true);
+                pred.identify(true, None);
             }
             pred.predict(1e-3, u);
             truth.step(u, 0.0, 1e-3, 4);
@@ -513,7 +514,7 @@ mod tests {
                 u = -400.0 * v;
                 pred.correct_thrust(truth.thruster_reading().thrust);
                 pred.correct_velocity(v);
-                pred.identify(false, Some(v), false);
+                pred.identify(false, Some(v));
             }
             pred.predict(1e-3, u);
             truth.step(u, 0.0, 1e-3, 4);
@@ -532,7 +533,7 @@ mod tests {
             if k % 20 == 0 {
                 pred.correct_thrust(truth.thruster_reading().thrust);
                 pred.correct_velocity(truth.velocity());
-                pred.identify(false, Some(truth.velocity()), true);
+                pred.identify(false, Some(truth.velocity()));
             }
             pred.predict(1e-3, u);
             truth.step(u, 0.0, 1e-3, 4);
@@ -562,7 +563,7 @@ mod tests {
                 let v = truth.velocity() + crate::sim::sensing::gaussian(&mut rng, 0.002);
                 pred.correct_thrust(truth.thruster_reading().thrust);
                 pred.correct_velocity(v);
-                pred.identify(false, Some(v), true);
+                pred.identify(false, Some(v));
             }
             pred.predict(1e-3, u);
             truth.step(u, 0.0, 1e-3, 4);

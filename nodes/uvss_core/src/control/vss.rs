@@ -349,16 +349,6 @@ impl VssController {
         }
     }
 
-    /// A setpoint step is under way: its error has not yet fallen to the freeze threshold (or
-    /// its sliding was not yet lost).
-    pub fn in_step(&self) -> bool {
-        self.step.initial_error != 0.0
-            && matches!(
-                self.step.phase,
-                TuningPhase::Waiting | TuningPhase::Adapting
-            )
-    }
-
     /// Steps in which the actuator was saturated, since the start.
     pub fn saturated_steps(&self) -> u32 {
         self.saturated_steps
