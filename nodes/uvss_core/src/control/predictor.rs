@@ -496,6 +496,30 @@ mod tests {
         assert!((m - 1500.0).abs() < 75.0, "identified m {m}");
     }
 
+    /// Run `ms` milliseconds, the velocity measured every 5 ms with 2 mm/s of seeded noise and
+    /// nothing else; `law(k, v)` at each measurement gives the u held until the next.
+    fn on_noisy_velocities(
+        pred: &mut Predictor,
+        truth: &mut OneDofPlant,
+        seed: u64,
+        ms: usize,
+        mut law: impl FnMut(usize, f64) -> f64,
+    ) {
+        let mut rng = crate::rng::Rng::new(seed);
+        let mut u = 0.0;
+        for k in 0..ms {
+            if k % 5 == 0 {
+                let v = truth.velocity() + crate::sim::sensing::gaussian(&mut rng, 0.002);
+                u = law(k, v);
+                pred.correct_thrust(truth.thruster_reading().thrust);
+                pred.correct_velocity(v);
+                pred.identify(false, Some(v));
+            }
+            pred.predict(1e-3, u);
+            truth.step(u, 0.0, 1e-3, 4);
+        }
+    }
+
     #[test]
     fn a_held_setpoint_leaves_the_described_plant() {
         // At rest, a law answers the velocity's noise: windows of Δv against ∫τ would fit m to
@@ -505,20 +529,9 @@ mod tests {
             ..PredictorParams::default()
         };
         let mut pred = Predictor::new(params).unwrap();
-        let mut truth = plant(700.0, 500.0);
-        let mut rng = crate::rng::Rng::new(7);
-        let mut u = 0.0;
-        for k in 0..5000 {
-            if k % 5 == 0 {
-                let v = truth.velocity() + crate::sim::sensing::gaussian(&mut rng, 0.002);
-                u = -400.0 * v;
-                pred.correct_thrust(truth.thruster_reading().thrust);
-                pred.correct_velocity(v);
-                pred.identify(false, Some(v));
-            }
-            pred.predict(1e-3, u);
-            truth.step(u, 0.0, 1e-3, 4);
-        }
+        on_noisy_velocities(&mut pred, &mut plant(700.0, 500.0), 7, 5000, |_, v| {
+            -400.0 * v
+        });
         let m = pred.identified()[0];
         assert!((m - 700.0).abs() < 1e-9, "identified m {m}");
     }
@@ -555,19 +568,13 @@ mod tests {
             ..PredictorParams::default()
         })
         .unwrap();
-        let mut truth = plant(17.0, 4.0);
-        let mut rng = crate::rng::Rng::new(3);
-        for k in 0..1000 {
-            let u = if k < 300 { 0.4 } else { 0.1 };
-            if k % 5 == 0 {
-                let v = truth.velocity() + crate::sim::sensing::gaussian(&mut rng, 0.002);
-                pred.correct_thrust(truth.thruster_reading().thrust);
-                pred.correct_velocity(v);
-                pred.identify(false, Some(v));
+        on_noisy_velocities(&mut pred, &mut plant(17.0, 4.0), 3, 1000, |k, _| {
+            if k < 300 {
+                0.4
+            } else {
+                0.1
             }
-            pred.predict(1e-3, u);
-            truth.step(u, 0.0, 1e-3, 4);
-        }
+        });
         let m = pred.identified()[0];
         assert!((m - 17.0).abs() < 1.7, "identified m {m}");
     }
