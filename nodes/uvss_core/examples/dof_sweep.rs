@@ -1,12 +1,14 @@
 //! One DOF of a vehicle description, stepped from rest over several noise seeds with the
-//! velocity measured at a rate and nothing else (a gyro-only yaw, or odometry alone): the
+//! velocity measured at a rate (a gyro-only yaw, or odometry alone, or with an IMU): the
 //! multirate law as `uvss params derive` sets it up, on a plant that is the description itself.
 //! Prints each seed's C, μ_final, overshoot and static error, and their spread.
 //!
 //!   cargo run --release -p uvss_core --example dof_sweep -- DESCRIPTION.yaml DOF STEP RATE_HZ SIGMA SEEDS
 //!
 //! Variants of the law for `docs/sensing.md`, by environment: `DELTA_S_FACTOR` (Δs times),
-//! `TUNING_GAIN` (γ), `MU_WINDOW_CYCLES`.
+//! `TUNING_GAIN` (γ), `MU_WINDOW_CYCLES`, `JERK_FACTOR` and `FORCE_NOISE_FACTOR` (the
+//! predictor's jerk density and identification residual, times). `IMU_RATE` and `IMU_NOISE`
+//! add an accelerometer (its samples are then the control messages).
 
 use std::process::ExitCode;
 
@@ -16,7 +18,7 @@ use uvss_core::derive::{parse, thruster_params, velocity_params};
 use uvss_core::plant::{OneDofParams, ThrusterParams};
 use uvss_core::sim::experiment::DofExperiment;
 use uvss_core::sim::metrics::step_metrics;
-use uvss_core::sim::sensing::{LawKind, Sensing};
+use uvss_core::sim::sensing::{ImuModel, LawKind, Sensing};
 
 const DOFS: [&str; 6] = ["surge", "sway", "heave", "roll", "pitch", "yaw"];
 
@@ -60,6 +62,9 @@ fn experiment(args: &[String]) -> Result<(DofExperiment, u64), String> {
     if let Some(n) = variant("MU_WINDOW_CYCLES")? {
         velocity.mu_window_cycles = n as u32;
     }
+    let mut multirate = sensors.multirate(i, dof, t_d);
+    multirate.predictor.jerk_density *= variant("JERK_FACTOR")?.unwrap_or(1.0);
+    multirate.predictor.force_noise *= variant("FORCE_NOISE_FACTOR")?.unwrap_or(1.0);
     let seeds = number("SEEDS", seeds)? as u64;
     if seeds == 0 {
         return Err("SEEDS must be at least 1".into());
@@ -90,7 +95,11 @@ fn experiment(args: &[String]) -> Result<(DofExperiment, u64), String> {
         sensing: Sensing {
             velocity_noise: number("SIGMA", sigma)?,
             law: LawKind::Multirate,
-            multirate: sensors.multirate(i, dof, t_d),
+            multirate,
+            imu: variant("IMU_RATE")?.map(|rate_hz| ImuModel {
+                rate_hz,
+                acceleration_noise: variant("IMU_NOISE").ok().flatten().unwrap_or(0.0),
+            }),
             ..Sensing::default()
         },
     };
