@@ -42,6 +42,10 @@ notes=target/tmp/test-notes.log
 rm -f "$notes"
 launch-scripts/netns.sh cargo test --workspace --locked -- --test-threads=1
 if [ -s "$notes" ]; then echo "notes of the tests:"; cat "$notes"; fi
+# RustDDS's own unit tests on the vendored copy (patch 0000 keeps the dev-dependencies they use;
+# vendor/rustdds/Cargo.lock pins them). Its sockets stay in the namespace like ours.
+launch-scripts/netns.sh cargo test --manifest-path vendor/rustdds/Cargo.toml --lib --locked \
+  --target-dir target
 # The DDS Security build: its lints and its end-to-end test (nodes/uvss_nodes/tests/security.rs).
 # Last, since it rebuilds the node binaries with the feature.
 cargo clippy -p uvss_nodes --features security --all-targets --locked -- -D warnings

@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
 # vendor/rustdds is the crates.io release rustdds 0.15.1 with uvss's changes (PATCHED.md);
 # vendor/rustdds-patches holds the same changes as a queue of numbered patches over the pristine
-# release: 0000 trims Cargo.toml to the library, 0001..0011 are PATCHED.md's eleven changes in
-# its order. This script keeps the two in step.
+# release: 0000 trims Cargo.toml to the library and its unit tests, 0001..0011 are PATCHED.md's
+# eleven changes in its order. This script keeps the two in step. vendor/rustdds also holds two
+# files of uvss's own: PATCHED.md, and the Cargo.lock its unit tests build with
+# (`cargo test --manifest-path vendor/rustdds/Cargo.toml --lib --locked`, in the test command).
 #
 #   rustdds-patches.sh check      download the pristine crate (sha256 checked), delete what the
 #                                 vendored copy leaves out, apply every patch in order and compare
-#                                 with vendor/rustdds (PATCHED.md aside): exit 0 if equal, else
-#                                 print the difference and exit 1.
+#                                 with vendor/rustdds (PATCHED.md and Cargo.lock aside): exit 0
+#                                 if equal, else print the difference and exit 1.
 #   rustdds-patches.sh apply DIR  the same into DIR (which must not exist or be empty), without
 #                                 comparing: a patched tree to rebase onto a newer release.
 #
@@ -79,8 +81,9 @@ case ${1:-} in
     [[ $# -eq 1 ]] || usage
     mkdir "$tmp/tree"
     build "$tmp/tree"
-    # diff -r exits 1 on any difference, PATCHED.md's included: judge by its output instead.
-    out=$(diff -r "$tmp/tree" "$vendor" | grep -vxF "Only in $vendor: PATCHED.md" || true)
+    # diff -r exits 1 on any difference, uvss's own files included: judge by its output instead.
+    out=$(diff -r "$tmp/tree" "$vendor" \
+      | grep -vxF -e "Only in $vendor: PATCHED.md" -e "Only in $vendor: Cargo.lock" || true)
     if [[ -z "$out" ]]; then
       echo "rustdds-patches: pristine rustdds $version + ${#queue[@]} patches == vendor/rustdds"
     else
