@@ -31,8 +31,9 @@ python3 -m pip install --quiet --disable-pip-version-check --no-deps auv-sim-ben
 # Every mutation of launch-scripts/mutations.sh still applies (a refactor that moves a mutated
 # line fails here, before any build).
 launch-scripts/mutations.sh --check
-# vendor/rustdds is exactly the pristine crates.io release plus vendor/rustdds-patches, in order.
-launch-scripts/rustdds-patches.sh check
+# vendor/rustdds and vendor/ros2-client are exactly their pristine crates.io releases plus
+# vendor/rustdds-patches and vendor/ros2-client-patches, in order.
+launch-scripts/vendor-patches.sh check
 cargo fmt --all -- --check
 cargo clippy --all-targets --workspace --locked -- -D warnings
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked
