@@ -28,14 +28,19 @@ fn yaw_rate_step_converges_without_overshoot() {
             .euler_angles()
             .2
     };
-    let first = yaw(report.odometry.first().unwrap());
-    let at_one_s = report
-        .odometry
-        .iter()
-        .find(|o| o.header.stamp.seconds() >= 1.0)
-        .map(yaw)
-        .unwrap();
-    assert!(at_one_s > first + 0.1, "yaw {first} -> {at_one_s}");
+    // The launcher's report holds the odometry to the run's end (every 10 ms it read).
+    let (first, last) = (
+        report.odometry.first().unwrap(),
+        report.odometry.last().unwrap(),
+    );
+    let end = last.header.stamp.seconds();
+    assert!(end >= 3.98, "the observed odometry ends at {end} s of 4");
+    assert!(
+        yaw(last) > yaw(first) + 0.5,
+        "yaw {} -> {}",
+        yaw(first),
+        yaw(last)
+    );
 }
 
 #[test]

@@ -34,6 +34,10 @@ pub(super) fn keep_newest<T>(v: &mut Vec<T>, cap: usize) {
 /// tuning states.
 pub(super) const TUNING_DRAIN: Duration = Duration::from_secs(3);
 
+/// The observed odometry has run to the end once it is within this much of the plant's last
+/// step (its last few samples need not come), ns.
+pub(super) const ODOMETRY_SLACK_NS: u64 = 10_000_000;
+
 /// The sim time of the plant's last step, from the summary it writes when done, ns.
 pub(super) fn plant_final_ns(stats: &std::path::Path) -> Option<u64> {
     let text = std::fs::read_to_string(stats).ok()?;

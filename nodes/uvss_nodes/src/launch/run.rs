@@ -47,6 +47,7 @@ pub(super) struct Run<'a> {
     drain_until: Option<Instant>,
     last_ns: Option<u64>,
     newest_tuning_ns: [Option<u64>; 6],
+    newest_odometry_ns: Option<u64>,
 }
 
 impl<'a> Run<'a> {
@@ -77,6 +78,7 @@ impl<'a> Run<'a> {
             drain_until: None,
             last_ns: None,
             newest_tuning_ns: [None; 6],
+            newest_odometry_ns: None,
         }
     }
 
@@ -207,6 +209,7 @@ impl<'a> Run<'a> {
     async fn on_odometry(&mut self, m: Odometry, observer: &Observer, suite: &Suite) {
         let t = m.header.stamp.seconds();
         self.sim_s = Some(t);
+        self.newest_odometry_ns = self.newest_odometry_ns.max(Some(m.header.stamp.nanos()));
         if self.external && t >= self.opts.duration_s && !self.plant_done {
             // The vehicle's sim time is the run's: done at its duration.
             self.plant_done = true;
@@ -325,13 +328,20 @@ impl<'a> Run<'a> {
             .get_or_insert_with(|| Instant::now() + TUNING_DRAIN);
         self.last_ns = self.last_ns.or_else(|| plant_final_ns(&suite.stats));
         let newest = &self.newest_tuning_ns;
-        let all_in = self.last_ns.is_some_and(|last| {
+        let tuning_in = self.last_ns.is_some_and(|last| {
             observer
                 .tuning
                 .iter()
                 .all(|(i, _)| newest[*i].is_some_and(|n| n >= last))
         });
-        all_in || Instant::now() >= deadline
+        // The odometry the report keeps runs to the end too: at a lockstep run's speed its
+        // reader can still hold the last seconds when the tuning states are all in.
+        let odometry_in = observer.odometry.is_none()
+            || self.last_ns.is_some_and(|last| {
+                self.newest_odometry_ns
+                    .is_some_and(|n| n + ODOMETRY_SLACK_NS >= last)
+            });
+        (tuning_in && odometry_in) || Instant::now() >= deadline
     }
 
     /// Stop the suite and report: what was observed, the CPU used, what each process
