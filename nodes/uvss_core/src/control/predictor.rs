@@ -376,9 +376,7 @@ impl Predictor {
                 // noise could not make (4σ) counts.
                 let dv_noise = std::f64::consts::SQRT_2 * self.params.velocity_noise;
                 if (v - start).abs() > Window::EXCITATION * dv_noise {
-                    let noise = (noise * w.length_s).hypot(
-                        self.plant.theta[0] * self.params.velocity_noise * std::f64::consts::SQRT_2,
-                    );
+                    let noise = (noise * w.length_s).hypot(self.plant.theta[0] * dv_noise);
                     self.plant.update(
                         [v - start, w.velocity, w.drag, w.length_s],
                         w.thrust,

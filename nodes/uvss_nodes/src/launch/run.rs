@@ -47,7 +47,6 @@ pub(super) struct Run<'a> {
     drain_until: Option<Instant>,
     last_ns: Option<u64>,
     newest_tuning_ns: [Option<u64>; 6],
-    newest_odometry_ns: Option<u64>,
 }
 
 impl<'a> Run<'a> {
@@ -78,7 +77,6 @@ impl<'a> Run<'a> {
             drain_until: None,
             last_ns: None,
             newest_tuning_ns: [None; 6],
-            newest_odometry_ns: None,
         }
     }
 
@@ -209,7 +207,6 @@ impl<'a> Run<'a> {
     async fn on_odometry(&mut self, m: Odometry, observer: &Observer, suite: &Suite) {
         let t = m.header.stamp.seconds();
         self.sim_s = Some(t);
-        self.newest_odometry_ns = self.newest_odometry_ns.max(Some(m.header.stamp.nanos()));
         if self.external && t >= self.opts.duration_s && !self.plant_done {
             // The vehicle's sim time is the run's: done at its duration.
             self.plant_done = true;
@@ -338,8 +335,8 @@ impl<'a> Run<'a> {
         // reader can still hold the last seconds when the tuning states are all in.
         let odometry_in = observer.odometry.is_none()
             || self.last_ns.is_some_and(|last| {
-                self.newest_odometry_ns
-                    .is_some_and(|n| n + ODOMETRY_SLACK_NS >= last)
+                self.sim_s
+                    .is_some_and(|t| t * 1e9 + ODOMETRY_SLACK_NS as f64 >= last as f64)
             });
         (tuning_in && odometry_in) || Instant::now() >= deadline
     }
