@@ -154,6 +154,10 @@ struct LaunchArgs {
     /// simulated vehicle, as the parameter file says for an external one.
     #[arg(long)]
     mode: Option<String>,
+    /// Lockstep: at most this many sim seconds per wall second (1 keeps the wall clock's pace,
+    /// for a bag player or `ros2 topic pub`); default: as fast as the nodes go.
+    #[arg(long)]
+    real_time_factor: Option<f64>,
     /// Sim seconds to run; without it the suite runs until SIGINT/SIGTERM (Ctrl-C).
     #[arg(long)]
     duration: Option<f64>,
@@ -480,6 +484,7 @@ fn demo_cmd(bags: &Path, logs: PathBuf) -> Result<()> {
     launch_and_report(LaunchArgs {
         params: vec![],
         mode: Some("lockstep".into()),
+        real_time_factor: None,
         duration: Some(5.0),
         layout: "composed".into(),
         vehicle: "simulated".into(),
@@ -578,6 +583,7 @@ fn launch_options(args: LaunchArgs) -> Result<(LaunchOptions, Option<PathBuf>)> 
     let LaunchArgs {
         mut params,
         mode,
+        real_time_factor,
         duration,
         layout,
         vehicle,
@@ -611,6 +617,14 @@ fn launch_options(args: LaunchArgs) -> Result<(LaunchOptions, Option<PathBuf>)> 
         Some(other) => bail!("--mode {other}: expected lockstep or realtime"),
         None => None,
     };
+    if let Some(f) = real_time_factor {
+        if !(f.is_finite() && f >= 0.0) {
+            bail!("--real-time-factor {f}: expected a finite number >= 0");
+        }
+        if run_mode == Some(RunMode::Realtime) && f != 0.0 {
+            bail!("--real-time-factor paces a lockstep run; --mode realtime keeps the wall clock");
+        }
+    }
     let thrusters = thrusters.as_deref().map(parse_thrusters).transpose()?;
     let cmd_vel = cmd_vel
         .iter()
@@ -637,7 +651,10 @@ fn launch_options(args: LaunchArgs) -> Result<(LaunchOptions, Option<PathBuf>)> 
         steps,
         thrusters,
         log_dir: Some(logs),
-        extra_params: vec![],
+        extra_params: real_time_factor
+            .map(|f| format!("real_time_factor:={f}"))
+            .into_iter()
+            .collect(),
         namespace,
         goal: None,
         cmd_vel,

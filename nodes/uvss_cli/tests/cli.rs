@@ -164,6 +164,29 @@ fn respawn_in_lockstep_is_refused_at_start() {
     }
 }
 
+/// A real-time factor that is no number of sim seconds per wall second, or one given to a
+/// realtime run, is refused before anything starts.
+#[test]
+fn a_bad_real_time_factor_is_refused_at_start() {
+    for (args, expect) in [
+        (&["--real-time-factor=-1"][..], "--real-time-factor -1"),
+        (&["--real-time-factor", "NaN"], "--real-time-factor NaN"),
+        (
+            &["--real-time-factor", "2", "--mode", "realtime"],
+            "paces a lockstep run",
+        ),
+    ] {
+        let out = uvss()
+            .args(["launch", "--duration", "1"])
+            .args(args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(expect), "{args:?}: {err}");
+    }
+}
+
 #[test]
 fn every_params_file_validates_and_matches_its_preset() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../params");

@@ -17,7 +17,7 @@ use crate::presets::VehicleSet;
 
 /// Parameters every node of the suite has (usually set once in `/**`), read by
 /// [`ParamFile::suite`] and not part of the per-node typed parameters.
-const ROS_NODE_PARAMETERS: [&str; 8] = [
+const ROS_NODE_PARAMETERS: [&str; 9] = [
     "use_sim_time",
     "control_rate_hz",
     "run_mode",
@@ -26,6 +26,7 @@ const ROS_NODE_PARAMETERS: [&str; 8] = [
     "input_timeout_s",
     "thread_priority",
     "odometry_rate_hz",
+    "real_time_factor",
 ];
 
 /// How the plant advances.
@@ -66,6 +67,11 @@ pub struct SuiteParams {
     /// 0: the odometry drives them, at `control_rate_hz`.
     #[serde(skip_serializing_if = "is_zero")]
     pub odometry_rate_hz: f64,
+    /// Lockstep: the most sim seconds per wall second, as a simulator's real-time factor (1
+    /// keeps sim time with the wall clock, so that a player or a person at `ros2 topic pub`
+    /// keeps up); 0: as fast as the commands come.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub real_time_factor: f64,
 }
 
 fn is_zero(x: &f64) -> bool {
@@ -94,6 +100,7 @@ impl Default for SuiteParams {
             input_timeout_s: 0.1,
             thread_priority: 50,
             odometry_rate_hz: 0.0,
+            real_time_factor: 0.0,
         }
     }
 }
@@ -105,6 +112,13 @@ impl SuiteParams {
         c.open("step_timeout_s", self.step_timeout_s, 0.0, 3600.0)?;
         c.open("input_timeout_s", self.input_timeout_s, 0.0, 3600.0)?;
         c.non_negative("odometry_rate_hz", self.odometry_rate_hz)?;
+        c.non_negative("real_time_factor", self.real_time_factor)?;
+        if self.run_mode == RunMode::Realtime && self.real_time_factor != 0.0 {
+            return Err(ParamError::Invalid {
+                name: c.name("real_time_factor"),
+                reason: "paces a lockstep run; a realtime run keeps the wall clock".into(),
+            });
+        }
         if self.thread_priority > 99 {
             return Err(ParamError::OutOfRange {
                 name: c.name("thread_priority"),
@@ -574,6 +588,19 @@ mod tests {
         assert!(e.contains("vehicel.mass"), "{e}");
         let e = bad("plant_simulator: [1, 2");
         assert!(e.contains("not valid YAML"), "{e}");
+        let bad_suite = |yaml: &str| {
+            ParamFile::parse("test.yaml", yaml)
+                .and_then(|f| f.suite("plant_simulator"))
+                .unwrap_err()
+                .to_string()
+        };
+        let e = bad_suite("plant_simulator:\n  ros__parameters:\n    real_time_factor: -1.0\n");
+        assert!(e.contains("plant_simulator.real_time_factor"), "{e}");
+        let e = bad_suite("plant_simulator:\n  ros__parameters:\n    run_mode: realtime\n    real_time_factor: 2.0\n");
+        assert!(
+            e.contains("plant_simulator.real_time_factor") && e.contains("lockstep"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -445,10 +445,10 @@ fn a_replayed_cmd_vel_sequence_reproduces_a_lockstep_run() {
         .join("bag");
     second.record = Some(bag_b.clone());
     second.record_args = vec!["/uuv/surge/tuning_state".into()];
-    // The player keeps wall-clock time; a composed lockstep suite runs many times faster than
-    // that and would have run its 3 s before the recorded commands came. One process per node
-    // runs slower than real time, so the played step lands early in the run.
-    second.layout = uvss_nodes::host::layout::Layout::Isolated;
+    // The player keeps wall-clock time; a lockstep suite free to run as fast as it can would
+    // have run its 3 s before the recorded commands came, on a machine fast enough. Held to
+    // the wall clock, its sim time keeps the player's pace.
+    second.extra_params.push("real_time_factor:=1.0".into());
     let play_opts = PlayOptions {
         rate: 1.0,
         topics: vec!["/uuv/cmd_vel".into()],
@@ -462,7 +462,15 @@ fn a_replayed_cmd_vel_sequence_reproduces_a_lockstep_run() {
             play(&bag_a, &play_opts)
         )
     });
-    launched.unwrap();
+    let stats = launched.unwrap().plant_stats.unwrap_or_default();
+    let factor: f64 = serde_json::from_str::<serde_json::Value>(&stats)
+        .ok()
+        .and_then(|s| s["real_time_factor"].as_f64())
+        .unwrap_or(f64::NAN);
+    assert!(
+        factor <= 1.0,
+        "held to the wall clock, ran at {factor}× ({stats})"
+    );
     assert_eq!(played.unwrap().messages, 3);
 
     // The step starts at a different control step; from there the C and μ series agree.

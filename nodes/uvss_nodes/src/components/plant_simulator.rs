@@ -265,6 +265,18 @@ impl Run {
     }
 }
 
+/// Under a real-time factor, when step `k` may be sent: not before `k`·`dt`/factor of wall
+/// time after step 0 (`from`). `None` without one (0: as fast as the commands come).
+fn wall_clock_due(
+    from: tokio::time::Instant,
+    k: u64,
+    dt: f64,
+    real_time_factor: f64,
+) -> Option<tokio::time::Instant> {
+    (real_time_factor > 0.0)
+        .then(|| from + Duration::from_secs_f64(k as f64 * dt / real_time_factor))
+}
+
 /// Run the node with its command line `args` (program name left out) until shut down.
 pub async fn run(args: Vec<String>) -> Result<()> {
     let (mut shell, own) = Shell::start("plant_simulator", args)?;
@@ -318,6 +330,7 @@ pub async fn run(args: Vec<String>) -> Result<()> {
     let started = Instant::now();
     let period = Duration::from_secs_f64(dt);
     publish_step(&outputs, &plant, &run.applied, run.k, rate).await;
+    let paced_from = tokio::time::Instant::now();
     // Lockstep: the deadline of a step's commands. Realtime: paced by the wall clock.
     // One timer each, reset once a step: a timer made anew for every message was a visible
     // share of a lockstep step.
@@ -370,6 +383,12 @@ pub async fn run(args: Vec<String>) -> Result<()> {
                 crate::node::pacer::Pacer::start(period, suite.thread_priority)
                     .map_err(|e| anyhow!("cannot start the realtime pacer: {e}"))?,
             );
+        }
+        if let Some(due) = wall_clock_due(paced_from, run.k, dt, suite.real_time_factor) {
+            tokio::select! {
+                _ = shutdown.as_mut() => break,
+                _ = tokio::time::sleep_until(due) => {}
+            }
         }
         run.step = StepCommands::new(Instant::now());
         publish_step(&outputs, &plant, &run.applied, run.k, rate).await;
