@@ -561,9 +561,13 @@ mod tests {
     #[test]
     fn errors_name_the_parameter() {
         let set = by_name("paper_light").unwrap();
+        // The vehicle, then the suite-wide parameters as the plant sees them.
         let bad = |yaml: &str| {
             ParamFile::parse("test.yaml", yaml)
-                .and_then(|f| f.vehicle_set(&set))
+                .and_then(|f| {
+                    f.vehicle_set(&set)?;
+                    f.suite("plant_simulator")
+                })
                 .unwrap_err()
                 .to_string()
         };
@@ -588,15 +592,9 @@ mod tests {
         assert!(e.contains("vehicel.mass"), "{e}");
         let e = bad("plant_simulator: [1, 2");
         assert!(e.contains("not valid YAML"), "{e}");
-        let bad_suite = |yaml: &str| {
-            ParamFile::parse("test.yaml", yaml)
-                .and_then(|f| f.suite("plant_simulator"))
-                .unwrap_err()
-                .to_string()
-        };
-        let e = bad_suite("plant_simulator:\n  ros__parameters:\n    real_time_factor: -1.0\n");
+        let e = bad("plant_simulator:\n  ros__parameters:\n    real_time_factor: -1.0\n");
         assert!(e.contains("plant_simulator.real_time_factor"), "{e}");
-        let e = bad_suite("plant_simulator:\n  ros__parameters:\n    run_mode: realtime\n    real_time_factor: 2.0\n");
+        let e = bad("plant_simulator:\n  ros__parameters:\n    run_mode: realtime\n    real_time_factor: 2.0\n");
         assert!(
             e.contains("plant_simulator.real_time_factor") && e.contains("lockstep"),
             "{e}"
