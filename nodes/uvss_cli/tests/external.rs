@@ -468,7 +468,9 @@ fn bad_imu_messages_are_refused_and_a_silent_imu_falls_back_to_odometry() {
 /// BlueROV2 Heavy through the allocator: a combined surge and yaw-rate step large enough to
 /// saturate the thrusters. The velocity controllers hear of it (`thrusters/allocation_scale`,
 /// the thruster controllers' clamp) and learn C only from unsaturated cycles. Every thrust within −40 / +60 N, the delivered wrench in the
-/// commanded direction within 1° when scaled, and every per-thruster topic decoded. Split: the
+/// commanded direction within 0.01° when scaled (scaling keeps it to rounding, 1.5e-6° seen;
+/// clipping each thruster to its limits instead bent it 0.48°), and every per-thruster topic
+/// decoded. Split: the
 /// interface and the allocator in one process, the controllers in another; the odometry on
 /// `/model/bluerov2/odometry`, the suite's `odometry` remapped to it.
 #[test]
@@ -491,7 +493,7 @@ fn bluerov2_through_the_allocator_keeps_limits_and_direction() {
         "{t}"
     );
     assert!(f(&t["saturated_steps"]) > 20.0, "the step saturates: {t}");
-    assert!(f(&t["worst_direction_error_deg"]) < 1.0, "{t}");
+    assert!(f(&t["worst_direction_error_deg"]) < 0.01, "{t}");
     // One thrust vector for each of the 4001 odometry steps, none late.
     let vectors = t["thrust_vectors"].as_u64().unwrap();
     assert_eq!(vectors, 4001, "{t}");
