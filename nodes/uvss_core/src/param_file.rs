@@ -571,34 +571,21 @@ mod tests {
                 .unwrap_err()
                 .to_string()
         };
-        let e = bad("plant_simulator:\n  ros__parameters:\n    vehicle.mass: -3.0\n");
-        assert!(
-            e.contains("plant_simulator.vehicle.mass") && e.contains("-3"),
-            "{e}"
-        );
-        let e = bad("plant_simulator:\n  ros__parameters: {}\nvelocity_controller_surge:\n  ros__parameters:\n    mu_max: 1.2\n");
-        assert!(e.contains("velocity_controller_surge.mu_max"), "{e}");
-        let e = bad("plant_simulator:\n  ros__parameters: {}\nvelocity_controller_yaw:\n  ros__parameters:\n    k_u1: .nan\n");
-        assert!(
-            e.contains("velocity_controller_yaw.k_u1") && e.contains("NaN"),
-            "{e}"
-        );
-        let e = bad("plant_simulator:\n  ros__parameters: {}\nvelocity_controller_surge:\n  ros__parameters:\n    mu_maxx: 0.9\n");
-        assert!(
-            e.contains("velocity_controller_surge") && e.contains("mu_maxx"),
-            "{e}"
-        );
-        let e = bad("plant_simulator:\n  ros__parameters:\n    vehicel.mass: 3.0\n");
-        assert!(e.contains("vehicel.mass"), "{e}");
-        let e = bad("plant_simulator: [1, 2");
-        assert!(e.contains("not valid YAML"), "{e}");
-        let e = bad("plant_simulator:\n  ros__parameters:\n    real_time_factor: -1.0\n");
-        assert!(e.contains("plant_simulator.real_time_factor"), "{e}");
-        let e = bad("plant_simulator:\n  ros__parameters:\n    run_mode: realtime\n    real_time_factor: 2.0\n");
-        assert!(
-            e.contains("plant_simulator.real_time_factor") && e.contains("lockstep"),
-            "{e}"
-        );
+        // Each file, and what its error must name.
+        let cases: [(&str, &[&str]); 8] = [
+            ("plant_simulator:\n  ros__parameters:\n    vehicle.mass: -3.0\n", &["plant_simulator.vehicle.mass", "-3"]),
+            ("plant_simulator:\n  ros__parameters: {}\nvelocity_controller_surge:\n  ros__parameters:\n    mu_max: 1.2\n", &["velocity_controller_surge.mu_max"]),
+            ("plant_simulator:\n  ros__parameters: {}\nvelocity_controller_yaw:\n  ros__parameters:\n    k_u1: .nan\n", &["velocity_controller_yaw.k_u1", "NaN"]),
+            ("plant_simulator:\n  ros__parameters: {}\nvelocity_controller_surge:\n  ros__parameters:\n    mu_maxx: 0.9\n", &["velocity_controller_surge", "mu_maxx"]),
+            ("plant_simulator:\n  ros__parameters:\n    vehicel.mass: 3.0\n", &["vehicel.mass"]),
+            ("plant_simulator: [1, 2", &["not valid YAML"]),
+            ("plant_simulator:\n  ros__parameters:\n    real_time_factor: -1.0\n", &["plant_simulator.real_time_factor"]),
+            ("plant_simulator:\n  ros__parameters:\n    run_mode: realtime\n    real_time_factor: 2.0\n", &["plant_simulator.real_time_factor", "lockstep"]),
+        ];
+        for (yaml, names) in cases {
+            let e = bad(yaml);
+            assert!(names.iter().all(|n| e.contains(n)), "{yaml}: {e}");
+        }
     }
 
     #[test]
