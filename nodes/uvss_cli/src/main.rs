@@ -618,12 +618,14 @@ fn launch_options(args: LaunchArgs) -> Result<(LaunchOptions, Option<PathBuf>)> 
         None => None,
     };
     if let Some(f) = real_time_factor {
-        if !(f.is_finite() && f >= 0.0) {
-            bail!("--real-time-factor {f}: expected a finite number >= 0");
+        // The nodes' own rule, checked before anything starts.
+        SuiteParams {
+            run_mode: run_mode.unwrap_or(RunMode::Lockstep),
+            real_time_factor: f,
+            ..SuiteParams::default()
         }
-        if run_mode == Some(RunMode::Realtime) && f != 0.0 {
-            bail!("--real-time-factor paces a lockstep run; --mode realtime keeps the wall clock");
-        }
+        .validate("")
+        .map_err(|e| anyhow::anyhow!("--real-time-factor {f}: {e}"))?;
     }
     let thrusters = thrusters.as_deref().map(parse_thrusters).transpose()?;
     let cmd_vel = cmd_vel
