@@ -1,6 +1,5 @@
-//! RustDDS's eleventh patch (`vendor/rustdds/src/coalesce.rs`): the RTPS messages of one
-//! participant bound for one address, gathered into one datagram. The vendored crate's own unit
-//! tests do not build (upstream's dev-dependencies are left out), so they live here.
+//! RustDDS's tenth patch (`vendor/rustdds/src/coalesce.rs`): the RTPS messages of one
+//! participant bound for one address, gathered into one datagram.
 
 #![allow(clippy::unwrap_used)] // test helpers: a failed unwrap is a failed test
 

@@ -1,115 +1,153 @@
-//! A service's reply reaches its client even when the server answered before it had matched
-//! the client's reply reader (RustDDS's eighth patch, `vendor/rustdds/PATCHED.md`). A client
-//! sends its request once its own side has matched the server; the server's discovery of the
-//! client's reader can come later, and a volatile writer sends a newly matched reader nothing
-//! written before the match: the reply was lost and the call timed out (a parameter service
-//! call of a composed velocity controller, once in a CI run). Here the order is forced: the
-//! reply is written before the client's reader exists.
+//! A parameter service's reply reaches its client even when the client's reply reader did not
+//! exist when the server took the request (`node::shell::reply_gate`). A client sends its
+//! request once its own side has matched the server; the server's discovery of the client's
+//! reader can come later, and a volatile writer sends a newly matched reader nothing written
+//! before the match: without the gate the reply is lost and the call times out (a parameter
+//! call of a composed velocity controller, once in a CI run).
+//!
+//! The order is forced: the server is a uvss shell in this process; the client, a participant
+//! of its own, sends `set_parameters` with no reply reader, waits for the change on
+//! `/parameter_events` (written after the parameter is set and before the reply), and only then
+//! creates its reply reader.
 
 #![allow(clippy::unwrap_used)] // test helpers: a failed unwrap is a failed test
 
 mod common;
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
+use futures::StreamExt;
+use ros2_client::parameters::raw::ParameterEvent;
+use ros2_client::rcl_interfaces::{SetParametersRequest, SetParametersResponse};
+use ros2_client::{Parameter, ParameterValue};
 use rustdds::no_key::{DataReader, DataWriter};
 use rustdds::{
-    CDRDeserializerAdapter, CDRSerializerAdapter, DataWriterStatus, DomainParticipant, QosPolicies,
-    RTPSEntity, ReadCondition, SampleIdentity, SequenceNumber, StatusEvented, TopicKind,
-    WriteOptionsBuilder, GUID,
+    CDRDeserializerAdapter, CDRSerializerAdapter, DataReaderStatus, DataWriterStatus,
+    DomainParticipant, RTPSEntity, SampleIdentity, SequenceNumber, StatusEvented, TopicKind,
+    WriteOptionsBuilder,
 };
+use uvss_nodes::node::shell::Shell;
 
-fn participant() -> DomainParticipant {
-    common::loopback_participant()
+/// The served node's parameters.
+#[derive(Clone, serde::Serialize, serde::Deserialize)]
+struct Gain {
+    gain: f64,
 }
 
-fn qos() -> QosPolicies {
-    common::reliable_volatile_qos(10)
+const WAIT: Duration = Duration::from_secs(30);
+
+fn topic(p: &DomainParticipant, name: &str, type_name: &str) -> rustdds::Topic {
+    p.create_topic(
+        name.to_string(),
+        type_name.to_string(),
+        &common::reliable_volatile_qos(10),
+        TopicKind::NoKey,
+    )
+    .unwrap()
 }
 
-fn write(writer: &DataWriter<u32, CDRSerializerAdapter<u32>>, value: u32, to: Option<GUID>) {
-    let options = WriteOptionsBuilder::new()
-        .related_sample_identity_opt(to.map(|writer_guid| SampleIdentity {
-            writer_guid,
-            sequence_number: SequenceNumber::from(1),
-        }))
-        .build();
-    writer.write_with_options(value, options).unwrap();
+fn reader<T: serde::de::DeserializeOwned + 'static>(
+    p: &DomainParticipant,
+    name: &str,
+    type_name: &str,
+) -> DataReader<T, CDRDeserializerAdapter<T>> {
+    p.create_subscriber(&common::reliable_volatile_qos(10))
+        .unwrap()
+        .create_datareader_no_key(&topic(p, name, type_name), None)
+        .unwrap()
+}
+
+async fn matched_writer<T: 'static>(reader: &DataReader<T, CDRDeserializerAdapter<T>>) {
+    let mut events = reader.as_async_status_stream();
+    while !matches!(
+        events.next().await,
+        Some(DataReaderStatus::SubscriptionMatched { .. })
+    ) {}
 }
 
 #[test]
-fn a_reply_written_before_the_client_reader_matched_reaches_it() {
-    let server = participant();
-    let client = participant();
-    let reply_topic = |p: &DomainParticipant| {
-        p.create_topic(
-            "rr/reply_test/reply".to_string(),
-            "u32".to_string(),
-            &qos(),
-            TopicKind::NoKey,
-        )
-        .unwrap()
-    };
-    let replies: DataWriter<u32, CDRSerializerAdapter<u32>> = server
-        .create_publisher(&qos())
-        .unwrap()
-        .create_datawriter_no_key(&reply_topic(&server), None)
+fn a_reply_to_a_client_whose_reader_came_late_reaches_it() {
+    std::env::set_var("ROS_LOCALHOST_ONLY", "1");
+    let rt = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
         .unwrap();
-    // The client's request writer: the identity a reply names.
-    let request_topic = client
-        .create_topic(
-            "rq/reply_test/request".to_string(),
-            "u32".to_string(),
-            &qos(),
-            TopicKind::NoKey,
-        )
-        .unwrap();
-    let requests: DataWriter<u32, CDRSerializerAdapter<u32>> = client
-        .create_publisher(&qos())
-        .unwrap()
-        .create_datawriter_no_key(&request_topic, None)
-        .unwrap();
-    // A writer of a participant that is not there.
-    let mut other = requests.guid().to_bytes();
-    other[0] ^= 0xff;
-    let someone_else = GUID::from_bytes(other);
+    rt.block_on(async {
+        let args = ["--ros-args", "-r", "__ns:=/reply_test"].map(String::from);
+        let (mut shell, _, _live) =
+            Shell::start_with_params("server", args.to_vec(), &Gain { gain: 1.0 }, |_, _| Ok(()))
+                .unwrap();
+        shell.spawn_spinner().unwrap();
 
-    // Before the client's reply reader exists: a plain sample, the reply, a reply to another.
-    write(&replies, 1, None);
-    write(&replies, 2, Some(requests.guid()));
-    write(&replies, 3, Some(someone_else));
-
-    let mut reader: DataReader<u32, CDRDeserializerAdapter<u32>> = client
-        .create_subscriber(&qos())
-        .unwrap()
-        .create_datareader_no_key(&reply_topic(&client), None)
-        .unwrap();
-    let deadline = Instant::now() + Duration::from_secs(30);
-    while !matches!(
-        replies.try_recv_status(),
-        Some(DataWriterStatus::PublicationMatched { .. })
-    ) {
-        assert!(
-            Instant::now() < deadline,
-            "the client's reader never matched"
+        let client = common::loopback_participant();
+        let events = reader::<ParameterEvent>(
+            &client,
+            "rt/parameter_events",
+            "rcl_interfaces::msg::dds_::ParameterEvent_",
         );
-        std::thread::sleep(Duration::from_millis(10));
-    }
-    // After the match: delivered as always.
-    write(&replies, 4, None);
+        let requests: DataWriter<SetParametersRequest, CDRSerializerAdapter<_>> = client
+            .create_publisher(&common::reliable_volatile_qos(10))
+            .unwrap()
+            .create_datawriter_no_key(
+                &topic(
+                    &client,
+                    "rq/reply_test/server/set_parametersRequest",
+                    "rcl_interfaces::srv::dds_::SetParameters_Request_",
+                ),
+                None,
+            )
+            .unwrap();
+        tokio::time::timeout(WAIT, async {
+            matched_writer(&events).await;
+            let mut status = requests.as_async_status_stream();
+            while !matches!(
+                status.next().await,
+                Some(DataWriterStatus::PublicationMatched { .. })
+            ) {}
+        })
+        .await
+        .expect("the client never matched the server");
 
-    let mut got = Vec::new();
-    while got.len() < 2 {
-        assert!(Instant::now() < deadline, "received only {got:?}");
-        got.extend(
-            reader
-                .take(10, ReadCondition::any())
-                .unwrap()
-                .into_iter()
-                .map(|s| s.into_value()),
+        let request = SetParametersRequest {
+            parameter: vec![Parameter {
+                name: "gain".into(),
+                value: ParameterValue::Double(2.0),
+            }
+            .into()],
+        };
+        let identity = SampleIdentity {
+            writer_guid: requests.guid(),
+            sequence_number: SequenceNumber::from(1),
+        };
+        requests
+            .write_with_options(
+                request,
+                WriteOptionsBuilder::new()
+                    .related_sample_identity(identity)
+                    .build(),
+            )
+            .unwrap();
+        let mut changes = events.async_sample_stream();
+        let event = tokio::time::timeout(WAIT, changes.next())
+            .await
+            .expect("the server never set the parameter")
+            .unwrap()
+            .unwrap()
+            .into_value();
+        assert_eq!(event.changed_parameters[0].name, "gain");
+
+        // The server has set the parameter and is at its reply: only now the reply reader.
+        let replies = reader::<SetParametersResponse>(
+            &client,
+            "rr/reply_test/server/set_parametersReply",
+            "rcl_interfaces::srv::dds_::SetParameters_Response_",
         );
-        std::thread::sleep(Duration::from_millis(10));
-    }
-    // The reply, kept for its client; the others written before the match were not for it.
-    assert_eq!(got, vec![2, 4]);
+        let reply = tokio::time::timeout(WAIT, replies.async_sample_stream().next())
+            .await
+            .expect("the reply never reached the client")
+            .unwrap()
+            .unwrap()
+            .into_value();
+        assert!(reply.results[0].successful, "{:?}", reply.results[0]);
+    });
 }

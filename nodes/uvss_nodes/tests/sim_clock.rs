@@ -1,7 +1,7 @@
 //! A ros2-client node under `use_sim_time` takes its time from a simulator's
-//! `rosgraph_msgs/Clock` on `/clock`, written by Cyclone DDS (ros2-client's patch,
+//! `rosgraph_msgs/Clock` on `/clock`, written by Cyclone DDS (ros2-client's first patch,
 //! `vendor/ros2-client/PATCHED.md`). Unpatched, its spinner read `/clock` as
-//! `builtin_interfaces/Time`, which a DDS that matches type names (RustDDS's ninth patch, Cyclone
+//! `builtin_interfaces/Time`, which a DDS that matches type names (RustDDS's eighth patch, Cyclone
 //! DDS, Fast DDS) never matches with the simulator's writer: the node's time stayed at zero. A
 //! node without `use_sim_time` does not read `/clock` at all.
 

@@ -133,7 +133,7 @@ fn split_across_two_hosts_meets_the_paper_bounds_in_realtime() {
         assert!((r.mu_final - 0.9).abs() <= 0.05, "μ final {}", r.mu_final);
         assert!((7.0..=9.5).contains(&r.c_frozen), "C {}", r.c_frozen);
         // A step's nine samples (six feedbacks, clock, odometry, tf) leave the plant's host
-        // together: one datagram per destination (RustDDS's eleventh patch), not one per sample.
+        // together: one datagram per destination (RustDDS's tenth patch), not one per sample.
         let per_step = plant["udp_datagrams_sent"].as_f64().unwrap() / steps;
         eprintln!("the plant's host sent {per_step:.2} UDP datagrams a step");
         assert!(

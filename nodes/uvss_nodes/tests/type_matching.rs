@@ -1,5 +1,5 @@
 //! A reader matches a writer only when both the topic name and the type name agree (RustDDS's
-//! ninth patch, `vendor/rustdds/PATCHED.md`). Matched by name alone, every ros2-client node's
+//! eighth patch, `vendor/rustdds/PATCHED.md`). Matched by name alone, every ros2-client node's
 //! spinner, which reads `/clock` as `builtin_interfaces/Time`, took a simulator's
 //! `rosgraph_msgs/Clock` at the control rate.
 

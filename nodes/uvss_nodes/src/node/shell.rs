@@ -2,7 +2,8 @@
 //! files (here, with the node itself), QoS profiles (`qos`), the DDS participant and its domain,
 //! loopback restriction and security (`participant`), parameters that change at run time
 //! (`params`), publishers and subscriptions with their counting (`pubsub`), `/diagnostics`
-//! (`diagnostics`) and logging to the console and `/rosout` (`log`).
+//! (`diagnostics`), logging to the console and `/rosout` (`log`), and when a parameter service's
+//! reply may be written (`reply_gate`).
 
 mod diagnostics;
 mod log;
@@ -10,6 +11,7 @@ mod params;
 mod participant;
 mod pubsub;
 mod qos;
+pub mod reply_gate;
 
 pub use diagnostics::{Diagnostics, DIAGNOSTICS_PERIOD};
 pub use params::LiveParams;
@@ -222,7 +224,9 @@ impl Shell {
         let resolver = Resolver::new(&namespace, &name, ros.remaps.clone());
         let node_name = NodeName::new(resolver.namespace(), &name)
             .map_err(|e| anyhow!("node name `{namespace}/{name}`: {e:?}"))?;
-        let node_options = options(&params, &name)?.enable_rosout(true);
+        let node_options = options(&params, &name)?
+            .enable_rosout(true)
+            .parameter_reply_gate(Arc::new(reply_gate::until_client_listens));
         // Before the participant exists: its DDS threads, started from this thread, inherit the
         // realtime priority. A process's samples to and from other processes go through them:
         // at normal priority the split layout missed 79.6 % of its steps, 0.6 % with them at it.
