@@ -8,7 +8,9 @@
 //! The order is forced: the server is a uvss shell in this process; the client, a participant
 //! of its own, sends `set_parameters` with no reply reader, waits for the change on
 //! `/parameter_events` (written after the parameter is set and before the reply), and only then
-//! creates its reply reader.
+//! creates its reply reader. The reply must come because the reader matched, not because the
+//! gate gave up waiting (it writes the reply anyway after a second); and a second request, with
+//! the reader there, is answered the same way.
 
 #![allow(clippy::unwrap_used)] // test helpers: a failed unwrap is a failed test
 
@@ -26,7 +28,7 @@ use rustdds::{
     DomainParticipant, RTPSEntity, SampleIdentity, SequenceNumber, StatusEvented, TopicKind,
     WriteOptionsBuilder,
 };
-use uvss_nodes::node::shell::Shell;
+use uvss_nodes::node::shell::{reply_gate, Shell};
 
 /// The served node's parameters.
 #[derive(Clone, serde::Serialize, serde::Deserialize)]
@@ -108,25 +110,28 @@ fn a_reply_to_a_client_whose_reader_came_late_reaches_it() {
         .await
         .expect("the client never matched the server");
 
-        let request = SetParametersRequest {
-            parameter: vec![Parameter {
-                name: "gain".into(),
-                value: ParameterValue::Double(2.0),
-            }
-            .into()],
+        let send = |n: i64| {
+            let request = SetParametersRequest {
+                parameter: vec![Parameter {
+                    name: "gain".into(),
+                    value: ParameterValue::Double(n as f64 + 1.0),
+                }
+                .into()],
+            };
+            let identity = SampleIdentity {
+                writer_guid: requests.guid(),
+                sequence_number: SequenceNumber::from(n),
+            };
+            requests
+                .write_with_options(
+                    request,
+                    WriteOptionsBuilder::new()
+                        .related_sample_identity(identity)
+                        .build(),
+                )
+                .unwrap();
         };
-        let identity = SampleIdentity {
-            writer_guid: requests.guid(),
-            sequence_number: SequenceNumber::from(1),
-        };
-        requests
-            .write_with_options(
-                request,
-                WriteOptionsBuilder::new()
-                    .related_sample_identity(identity)
-                    .build(),
-            )
-            .unwrap();
+        send(1);
         let mut changes = events.async_sample_stream();
         let event = tokio::time::timeout(WAIT, changes.next())
             .await
@@ -142,12 +147,23 @@ fn a_reply_to_a_client_whose_reader_came_late_reaches_it() {
             "rr/reply_test/server/set_parametersReply",
             "rcl_interfaces::srv::dds_::SetParameters_Response_",
         );
-        let reply = tokio::time::timeout(WAIT, replies.async_sample_stream().next())
-            .await
-            .expect("the reply never reached the client")
-            .unwrap()
-            .unwrap()
-            .into_value();
-        assert!(reply.results[0].successful, "{:?}", reply.results[0]);
+        let mut replies = replies.async_sample_stream();
+        for n in [1, 2] {
+            if n == 2 {
+                send(2);
+            }
+            let reply = tokio::time::timeout(WAIT, replies.next())
+                .await
+                .unwrap_or_else(|_| panic!("reply {n} never reached the client"))
+                .unwrap()
+                .unwrap()
+                .into_value();
+            assert!(reply.results[0].successful, "{:?}", reply.results[0]);
+            assert_eq!(
+                reply_gate::replies_without_reader(),
+                0,
+                "reply {n} went out without waiting for the client's reader"
+            );
+        }
     });
 }
