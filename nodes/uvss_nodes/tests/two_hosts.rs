@@ -134,10 +134,12 @@ fn split_across_two_hosts_meets_the_paper_bounds_in_realtime() {
         assert!((7.0..=9.5).contains(&r.c_frozen), "C {}", r.c_frozen);
         // A step's nine samples (six feedbacks, clock, odometry, tf) leave the plant's host
         // together: one datagram per destination (RustDDS's tenth patch), not one per sample.
+        // Gathered: 2.3–2.5 a step on an idle machine, 2.9–3.0 beside two CPU-bound loops (the
+        // plant's writers then become ready in more rounds); one per sample: 8.1.
         let per_step = plant["udp_datagrams_sent"].as_f64().unwrap() / steps;
         eprintln!("the plant's host sent {per_step:.2} UDP datagrams a step");
         assert!(
-            per_step < 3.0,
+            per_step < 5.0,
             "the plant sent {per_step:.2} datagrams a step"
         );
         return;
