@@ -139,15 +139,8 @@ pub fn render_table(rows: &[PaperRow]) -> String {
 
 /// Write the CSV of one run.
 pub fn write_csv(path: &Path, run: &PaperRun) -> Result<()> {
-    let mut s = String::from("t,v_d,v,e,e_dot,s,g,c,mu,u,tau\n");
-    for x in &run.samples {
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{},{},{},{},{},{}",
-            x.t, x.v_d, x.v, x.e, x.e_dot, x.s, x.g, x.c, x.mu, x.u, x.tau
-        );
-    }
-    std::fs::write(path, s).with_context(|| format!("cannot write {}", path.display()))
+    std::fs::write(path, uvss_core::sim::metrics::samples_csv(&run.samples))
+        .with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// The paper's Fig. 1–3 for each drag law and thruster kind (μ(t), C(t), e(t), light and

@@ -47,7 +47,7 @@ fn paper_writes_csv_png_and_json() {
         assert!(rows[0].get(key).is_some(), "missing {key}");
     }
     let csv = std::fs::read_to_string(dir.join("light_quadratic_ideal.csv")).unwrap();
-    assert!(csv.starts_with("t,v_d,v,e,e_dot,s,g,c,mu,u,tau\n"));
+    assert!(csv.starts_with("t,v_d,v,e,e_dot,s,g,c,mu,u,tau,cycles,tuning,stopped\n"));
     assert_eq!(
         csv.lines().count(),
         5002,

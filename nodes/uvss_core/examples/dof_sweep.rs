@@ -7,8 +7,10 @@
 //!
 //! Variants of the law for `docs/sensing.md`, by environment: `DELTA_S_FACTOR` (Δs times),
 //! `TUNING_GAIN` (γ), `MU_WINDOW_CYCLES`, `JERK_FACTOR` and `FORCE_NOISE_FACTOR` (the
-//! predictor's jerk density and identification residual, times). `IMU_RATE` and `IMU_NOISE`
-//! add an accelerometer (its samples are then the control messages).
+//! predictor's jerk density and identification residual, times), `FREEZE_FRACTION` and
+//! `C_INITIAL` (with `TUNING_GAIN=0`, a fixed C). `IMU_RATE` and `IMU_NOISE` add an
+//! accelerometer (its samples are then the control messages). `TRACE_DIR` writes each seed's
+//! samples there as CSV.
 
 use std::process::ExitCode;
 
@@ -17,7 +19,7 @@ use uvss_core::control::VssParams;
 use uvss_core::derive::{parse, thruster_params, velocity_params};
 use uvss_core::plant::{OneDofParams, ThrusterParams};
 use uvss_core::sim::experiment::DofExperiment;
-use uvss_core::sim::metrics::step_metrics;
+use uvss_core::sim::metrics::{samples_csv, step_metrics};
 use uvss_core::sim::sensing::{ImuModel, LawKind, Sensing};
 
 const DOFS: [&str; 6] = ["surge", "sway", "heave", "roll", "pitch", "yaw"];
@@ -59,6 +61,8 @@ fn experiment(args: &[String]) -> Result<(DofExperiment, u64), String> {
     };
     velocity.delta_s *= variant("DELTA_S_FACTOR")?.unwrap_or(1.0);
     velocity.tuning_gain = variant("TUNING_GAIN")?.unwrap_or(velocity.tuning_gain);
+    velocity.freeze_fraction = variant("FREEZE_FRACTION")?.unwrap_or(velocity.freeze_fraction);
+    velocity.c_initial = variant("C_INITIAL")?.unwrap_or(velocity.c_initial);
     if let Some(n) = variant("MU_WINDOW_CYCLES")? {
         velocity.mu_window_cycles = n as u32;
     }
@@ -107,6 +111,13 @@ fn experiment(args: &[String]) -> Result<(DofExperiment, u64), String> {
     Ok((x, seeds))
 }
 
+/// `TRACE_DIR`: each seed's samples as CSV in `DIR/seed-N.csv`, for looking at one run closely.
+fn trace_path(seed: u64) -> Option<String> {
+    std::env::var("TRACE_DIR")
+        .ok()
+        .map(|dir| format!("{dir}/seed-{seed}.csv"))
+}
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let (x, seeds) = match experiment(&args) {
@@ -120,7 +131,14 @@ fn main() -> ExitCode {
     for seed in 1..=seeds {
         let mut run = x.clone();
         run.sensing.seed = seed;
-        let Some(m) = run.run().ok().and_then(|s| step_metrics(&s, 1.0)) else {
+        let samples = run.run().unwrap_or_default();
+        if let Some(path) = trace_path(seed) {
+            if let Err(e) = std::fs::write(&path, samples_csv(&samples)) {
+                eprintln!("dof_sweep: {path}: {e}");
+                return ExitCode::FAILURE;
+            }
+        }
+        let Some(m) = step_metrics(&samples, 1.0) else {
             eprintln!("dof_sweep: seed {seed} gave no step");
             return ExitCode::FAILURE;
         };

@@ -18,12 +18,14 @@
 //! τ = m·a + d₁·v + d₂·v|v| + f, starting from the description's values: the paper's heavy
 //! vehicle runs on the light vehicle's description (53 % off in m), and the self-tuning of C
 //! still has to find its slope. The covariance of the estimate is kept below its prior, so that
-//! forgetting without excitation (a held setpoint) cannot wind it up.
+//! forgetting without excitation (a held setpoint) cannot wind it up; the process noise takes
+//! m's uncertainty as far as the residuals bear it out (`identification`).
 
 use nalgebra::{Matrix2, Vector2};
 use serde::{Deserialize, Serialize};
 
 use super::drift::AccelerationDrift;
+use super::identification::Identification;
 use crate::params::{Checker, ParamError};
 
 /// The model and noise of one DOF's predictor.
@@ -101,73 +103,6 @@ impl PredictorParams {
     }
 }
 
-/// The identified plant: θ = (m, d₁, d₂, f) and its covariance.
-#[derive(Debug, Clone, PartialEq)]
-struct Identification {
-    theta: [f64; 4],
-    p: [[f64; 4]; 4],
-    prior_trace: f64,
-    /// The description's values: the estimate is kept within a factor of four of them.
-    nominal: [f64; 3],
-}
-
-impl Identification {
-    fn new(params: &PredictorParams) -> Self {
-        let m = params.inertia;
-        // The drag's prior spread: the description's value, or what stops a DOF of this mass
-        // from 1 m/s in about a second where the description has none.
-        let d_scale = (params.linear_drag + params.quadratic_drag).max(0.5 * m);
-        let force = params.actuator_gain.max(d_scale);
-        let prior = [
-            (0.5 * m).powi(2),
-            (0.5 * d_scale).powi(2),
-            (0.5 * d_scale).powi(2),
-            (0.05 * force).powi(2),
-        ];
-        let mut p = [[0.0; 4]; 4];
-        for (i, row) in p.iter_mut().enumerate() {
-            row[i] = prior[i];
-        }
-        Self {
-            theta: [m, params.linear_drag, params.quadratic_drag, 0.0],
-            p,
-            prior_trace: prior.iter().sum(),
-            nominal: [m, params.linear_drag, params.quadratic_drag],
-        }
-    }
-
-    /// One regression sample: `target` = θ·φ, with residual σ `noise`.
-    fn update(&mut self, phi: [f64; 4], target: f64, forgetting: f64, noise: f64) {
-        let mut p_phi = [0.0; 4];
-        for (i, out) in p_phi.iter_mut().enumerate() {
-            *out = (0..4).map(|j| self.p[i][j] * phi[j]).sum();
-        }
-        let denom = forgetting * noise * noise + (0..4).map(|i| phi[i] * p_phi[i]).sum::<f64>();
-        if !(denom.is_finite() && denom > 0.0) {
-            return;
-        }
-        let residual = target - (0..4).map(|i| self.theta[i] * phi[i]).sum::<f64>();
-        for (i, th) in self.theta.iter_mut().enumerate() {
-            *th += p_phi[i] / denom * residual;
-        }
-        let mut trace = 0.0;
-        for i in 0..4 {
-            for j in 0..4 {
-                self.p[i][j] = (self.p[i][j] - p_phi[i] * p_phi[j] / denom) / forgetting;
-            }
-            trace += self.p[i][i];
-        }
-        if trace > self.prior_trace {
-            let k = self.prior_trace / trace;
-            self.p.iter_mut().flatten().for_each(|x| *x *= k);
-        }
-        let [m, d1, d2] = self.nominal;
-        self.theta[0] = self.theta[0].clamp(0.25 * m, 4.0 * m);
-        self.theta[1] = self.theta[1].clamp(0.0, 4.0 * d1.max(0.25 * m));
-        self.theta[2] = self.theta[2].clamp(0.0, 4.0 * d2.max(0.25 * m));
-    }
-}
-
 /// What the predictor knows of the DOF now.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Prediction {
@@ -222,7 +157,12 @@ impl Predictor {
     pub fn new(params: PredictorParams) -> Result<Self, ParamError> {
         params.validate("")?;
         Ok(Self {
-            plant: Identification::new(&params),
+            plant: Identification::new(
+                params.inertia,
+                params.linear_drag,
+                params.quadratic_drag,
+                params.actuator_gain,
+            ),
             p: Self::prior(),
             drift: AccelerationDrift::new(
                 params.acceleration_bias,
@@ -262,7 +202,7 @@ impl Predictor {
 
     /// The identified (m, d₁, d₂, f).
     pub fn identified(&self) -> [f64; 4] {
-        self.plant.theta
+        self.plant.theta()
     }
 
     /// Advance `h` seconds with control signal `u` held.
@@ -271,7 +211,7 @@ impl Predictor {
             return;
         }
         let p = &self.params;
-        let [m, d1, d2, _] = self.plant.theta;
+        let [m, d1, d2, _] = self.plant.theta();
         let target = p.actuator_gain * u;
         let thrust = target + (self.thrust - target) * (-h / p.actuator_time_constant_s).exp();
         let slope = d1 + 2.0 * d2 * self.x[0].abs();
@@ -290,9 +230,10 @@ impl Predictor {
         self.drift.advance(h);
         // P ← F·P·Fᵀ + Q with F = [[1, h], [0, 1 − slope·h/m]].
         let f = Matrix2::new(1.0, h, 0.0, 1.0 - slope * h / m);
-        // White jerk, plus what the uncertainty of the identified m leaves in Δa = Δτ/m.
+        // White jerk, plus what the uncertainty of the identified m leaves in Δa = Δτ/m (as far as
+        // the residuals bear that uncertainty out).
         let q = p.jerk_density;
-        let da_var = (self.plant.p[0][0] / (m * m)) * da * da;
+        let da_var = (self.plant.inertia_variance() / (m * m)) * da * da;
         let q01 = q * h * h / 2.0 + 0.5 * h * da_var;
         let noise = Matrix2::new(
             q * h.powi(3) / 3.0 + 0.25 * h * h * da_var,
@@ -359,8 +300,15 @@ impl Predictor {
         let (forgetting, noise) = (self.params.forgetting, self.params.force_noise);
         if acceleration_measured {
             let (v, a) = (self.x[0], self.x[1]);
-            self.plant
-                .update([a, v, v * v.abs(), 1.0], self.thrust, forgetting, noise);
+            // What the estimate's own spread in a puts into m·a.
+            let measured = self.plant.theta()[0] * self.p[(1, 1)].sqrt();
+            self.plant.update(
+                [a, v, v * v.abs(), 1.0],
+                self.thrust,
+                forgetting,
+                noise,
+                measured,
+            );
             return;
         }
         let Some(v) = v.filter(|v| v.is_finite()) else {
@@ -376,12 +324,14 @@ impl Predictor {
                 // noise could not make (4σ) counts.
                 let dv_noise = std::f64::consts::SQRT_2 * self.params.velocity_noise;
                 if (v - start).abs() > Window::EXCITATION * dv_noise {
-                    let noise = (noise * w.length_s).hypot(self.plant.theta[0] * dv_noise);
+                    let measured = self.plant.theta()[0] * dv_noise;
+                    let noise = (noise * w.length_s).hypot(measured);
                     self.plant.update(
                         [v - start, w.velocity, w.drag, w.length_s],
                         w.thrust,
                         forgetting,
                         noise,
+                        measured,
                     );
                 }
                 self.window.restart(v);

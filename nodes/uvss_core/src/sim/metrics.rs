@@ -49,6 +49,33 @@ impl Sample {
     }
 }
 
+/// A DOF's time series as CSV, one row per sample, with a header of the field names.
+pub fn samples_csv(samples: &[Sample]) -> String {
+    use std::fmt::Write;
+    let mut s = String::from("t,v_d,v,e,e_dot,s,g,c,mu,u,tau,cycles,tuning,stopped\n");
+    for x in samples {
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            x.t,
+            x.v_d,
+            x.v,
+            x.e,
+            x.e_dot,
+            x.s,
+            x.g,
+            x.c,
+            x.mu,
+            x.u,
+            x.tau,
+            x.cycles,
+            u8::from(x.tuning),
+            u8::from(x.stopped)
+        );
+    }
+    s
+}
+
 /// Metrics of one step, from its start `t0` to the end of the series.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct StepMetrics {
