@@ -131,7 +131,13 @@ fn main() -> ExitCode {
     for seed in 1..=seeds {
         let mut run = x.clone();
         run.sensing.seed = seed;
-        let samples = run.run().unwrap_or_default();
+        let samples = match run.run() {
+            Ok(samples) => samples,
+            Err(e) => {
+                eprintln!("dof_sweep: {e}");
+                return ExitCode::from(2);
+            }
+        };
         if let Some(path) = trace_path(seed) {
             if let Err(e) = std::fs::write(&path, samples_csv(&samples)) {
                 eprintln!("dof_sweep: {path}: {e}");

@@ -3,16 +3,18 @@
 //! the description's values, and how much of the estimate's spread the residuals bear out.
 //!
 //! The predictor's process noise carries the uncertainty of m (m·Δa = Δτ − …): the less sure m
-//! is, the more a measurement moves (v, a), and the more of its noise reaches s. The covariance P
-//! starts at the description's spread (half of each value) and shrinks only as fast as the
-//! residual σ it is given allows, a modelling allowance above the measurements' own noise. On a
-//! DOF its description gets right, P still says m is known to 10 % after a step (the Shoebox's
-//! yaw, m within 1 %), and the filter that trusts the model so little lets the gyro's noise
-//! cut the law's switching cycles. So each residual r is also evidence: of r², the part the
-//! measurement's own noise does not explain, against φᵀPφ, what the spread predicts. Its running
-//! mean scales the P_m the predictor uses (never above P_m itself): a model the residuals do not
-//! contradict is trusted; one they do (the paper's heavy vehicle on the light description,
-//! r ≈ m·Δv/2) keeps its whole spread.
+//! is, the more each measurement moves (v, a), and the more of its noise reaches s. The
+//! covariance P starts at the description's spread (half of each value) and shrinks only as
+//! fast as the residual σ it is given allows, a modelling allowance above the measurements' own
+//! noise; so on a DOF its description gets right, P keeps saying m is uncertain long after the
+//! residuals show it is not. The residuals are the evidence: were θ's error spread as k·P, a
+//! residual's square would exceed its measurement noise's by k·φᵀPφ on average. The predictor
+//! uses k·P_m, k estimated over the samples the identification remembers and kept within
+//! [0, 1]: a model the residuals do not contradict is trusted, one they do keeps its spread.
+//! The evidence is weighed against measured values (not the filter's estimates, which a
+//! trusted model makes agree with itself).
+
+use super::predictor::PredictorParams;
 
 /// θ = (m, d₁, d₂, f), its covariance, and the evidence for that covariance.
 #[derive(Debug, Clone, PartialEq)]
@@ -25,42 +27,33 @@ pub(super) struct Identification {
     evidence: Evidence,
 }
 
-/// Running mean of min(1, (r² − σ_meas²)⁺ / φᵀPφ): the share of P's spread the residuals show.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Σ (r² − σ_meas²) and Σ φᵀPφ, both forgotten as the estimate forgets its samples.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct Evidence {
-    mean: f64,
-    weight: f64,
+    unexplained: f64,
+    spread: f64,
 }
 
 impl Evidence {
-    /// Samples the mean remembers: a step's identification windows are a few to tens.
-    const MEMORY: f64 = 20.0;
-    /// The prior (the whole spread is real) counts as this many samples: the first residual all
-    /// but replaces it, so a model the first step confirms is trusted from then on.
-    const PRIOR_WEIGHT: f64 = 0.01;
-
-    fn new() -> Self {
-        Self {
-            mean: 1.0,
-            weight: Self::PRIOR_WEIGHT,
+    /// k = Σ (r² − σ_meas²) / Σ φᵀPφ within [0, 1]; 1 (the whole spread) before any sample.
+    fn share(&self) -> f64 {
+        let k = self.unexplained / self.spread;
+        if k.is_finite() {
+            k.clamp(0.0, 1.0)
+        } else {
+            1.0
         }
-    }
-
-    fn add(&mut self, sample: f64) {
-        let w = self.weight;
-        self.mean = (w * self.mean + sample) / (w + 1.0);
-        self.weight = (w + 1.0).min(Self::MEMORY);
     }
 }
 
 impl Identification {
-    /// Starting from the description's m, d₁ and d₂ (f = 0), for an actuator of gain `gain`.
-    pub(super) fn new(inertia: f64, linear_drag: f64, quadratic_drag: f64, gain: f64) -> Self {
-        let m = inertia;
+    /// Starting from the description's m, d₁ and d₂ (f = 0).
+    pub(super) fn new(params: &PredictorParams) -> Self {
+        let m = params.inertia;
         // The drag's prior spread: the description's value, or what stops a DOF of this mass
         // from 1 m/s in about a second where the description has none.
-        let d_scale = (linear_drag + quadratic_drag).max(0.5 * m);
-        let force = gain.max(d_scale);
+        let d_scale = (params.linear_drag + params.quadratic_drag).max(0.5 * m);
+        let force = params.actuator_gain.max(d_scale);
         let prior = [
             (0.5 * m).powi(2),
             (0.5 * d_scale).powi(2),
@@ -72,11 +65,11 @@ impl Identification {
             row[i] = prior[i];
         }
         Self {
-            theta: [m, linear_drag, quadratic_drag, 0.0],
+            theta: [m, params.linear_drag, params.quadratic_drag, 0.0],
             p,
             prior_trace: prior.iter().sum(),
-            nominal: [m, linear_drag, quadratic_drag],
-            evidence: Evidence::new(),
+            nominal: [m, params.linear_drag, params.quadratic_drag],
+            evidence: Evidence::default(),
         }
     }
 
@@ -87,33 +80,55 @@ impl Identification {
 
     /// The variance of m as far as the residuals bear it out.
     pub(super) fn inertia_variance(&self) -> f64 {
-        self.p[0][0] * self.evidence.mean
+        self.p[0][0] * self.evidence.share()
     }
 
-    /// One regression sample: `target` = θ·φ with residual σ `noise`, of which `measured` is the
-    /// measurements' own noise (the rest is what the model may miss).
+    /// P·φ and φᵀPφ.
+    fn spread(&self, phi: &[f64; 4]) -> ([f64; 4], f64) {
+        let mut p_phi = [0.0; 4];
+        for (i, out) in p_phi.iter_mut().enumerate() {
+            *out = (0..4).map(|j| self.p[i][j] * phi[j]).sum();
+        }
+        (p_phi, (0..4).map(|i| phi[i] * p_phi[i]).sum())
+    }
+
+    fn residual(&self, phi: &[f64; 4], target: f64) -> f64 {
+        target - (0..4).map(|i| self.theta[i] * phi[i]).sum::<f64>()
+    }
+
+    /// Evidence from measured values: `target` = θ·φ up to the measurements' own noise
+    /// `sigma_measured`. Taken before the [`Self::update`] of the same message, so that the
+    /// residual is a prediction's.
+    pub(super) fn weigh(
+        &mut self,
+        phi: [f64; 4],
+        target: f64,
+        sigma_measured: f64,
+        forgetting: f64,
+    ) {
+        let (_, spread) = self.spread(&phi);
+        let unexplained = self.residual(&phi, target).powi(2) - sigma_measured.powi(2);
+        if spread.is_finite() && unexplained.is_finite() {
+            let e = &mut self.evidence;
+            e.unexplained = forgetting * e.unexplained + unexplained;
+            e.spread = forgetting * e.spread + spread;
+        }
+    }
+
+    /// One regression sample: `target` = θ·φ with residual σ `sigma_residual`.
     pub(super) fn update(
         &mut self,
         phi: [f64; 4],
         target: f64,
         forgetting: f64,
-        noise: f64,
-        measured: f64,
+        sigma_residual: f64,
     ) {
-        let mut p_phi = [0.0; 4];
-        for (i, out) in p_phi.iter_mut().enumerate() {
-            *out = (0..4).map(|j| self.p[i][j] * phi[j]).sum();
-        }
-        let spread = (0..4).map(|i| phi[i] * p_phi[i]).sum::<f64>();
-        let denom = forgetting * noise * noise + spread;
+        let (p_phi, spread) = self.spread(&phi);
+        let denom = forgetting * sigma_residual * sigma_residual + spread;
         if !(denom.is_finite() && denom > 0.0) {
             return;
         }
-        let residual = target - (0..4).map(|i| self.theta[i] * phi[i]).sum::<f64>();
-        if spread > 0.0 {
-            let unexplained = (residual * residual - measured * measured).max(0.0);
-            self.evidence.add((unexplained / spread).min(1.0));
-        }
+        let residual = self.residual(&phi, target);
         for (i, th) in self.theta.iter_mut().enumerate() {
             *th += p_phi[i] / denom * residual;
         }
@@ -141,31 +156,53 @@ mod tests {
     use crate::rng::Rng;
     use crate::sim::sensing::gaussian;
 
-    /// Windows of a 17 kg·m² DOF (d₁ = 4) accelerating from rest, identified from a description
-    /// of inertia `described`; returns the share of m's variance the residuals bear out.
-    fn evidence_after_a_step(described: f64) -> f64 {
-        let (m, d1, noise) = (17.0, 4.0, 0.05);
-        let mut id = Identification::new(described, d1, 0.0, 1.0);
-        let mut rng = Rng::new(5);
+    /// The share of m's variance the residuals bear out after the eight 0.1 s windows of a step
+    /// of a 17 kg·m² DOF (d₁ = 4, velocities of 2 mm/s noise), identified from a description of
+    /// inertia `described`.
+    fn share_after_a_step(described: f64, seed: u64) -> f64 {
+        let (m, d1) = (17.0, 4.0);
+        let sigma = m * std::f64::consts::SQRT_2 * 0.002;
+        let mut id = Identification::new(&PredictorParams {
+            inertia: described,
+            linear_drag: d1,
+            quadratic_drag: 0.0,
+            actuator_gain: 1.0,
+            ..PredictorParams::default()
+        });
+        let mut rng = Rng::new(seed);
         for k in 0..8 {
-            // Δv, ∫v, ∫v|v| and T of a 0.1 s window; ∫τ with the velocity's noise times m.
+            // Δv, ∫v, ∫v|v| and T of a window; ∫τ with the velocity's noise times m.
             let (dv, v) = (0.05 - 0.005 * k as f64, 0.03 * k as f64);
             let phi = [dv, 0.1 * v, 0.1 * v * v, 0.1];
-            let target = m * dv + d1 * 0.1 * v + gaussian(&mut rng, noise);
-            id.update(phi, target, 0.995, 0.11, noise);
+            let target = m * dv + d1 * 0.1 * v + gaussian(&mut rng, sigma);
+            id.weigh(phi, target, sigma, 0.995);
+            id.update(phi, target, 0.995, 0.1_f64.hypot(sigma));
         }
         id.inertia_variance() / id.p[0][0]
     }
 
+    fn median(mut x: Vec<f64>) -> f64 {
+        x.sort_by(f64::total_cmp);
+        x[x.len() / 2]
+    }
+
     #[test]
     fn residuals_within_the_noise_trust_the_model() {
-        let share = evidence_after_a_step(17.0);
-        assert!(share < 0.25, "share of m's variance kept: {share}");
+        let shares: Vec<f64> = (1..=32)
+            .map(|seed| share_after_a_step(17.0, seed))
+            .collect();
+        let m = median(shares.clone());
+        assert!(m < 0.1, "median share of m's variance kept {m}: {shares:?}");
     }
 
     #[test]
     fn residuals_of_a_wrong_mass_keep_its_spread() {
-        let share = evidence_after_a_step(8.0);
-        assert!(share > 0.4, "share of m's variance kept: {share}");
+        // 8 against 17: the first windows' residuals are the mass's error.
+        let shares: Vec<f64> = (1..=32).map(|seed| share_after_a_step(8.0, seed)).collect();
+        let worst = shares.iter().copied().fold(1.0, f64::min);
+        assert!(
+            worst > 0.9,
+            "share of m's variance kept down to {worst}: {shares:?}"
+        );
     }
 }

@@ -124,6 +124,8 @@ pub struct Predictor {
     started: bool,
     plant: Identification,
     window: Window,
+    /// The last measured acceleration (its offset taken off), for the identification's evidence.
+    measured_acceleration: Option<f64>,
 }
 
 /// Integrals since the last measured velocity that closed an identification window: without a
@@ -157,12 +159,7 @@ impl Predictor {
     pub fn new(params: PredictorParams) -> Result<Self, ParamError> {
         params.validate("")?;
         Ok(Self {
-            plant: Identification::new(
-                params.inertia,
-                params.linear_drag,
-                params.quadratic_drag,
-                params.actuator_gain,
-            ),
+            plant: Identification::new(&params),
             p: Self::prior(),
             drift: AccelerationDrift::new(
                 params.acceleration_bias,
@@ -175,6 +172,7 @@ impl Predictor {
             thrust: 0.0,
             started: false,
             window: Window::default(),
+            measured_acceleration: None,
         })
     }
 
@@ -274,6 +272,7 @@ impl Predictor {
         }
         self.drift.acceleration(a);
         let a = a - self.drift.offset();
+        self.measured_acceleration = Some(a);
         self.update(Vector2::new(0.0, 1.0), a, self.params.acceleration_noise)
     }
 
@@ -298,17 +297,17 @@ impl Predictor {
             return;
         }
         let (forgetting, noise) = (self.params.forgetting, self.params.force_noise);
+        let measured = self.measured_acceleration.take();
         if acceleration_measured {
             let (v, a) = (self.x[0], self.x[1]);
-            // What the estimate's own spread in a puts into m·a.
-            let measured = self.plant.theta()[0] * self.p[(1, 1)].sqrt();
-            self.plant.update(
-                [a, v, v * v.abs(), 1.0],
-                self.thrust,
-                forgetting,
-                noise,
-                measured,
-            );
+            if let Some(a_measured) = measured {
+                let m = self.plant.theta()[0];
+                let phi = [a_measured, v, v * v.abs(), 1.0];
+                let sigma = m * self.params.acceleration_noise;
+                self.plant.weigh(phi, self.thrust, sigma, forgetting);
+            }
+            self.plant
+                .update([a, v, v * v.abs(), 1.0], self.thrust, forgetting, noise);
             return;
         }
         let Some(v) = v.filter(|v| v.is_finite()) else {
@@ -324,15 +323,11 @@ impl Predictor {
                 // noise could not make (4σ) counts.
                 let dv_noise = std::f64::consts::SQRT_2 * self.params.velocity_noise;
                 if (v - start).abs() > Window::EXCITATION * dv_noise {
-                    let measured = self.plant.theta()[0] * dv_noise;
-                    let noise = (noise * w.length_s).hypot(measured);
-                    self.plant.update(
-                        [v - start, w.velocity, w.drag, w.length_s],
-                        w.thrust,
-                        forgetting,
-                        noise,
-                        measured,
-                    );
+                    let sigma_measured = self.plant.theta()[0] * dv_noise;
+                    let sigma = (noise * w.length_s).hypot(sigma_measured);
+                    let phi = [v - start, w.velocity, w.drag, w.length_s];
+                    self.plant.weigh(phi, w.thrust, sigma_measured, forgetting);
+                    self.plant.update(phi, w.thrust, forgetting, sigma);
                 }
                 self.window.restart(v);
             }
