@@ -9,10 +9,10 @@
 //! noise; so on a DOF its description gets right, P keeps saying m is uncertain long after the
 //! residuals show it is not. The residuals are the evidence: were θ's error spread as k·P, a
 //! residual's square would exceed its measurement noise's by k·φᵀPφ on average. The predictor
-//! uses k·P_m, k estimated over the samples the identification remembers and kept within
-//! [0, 1]: a model the residuals do not contradict is trusted, one they do keeps its spread.
-//! The evidence is weighed against measured values (not the filter's estimates, which a
-//! trusted model makes agree with itself).
+//! uses k·P_m, k estimated over the samples the identification remembers, each weighed by m's
+//! share of its spread, and kept within [0, 1]: a model the residuals do not contradict is
+//! trusted, one they do keeps its spread. The evidence is of measured values (not the
+//! filter's estimates, which a trusted model makes agree with itself).
 
 use super::predictor::PredictorParams;
 
@@ -27,7 +27,8 @@ pub(super) struct Identification {
     evidence: Evidence,
 }
 
-/// Σ (r² − σ_meas²) and Σ φᵀPφ, both forgotten as the estimate forgets its samples.
+/// Σ w·(r² − σ_meas²) and Σ w·φᵀPφ, w the share of m in φᵀPφ, both forgotten as the estimate
+/// forgets its samples.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct Evidence {
     unexplained: f64,
@@ -108,10 +109,13 @@ impl Identification {
     ) {
         let (_, spread) = self.spread(&phi);
         let unexplained = self.residual(&phi, target).powi(2) - sigma_measured.powi(2);
-        if spread.is_finite() && unexplained.is_finite() {
+        // Weighed by m's share of the spread: a sample of a DOF at rest (a ≈ 0) tells of the
+        // bias and the drag, not of m.
+        let weight = (phi[0] * phi[0] * self.p[0][0] / spread).clamp(0.0, 1.0);
+        if weight.is_finite() && unexplained.is_finite() {
             let e = &mut self.evidence;
-            e.unexplained = forgetting * e.unexplained + unexplained;
-            e.spread = forgetting * e.spread + spread;
+            e.unexplained = forgetting * e.unexplained + weight * unexplained;
+            e.spread = forgetting * e.spread + weight * spread;
         }
     }
 

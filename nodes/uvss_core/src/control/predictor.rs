@@ -124,8 +124,6 @@ pub struct Predictor {
     started: bool,
     plant: Identification,
     window: Window,
-    /// The last measured acceleration (its offset taken off), for the identification's evidence.
-    measured_acceleration: Option<f64>,
 }
 
 /// Integrals since the last measured velocity that closed an identification window: without a
@@ -172,7 +170,6 @@ impl Predictor {
             thrust: 0.0,
             started: false,
             window: Window::default(),
-            measured_acceleration: None,
         })
     }
 
@@ -272,7 +269,6 @@ impl Predictor {
         }
         self.drift.acceleration(a);
         let a = a - self.drift.offset();
-        self.measured_acceleration = Some(a);
         self.update(Vector2::new(0.0, 1.0), a, self.params.acceleration_noise)
     }
 
@@ -297,15 +293,11 @@ impl Predictor {
             return;
         }
         let (forgetting, noise) = (self.params.forgetting, self.params.force_noise);
-        let measured = self.measured_acceleration.take();
         if acceleration_measured {
+            // No evidence from these samples: m's whole spread stays in the process noise, and
+            // with it the room the velocities need to correct an accelerometer whose offset is
+            // not yet found (auv-sim-bench's heave: 14 % overshoot, 4 % static error without).
             let (v, a) = (self.x[0], self.x[1]);
-            if let Some(a_measured) = measured {
-                let m = self.plant.theta()[0];
-                let phi = [a_measured, v, v * v.abs(), 1.0];
-                let sigma = m * self.params.acceleration_noise;
-                self.plant.weigh(phi, self.thrust, sigma, forgetting);
-            }
             self.plant
                 .update([a, v, v * v.abs(), 1.0], self.thrust, forgetting, noise);
             return;
