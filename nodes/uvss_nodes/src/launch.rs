@@ -263,7 +263,8 @@ pub async fn launch(opts: &LaunchOptions) -> Result<LaunchReport> {
         || !opts.cmd_vel.is_empty()
         || !opts.faults.is_empty()
         || (external.is_some() && opts.duration_s.is_finite());
-    let observer = Observer::open(opts, &observed, needs_odometry)?;
+    let waits = recording::RecorderWait::new(opts, external.as_ref());
+    let observer = Observer::open(opts, &observed, needs_odometry, &waits)?;
     let mut suite = Suite::start(opts, &observed, external.as_ref())?;
     let mut run = Run::new(opts, external.is_some(), &observer, &suite);
     run.until_done(&observer, &mut suite).await;

@@ -6,6 +6,7 @@ use ros2_client::qos::History;
 use uvss_core::plant::DOF_NAMES;
 use uvss_msgs::{DiagnosticArray, Log, Odometry, PoseStamped, TuningState, Twist};
 
+use super::recording::RecorderWait;
 use super::{namespace_args, LaunchOptions};
 use crate::node::shell::{self, Counted, Diagnostics, Shell, Sub};
 
@@ -26,8 +27,15 @@ pub(super) struct Observer {
 impl Observer {
     /// The node `uvss_launcher` in the suite's namespace, subscribed to the tuning states of the
     /// `observed` DOFs, and to the odometry when `odometry` says so.
-    pub fn open(opts: &LaunchOptions, observed: &[bool; 6], odometry: bool) -> Result<Self> {
-        let mut own_args = vec!["--ros-args".to_string()];
+    /// Its status waits for the run's recorder as the nodes' do (`waits`).
+    pub fn open(
+        opts: &LaunchOptions,
+        observed: &[bool; 6],
+        odometry: bool,
+        waits: &RecorderWait,
+    ) -> Result<Self> {
+        let mut own_args = waits.add(Vec::new());
+        own_args.push("--ros-args".to_string());
         own_args.extend(namespace_args(opts));
         // A participant of this launch's own, closed with the observer: what an earlier launch
         // in this process observed stays with that one's (see `release_context`).

@@ -147,6 +147,10 @@ impl<'a> Run<'a> {
     }
 
     async fn publish_summary(&mut self, observer: &Observer, suite: &Suite) {
+        // A summary the run's recorder cannot hear yet is skipped: the next one says as much.
+        if !observer.status.recorders_outside_listen(&observer.shell) {
+            return;
+        }
         let (level, message) = self.supervision.summary(suite.node_count);
         let values = self.supervision.values();
         observer

@@ -70,8 +70,12 @@ impl Supervision {
         ]
     }
 
-    /// Publish the pending events, each as its own status.
+    /// Publish the pending events, each as its own status; kept until the run's recorder
+    /// listens.
     pub async fn publish_pending(&mut self, diagnostics: &Diagnostics, shell: &Shell) {
+        if self.pending.is_empty() || !diagnostics.recorders_outside_listen(shell) {
+            return;
+        }
         let values = self.values();
         for (level, text) in self.pending.drain(..) {
             diagnostics

@@ -33,6 +33,13 @@ impl Diagnostics {
         shell.wait_for_readers(&self.publisher, 0).await;
     }
 
+    /// Whether the recorders of `/diagnostics`, all in other processes, listen: a status
+    /// published before that is counted as sent and is in no bag. (The launcher's own
+    /// subscription to `/diagnostics` is no recorder.)
+    pub fn recorders_outside_listen(&self, shell: &Shell) -> bool {
+        self.publisher.outside_readers() >= shell.recorders_of(&self.publisher)
+    }
+
     /// A timer of [`DIAGNOSTICS_PERIOD`] whose first tick is one period away.
     pub fn interval() -> tokio::time::Interval {
         let mut i = tokio::time::interval_at(
