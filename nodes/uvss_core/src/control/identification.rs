@@ -104,8 +104,8 @@ impl Identification {
         &mut self,
         phi: [f64; 4],
         target: f64,
-        sigma_measured: f64,
         forgetting: f64,
+        sigma_measured: f64,
     ) {
         let (_, spread) = self.spread(&phi);
         let unexplained = self.residual(&phi, target).powi(2) - sigma_measured.powi(2);
@@ -179,7 +179,7 @@ mod tests {
             let (dv, v) = (0.05 - 0.005 * k as f64, 0.03 * k as f64);
             let phi = [dv, 0.1 * v, 0.1 * v * v, 0.1];
             let target = m * dv + d1 * 0.1 * v + gaussian(&mut rng, sigma);
-            id.weigh(phi, target, sigma, 0.995);
+            id.weigh(phi, target, 0.995, sigma);
             id.update(phi, target, 0.995, 0.1_f64.hypot(sigma));
         }
         id.inertia_variance() / id.p[0][0]

@@ -318,7 +318,7 @@ impl Predictor {
                     let sigma_measured = self.plant.theta()[0] * dv_noise;
                     let sigma = (noise * w.length_s).hypot(sigma_measured);
                     let phi = [v - start, w.velocity, w.drag, w.length_s];
-                    self.plant.weigh(phi, w.thrust, sigma_measured, forgetting);
+                    self.plant.weigh(phi, w.thrust, forgetting, sigma_measured);
                     self.plant.update(phi, w.thrust, forgetting, sigma);
                 }
                 self.window.restart(v);
