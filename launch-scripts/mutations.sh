@@ -37,6 +37,7 @@ mutations=(
   "the allocator scales by the largest ratio, not the smallest @@ nodes/uvss_core/src/control/allocation.rs @@ .fold(1.0, f64::min); @@ .fold(1.0, f64::max); @@ -p uvss_core --lib control::allocation::tests::saturation_keeps"
   "the allocator clips each thruster to its limits instead of scaling all @@ nodes/uvss_core/src/control/allocation.rs @@ thrusts: thrusts.iter().map(|t| t * scale).collect(), @@ thrusts: thrusts.iter().zip(&self.limits).map(|(t, (lo, hi))| t.clamp(*lo, *hi)).collect(), @@ -p uvss_cli --test external bluerov2_through_the_allocator"
   "FRD odometry taken as FLU @@ nodes/uvss_core/src/external.rs @@ BodyFrame::Frd => std::array::from_fn(|i| v[i] * BODY_SIGN[i]), @@ BodyFrame::Frd => v, @@ -p uvss_cli --test external shoebox_heave_step_at_1khz"
+  "the keystore's governance protects nothing (every ENCRYPT made NONE) @@ launch-scripts/make-keystore.sh @@ openssl smime -sign -in governance.xml @@ sed -i 's/ENCRYPT/NONE/' governance.xml; openssl smime -sign -in governance.xml @@ --features security -p uvss_nodes --test security"
   "the player plays at twice the asked rate @@ nodes/uvss_nodes/src/bag/play.rs @@ as f64 * 1e-9 / opts.rate) @@ as f64 * 1e-9 / opts.rate / 2.0) @@ -p uvss_nodes --test recorder sigterm_finishes"
 )
 

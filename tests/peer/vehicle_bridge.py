@@ -462,11 +462,12 @@ def step_findings(history, steps):
         start = before[-1] if before else 0.0
         size = abs(value - start)
         sign = math.copysign(1.0, value - start)
-        overshoot = max(0.0, max((v - value) * sign for _, v in seg)) / size
+        peak_at, peak = max(seg, key=lambda tv: (tv[1] - value) * sign)
+        overshoot = max(0.0, (peak - value) * sign) / size
         tail = [v for t, v in seg if t >= seg[-1][0] - 0.2]
         static = abs(sum(tail) / len(tail) - value) / size
         out.append({"dof": DOFS[dof], "value": value, "at": at, "overshoot": overshoot,
-                    "static_error": static, "final": seg[-1][1]})
+                    "peak_at": round(peak_at, 4), "static_error": static, "final": seg[-1][1]})
     return out
 
 

@@ -377,13 +377,7 @@ fn shoebox_steps_with_noisy_50hz_odometry_and_a_200hz_imu() {
 #[test]
 fn auv_sim_bench_steps_with_its_8hz_dvl_and_100hz_imu() {
     let sensing = ["--velocity-noise", "0.005", "--imu-rate", "100"];
-    // Heave's μ_final varies from run to run with the order the DVL's and the IMU's samples of
-    // one instant arrive in.
-    for (dof, value, at, mu_tolerance) in [
-        ("surge", 0.3, 5.0, 0.07),
-        ("heave", 0.2, 5.0, 0.12),
-        ("yaw", 0.3, 1.0, 0.07),
-    ] {
+    for (dof, value, at) in [("surge", 0.3, 5.0), ("heave", 0.2, 5.0), ("yaw", 0.3, 1.0)] {
         let step = format!("{dof}={value}@{at}");
         let duration = format!("{}", at + 4.0);
         let r = Launch {
@@ -402,7 +396,7 @@ fn auv_sim_bench_steps_with_its_8hz_dvl_and_100hz_imu() {
         assert!(f(&truth["static_error"]) < 0.005, "{dof}: {truth}");
         let tuned = most_tuned(&r.table, dof);
         assert!(
-            (f(&tuned["mu_final"]) - 0.9).abs() <= mu_tolerance,
+            (f(&tuned["mu_final"]) - 0.9).abs() <= 0.07,
             "{dof}: μ_final {tuned}"
         );
     }
@@ -410,7 +404,9 @@ fn auv_sim_bench_steps_with_its_8hz_dvl_and_100hz_imu() {
 
 /// Bad IMU messages (NaN, Inf, a non-unit orientation, an unknown frame, stamps going back) are
 /// refused, named and counted; an IMU that then falls silent for 0.5 s while the odometry goes
-/// on hands the control steps back to the odometry and takes them again when it speaks.
+/// on hands the control steps back to the odometry and takes them again when it speaks. The
+/// surge step within 2 % overshoot whichever of the odometry and the IMU message of one instant
+/// comes first (`launch-scripts/repeat-test.sh --loaded 48 uvss_cli external bad_imu`).
 #[test]
 fn bad_imu_messages_are_refused_and_a_silent_imu_falls_back_to_odometry() {
     let sensing = [
@@ -437,7 +433,7 @@ fn bad_imu_messages_are_refused_and_a_silent_imu_falls_back_to_odometry() {
     assert_eq!(r.truth["nonfinite"], false);
     assert_eq!(r.truth["late_steps"], 0, "{}", r.truth);
     let truth = &r.truth["steps"][0];
-    assert!(f(&truth["overshoot"]) < 0.03, "{truth}");
+    assert!(f(&truth["overshoot"]) < 0.02, "{truth}");
     assert!(
         f(&truth["static_error"]) < 0.01,
         "held through the silence: {truth}"

@@ -5,6 +5,7 @@ pub mod allocation;
 pub mod drift;
 pub mod estimate;
 mod identification;
+pub mod latency;
 pub mod mu_meter;
 pub mod multirate;
 pub mod predictor;

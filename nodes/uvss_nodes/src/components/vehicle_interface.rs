@@ -12,8 +12,9 @@
 //! Without an IMU the control step is each odometry message: v as measured, dv/dt from a
 //! constant-acceleration Kalman filter ([`uvss_core::control::estimate`]). With one, the control
 //! step is each IMU message: in the linear DOFs dv/dt measured (the specific force with gravity
-//! and the rotating frame taken out, [`crate::ros::imu`]) and v the last odometry's (flagged as
-//! measured once), in the rotational DOFs ω measured. The velocity controllers' predictors fuse
+//! and the rotating frame taken out, [`crate::ros::imu`]) and v the last odometry's, carried to
+//! the IMU's stamp with the accelerations measured since its own ([`AccelerationRecord`]; flagged
+//! as measured once), in the rotational DOFs ω measured. The velocity controllers' predictors fuse
 //! the two by their stamps. An IMU silent for `imu_timeout_s` (by the stamps) hands the control
 //! steps back to the odometry until it speaks again.
 //!
@@ -41,6 +42,7 @@ use crate::ros::stamp;
 use anyhow::Result;
 use futures::StreamExt;
 use uvss_core::control::estimate::AccelerationEstimator;
+use uvss_core::control::latency::AccelerationRecord;
 use uvss_core::external::{dof_indices, InterfaceParams};
 use uvss_core::nalgebra::UnitQuaternion;
 use uvss_core::plant::DOF_NAMES;
@@ -48,11 +50,17 @@ use uvss_msgs::{
     DiagnosticStatus, DofFeedback, Float64, Header, Imu, Odometry, ThrusterCommand, WrenchStamped,
 };
 
+/// The oldest odometry (relative to the IMU's stamp) whose velocity is carried forward with the
+/// IMU's accelerations: a DVL's or an EKF's latency, with room to spare.
+const ODOMETRY_AGE_S: f64 = 1.0;
+
 /// What the node keeps between messages.
 struct State {
     params: InterfaceParams,
     controlled: [bool; 6],
     estimators: Vec<AccelerationEstimator>,
+    /// The IMU's linear accelerations, to carry an odometry velocity to the IMU's stamp.
+    accelerations: AccelerationRecord,
     /// The step and stamp of the newest control step (odometry, or IMU while it drives them).
     last: Option<(u64, u64)>,
     /// The newest accepted odometry: its stamp, twist (FLU), orientation (FLU in ENU), and
@@ -110,6 +118,7 @@ impl State {
         for e in &mut self.estimators {
             e.reset();
         }
+        self.accelerations.clear();
         let step = self.last.map_or(0, |(k, _)| k + 1);
         wrench(
             stamp::header(step, rate, &self.params.wrench_frame),
@@ -142,6 +151,7 @@ impl State {
             estimators: (0..6)
                 .map(|_| AccelerationEstimator::new(params.estimator.clone()))
                 .collect(),
+            accelerations: AccelerationRecord::new(ODOMETRY_AGE_S),
             params,
             controlled,
             last: None,

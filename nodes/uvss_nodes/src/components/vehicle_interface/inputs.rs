@@ -30,6 +30,7 @@ pub(super) async fn on_odometry(
         st.last = None;
         st.odometry = None;
         st.imu_ns = None;
+        st.accelerations.clear();
     }
     let ns = m.header.stamp.nanos();
     let previous = st.odometry.map(|o| o.ns);
@@ -103,13 +104,23 @@ pub(super) async fn on_imu(
     }
     // Before the first odometry there is no velocity to go with it (the multirate law waits
     // for one; the plain law sees the vehicle at rest).
-    let odometry = odometry.unwrap_or(OdometrySample {
+    let mut odometry = odometry.unwrap_or(OdometrySample {
         ns: 0,
         twist: [0.0; 6],
         estimate: [0.0; 6],
         orientation: None,
         fresh: false,
     });
+    // An odometry of this very instant counts from the next IMU step, carried there, as it
+    // does when it comes after this message: which of the two comes first changes nothing.
+    let held = odometry.fresh && odometry.ns >= ns;
+    if held {
+        odometry.fresh = false;
+    }
+    if let Some(a) = reading.acceleration {
+        st.accelerations.push(ns, a);
+    }
+    let velocity = carried_velocity(st, &odometry, ns);
     let k = stamp::step_of(&m.header.stamp, rate);
     if st.last == Some((k, ns)) {
         // The odometry of the same instant made this step: the IMU drives from the next on.
@@ -127,7 +138,7 @@ pub(super) async fn on_imu(
         if i < 3 {
             let a = reading.acceleration.map(|a| a[i]);
             DofValues {
-                velocity: odometry.twist[i],
+                velocity: velocity[i],
                 velocity_measured: odometry.fresh,
                 // Without an orientation yet: the odometry's estimate.
                 acceleration: a.unwrap_or(odometry.estimate[i]),
@@ -144,10 +155,21 @@ pub(super) async fn on_imu(
         }
     });
     if let Some(o) = st.odometry.as_mut() {
-        o.fresh = false;
+        o.fresh = held;
     }
     send_feedback(st, k, rate, &values, feedback).await;
     Ok((gap_warning, took_over))
+}
+
+/// The odometry's linear velocity carried from its stamp to the IMU's `ns` with the IMU's
+/// accelerations in between ([`AccelerationRecord`]); as measured where the record does not
+/// reach back to it (no orientation yet for the accelerometer, or older than the record).
+fn carried_velocity(st: &State, odometry: &OdometrySample, ns: u64) -> [f64; 3] {
+    let v = [odometry.twist[0], odometry.twist[1], odometry.twist[2]];
+    match st.accelerations.velocity_change(odometry.ns, ns) {
+        Some(dv) if odometry.fresh => std::array::from_fn(|i| v[i] + dv[i]),
+        _ => v,
+    }
 }
 
 /// A thruster command of DOF `i`: when it completes its step, the step's wrench goes out.

@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# One test run again and again, inside a loopback-only network namespace, optionally beside two
+# CPU-bound loops (this script's own, ended by their PIDs): how often a DDS test passes when
+# its messages are delivered in other orders. Prints each run's result and the numbers its
+# output gives for KEYS (JSON keys, default overshoot,c_final,mu_final: the external tests'
+# bridge and suite lines), each occurrence numbered in order (key[0], key[1], …), then the
+# passes and the range of each.
+#
+#   repeat-test.sh [--loaded] RUNS PACKAGE TEST FILTER
+#   e.g. repeat-test.sh --loaded 48 uvss_cli external bad_imu
+set -uo pipefail
+cd "$(dirname "$0")/.."
+loaded=0
+if [[ "${1:-}" == "--loaded" ]]; then loaded=1; shift; fi
+[[ $# -eq 4 ]] || { echo "usage: $0 [--loaded] RUNS PACKAGE TEST FILTER" >&2; exit 2; }
+runs=$1 package=$2 test=$3 filter=$4
+[[ $runs =~ ^[1-9][0-9]*$ ]] || { echo "$0: RUNS \`$runs\` is not a positive count" >&2; exit 2; }
+keys=${KEYS:-overshoot,c_final,mu_final}
+cargo test --locked -q -p "$package" --test "$test" --no-run || exit 2
+loops=()
+trap '[[ ${#loops[@]} -gt 0 ]] && kill "${loops[@]}" 2>/dev/null' EXIT
+if [[ $loaded == 1 ]]; then
+  bash -c 'while :; do :; done' & loops+=($!)
+  bash -c 'while :; do :; done' & loops+=($!)
+fi
+outputs=$(mktemp -d)
+for n in $(seq 1 "$runs"); do
+  launch-scripts/netns.sh cargo test --locked -q -p "$package" --test "$test" "$filter" \
+    -- --test-threads=1 --nocapture >"$outputs/$n.log" 2>&1
+  echo $? >"$outputs/$n.rc"
+done
+python3 - "$outputs" "$runs" "$keys" <<'EOF'
+import json, pathlib, re, sys
+outputs, runs, keys = pathlib.Path(sys.argv[1]), int(sys.argv[2]), sys.argv[3].split(",")
+passed, seen = 0, {}
+for n in range(1, runs + 1):
+    log = (outputs / f"{n}.log").read_text(errors="replace")
+    ok = (outputs / f"{n}.rc").read_text().strip() == "0"
+    passed += ok
+    values = {}
+    for k in keys:
+        # Every value in order: a test with several steps prints a bridge and a suite line each.
+        found = [float(v) for v in re.findall(rf'"{re.escape(k)}":(-?[0-9.eE+-]+)', log)]
+        for i, v in enumerate(found):
+            values[f"{k}[{i}]"] = v
+            seen.setdefault(f"{k}[{i}]", []).append(v)
+    print(f"run {n}: {'ok' if ok else 'FAILED'} {json.dumps(values)}")
+print(f"{passed} of {runs} passed")
+for k, v in seen.items():
+    print(f"{k}: {min(v):.6g} to {max(v):.6g} ({len(v)} runs)")
+EOF
+rm -rf "$outputs"
