@@ -1,13 +1,10 @@
 //! A velocity measured in the past, carried to a later instant with the accelerometer's record.
 //!
 //! Odometry is older than the IMU message it is used with: an EKF or a DVL publishes its
-//! velocity after the instant it stamps, and of two messages with one stamp either can be
-//! delivered first. Taken as it stands, an odometry velocity one 200 Hz IMU period old is
-//! a·5 ms off while the vehicle accelerates (2 mm/s at 0.4 m/s²), and the predictor puts that
-//! error into its dv/dt: whether it does depended on which message came first, and in one DDS
-//! run in eight it cost the surge step 4–6 % overshoot. The linear accelerations the IMU measured
-//! since the odometry's stamp, integrated, carry its velocity to the control step's stamp; both
-//! orders then give the velocity of the same instant.
+//! velocity after the instant it stamps. Taken as it stands, an odometry velocity one 200 Hz IMU
+//! period old is a·5 ms off while the vehicle accelerates (2 mm/s at 0.4 m/s²), and the
+//! predictor takes that error into its dv/dt. The linear accelerations the IMU measured since
+//! the odometry's stamp, integrated, carry its velocity to the control step's stamp.
 
 use std::collections::VecDeque;
 
