@@ -4,7 +4,8 @@
 # its messages are delivered in other orders. Prints each run's result and the numbers its
 # output gives for KEYS (JSON keys, default overshoot,c_final,mu_final: the external tests'
 # bridge and suite lines), each occurrence numbered in order (key[0], key[1], …), then the
-# passes and the range of each.
+# passes and, for each, its range and how many distinct values it took. Exits 1 unless every
+# run passed.
 #
 #   repeat-test.sh [--loaded] RUNS PACKAGE TEST FILTER
 #   e.g. repeat-test.sh --loaded 48 uvss_cli external bad_imu
@@ -18,12 +19,12 @@ runs=$1 package=$2 test=$3 filter=$4
 keys=${KEYS:-overshoot,c_final,mu_final}
 cargo test --locked -q -p "$package" --test "$test" --no-run || exit 2
 loops=()
-trap '[[ ${#loops[@]} -gt 0 ]] && kill "${loops[@]}" 2>/dev/null' EXIT
+outputs=$(mktemp -d)
+trap '[[ ${#loops[@]} -gt 0 ]] && kill "${loops[@]}" 2>/dev/null; rm -rf "$outputs"' EXIT
 if [[ $loaded == 1 ]]; then
   bash -c 'while :; do :; done' & loops+=($!)
   bash -c 'while :; do :; done' & loops+=($!)
 fi
-outputs=$(mktemp -d)
 for n in $(seq 1 "$runs"); do
   launch-scripts/netns.sh cargo test --locked -q -p "$package" --test "$test" "$filter" \
     -- --test-threads=1 --nocapture >"$outputs/$n.log" 2>&1
@@ -40,13 +41,15 @@ for n in range(1, runs + 1):
     values = {}
     for k in keys:
         # Every value in order: a test with several steps prints a bridge and a suite line each.
-        found = [float(v) for v in re.findall(rf'"{re.escape(k)}":(-?[0-9.eE+-]+)', log)]
+        # serde_json writes a non-finite number as null: kept as NaN, so that the order holds.
+        found = [float("nan") if v == "null" else float(v)
+                 for v in re.findall(rf'"{re.escape(k)}":(null|-?[0-9.eE+-]+)', log)]
         for i, v in enumerate(found):
             values[f"{k}[{i}]"] = v
             seen.setdefault(f"{k}[{i}]", []).append(v)
     print(f"run {n}: {'ok' if ok else 'FAILED'} {json.dumps(values)}")
 print(f"{passed} of {runs} passed")
 for k, v in seen.items():
-    print(f"{k}: {min(v):.6g} to {max(v):.6g} ({len(v)} runs)")
+    print(f"{k}: {min(v)!r} to {max(v)!r} ({len(v)} runs, {len(set(map(repr, v)))} distinct)")
+sys.exit(0 if passed == runs else 1)
 EOF
-rm -rf "$outputs"

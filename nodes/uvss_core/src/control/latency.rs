@@ -1,13 +1,10 @@
 //! A velocity measured in the past, carried to a later instant with the accelerometer's record.
 //!
 //! Odometry is older than the IMU message it is used with: an EKF or a DVL publishes its
-//! velocity after the instant it stamps, and of two messages with one stamp either can be
-//! delivered first. Taken as it stands, an odometry velocity one 200 Hz IMU period old is
-//! a·5 ms off while the vehicle accelerates (2 mm/s at 0.4 m/s²), and the predictor puts that
-//! error into its dv/dt: whether it does depended on which message came first, and in one DDS
-//! run in eight it cost the surge step 4–6 % overshoot. The linear accelerations the IMU measured
-//! since the odometry's stamp, integrated, carry its velocity to the control step's stamp; both
-//! orders then give the velocity of the same instant.
+//! velocity after the instant it stamps. Taken as it stands, an odometry velocity one 200 Hz IMU
+//! period old is a·5 ms off while the vehicle accelerates (2 mm/s at 0.4 m/s²), and the
+//! predictor takes that error into its dv/dt. The linear accelerations the IMU measured since
+//! the odometry's stamp, integrated, carry its velocity to the control step's stamp.
 
 use std::collections::VecDeque;
 
@@ -16,14 +13,23 @@ use std::collections::VecDeque;
 #[derive(Debug, Clone, PartialEq)]
 pub struct AccelerationRecord {
     span_ns: u64,
+    max_gap_ns: u64,
     samples: VecDeque<(u64, [f64; 3])>,
 }
 
+/// Seconds as nanoseconds, negative as 0 and too large as `u64::MAX`.
+fn nanos(s: f64) -> u64 {
+    (s.max(0.0) * 1e9) as u64
+}
+
 impl AccelerationRecord {
-    /// A record that keeps `span_s` seconds, the oldest odometry it can carry forward.
-    pub fn new(span_s: f64) -> Self {
+    /// A record that keeps `span_s` seconds, the oldest odometry it can carry forward, and
+    /// carries nothing across two samples more than `max_gap_s` apart (an accelerometer that
+    /// fell silent, or read nothing usable, is not interpolated over).
+    pub fn new(span_s: f64, max_gap_s: f64) -> Self {
         Self {
-            span_ns: (span_s.max(0.0) * 1e9) as u64,
+            span_ns: nanos(span_s),
+            max_gap_ns: nanos(max_gap_s),
             samples: VecDeque::new(),
         }
     }
@@ -35,7 +41,7 @@ impl AccelerationRecord {
         }
         self.samples.push_back((ns, acceleration));
         // Keep one sample at or before the span's start, so that it can still be reached.
-        while self.samples.len() > 2 && self.samples[1].0 + self.span_ns <= ns {
+        while self.samples.len() > 2 && self.samples[1].0.saturating_add(self.span_ns) <= ns {
             self.samples.pop_front();
         }
     }
@@ -46,7 +52,8 @@ impl AccelerationRecord {
     }
 
     /// ∫ a dt from `from_ns` to `to_ns`, trapezoidal between the samples and linear within
-    /// them; `None` when the record does not reach from `from_ns` to `to_ns`.
+    /// them; `None` when the record does not reach from `from_ns` to `to_ns` or has a gap
+    /// between them.
     pub fn velocity_change(&self, from_ns: u64, to_ns: u64) -> Option<[f64; 3]> {
         let (first, _) = *self.samples.front()?;
         let (last, _) = *self.samples.back()?;
@@ -55,9 +62,15 @@ impl AccelerationRecord {
         }
         let mut change = [0.0; 3];
         for (a, b) in self.samples.iter().zip(self.samples.iter().skip(1)) {
+            if a.0 >= to_ns {
+                break;
+            }
             let (lo, hi) = (a.0.max(from_ns), b.0.min(to_ns));
             if lo >= hi {
                 continue;
+            }
+            if b.0 - a.0 > self.max_gap_ns {
+                return None;
             }
             let span = (b.0 - a.0) as f64;
             let at = |ns: u64, i: usize| {
@@ -82,7 +95,7 @@ mod tests {
     #[test]
     fn a_linear_acceleration_is_integrated_exactly_between_and_within_samples() {
         // a = 2 + 4t m/s² sampled every 5 ms: v(t1) − v(t0) = 2·Δt + 2·(t1² − t0²).
-        let mut record = AccelerationRecord::new(1.0);
+        let mut record = AccelerationRecord::new(1.0, 0.1);
         for k in 0..=40 {
             let t = (k * 5) as f64 * 1e-3;
             record.push(k * 5 * MS, [2.0 + 4.0 * t, 0.0, -1.0]);
@@ -102,7 +115,7 @@ mod tests {
 
     #[test]
     fn a_stamp_the_record_does_not_reach_gives_nothing() {
-        let mut record = AccelerationRecord::new(0.1);
+        let mut record = AccelerationRecord::new(0.1, 0.1);
         assert_eq!(record.velocity_change(0, 0), None);
         for k in 0..=100 {
             record.push(k * 5 * MS, [1.0; 3]);
@@ -119,5 +132,25 @@ mod tests {
         );
         record.clear();
         assert_eq!(record.velocity_change(500 * MS, 500 * MS), None);
+    }
+
+    #[test]
+    fn a_silence_of_the_accelerometer_is_not_carried_across() {
+        let mut record = AccelerationRecord::new(1.0, 0.1);
+        for k in 0..=20 {
+            record.push(k * 5 * MS, [1.0; 3]);
+        }
+        // Silent from 100 to 300 ms: nothing across the gap, as before it and after it.
+        for k in 60..=62 {
+            record.push(k * 5 * MS, [1.0; 3]);
+        }
+        assert_eq!(record.velocity_change(95 * MS, 305 * MS), None);
+        assert!(record.velocity_change(90 * MS, 100 * MS).is_some());
+        assert!(record.velocity_change(300 * MS, 310 * MS).is_some());
+        // Out of every bound: no overflow.
+        let mut wide = AccelerationRecord::new(f64::INFINITY, f64::INFINITY);
+        wide.push(u64::MAX - 1, [1.0; 3]);
+        wide.push(u64::MAX, [1.0; 3]);
+        assert!(wide.velocity_change(u64::MAX - 1, u64::MAX).is_some());
     }
 }

@@ -12,10 +12,12 @@
 //! Without an IMU the control step is each odometry message: v as measured, dv/dt from a
 //! constant-acceleration Kalman filter ([`uvss_core::control::estimate`]). With one, the control
 //! step is each IMU message: in the linear DOFs dv/dt measured (the specific force with gravity
-//! and the rotating frame taken out, [`crate::ros::imu`]) and v the last odometry's, carried to
-//! the IMU's stamp with the accelerations measured since its own ([`AccelerationRecord`]; flagged
-//! as measured once), in the rotational DOFs ω measured. The velocity controllers' predictors fuse
-//! the two by their stamps. An IMU silent for `imu_timeout_s` (by the stamps) hands the control
+//! and the rotating frame taken out, [`crate::ros::imu`]) and v that of the newest odometry
+//! stamped before the IMU message, in the rotational DOFs ω measured. An odometry velocity is
+//! flagged as measured at the first IMU step after its stamp (one of the same instant too,
+//! whichever message comes first), carried there with the accelerations measured since its
+//! stamp ([`AccelerationRecord`]); the steps after carry it as it was measured, unflagged. The
+//! velocity controllers' predictors fuse the two by their stamps. An IMU silent for `imu_timeout_s` (by the stamps) hands the control
 //! steps back to the odometry until it speaks again.
 //!
 //! The thruster controllers run in `thrust_demand` mode: their commands are the first-order
@@ -64,8 +66,12 @@ struct State {
     /// The step and stamp of the newest control step (odometry, or IMU while it drives them).
     last: Option<(u64, u64)>,
     /// The newest accepted odometry: its stamp, twist (FLU), orientation (FLU in ENU), and
-    /// whether its velocity has gone out yet.
+    /// whether its velocity has gone out yet; and the one before it, for an IMU step stamped
+    /// before the newest.
     odometry: Option<OdometrySample>,
+    odometry_previous: Option<OdometrySample>,
+    /// Whether the odometry's stamps running ahead of the IMU's have been warned about.
+    odometry_ahead_warned: bool,
     /// The stamp of the newest accepted IMU message; whether it drives the control steps.
     imu_ns: Option<u64>,
     imu_driving: bool,
@@ -96,6 +102,18 @@ struct OdometrySample {
     estimate: [f64; 6],
     orientation: Option<UnitQuaternion<f64>>,
     fresh: bool,
+}
+
+impl OdometrySample {
+    /// What an IMU step takes before any odometry: the vehicle at rest, nothing measured (the
+    /// multirate law waits for a velocity; the plain law sees the vehicle at rest).
+    const NONE: Self = Self {
+        ns: 0,
+        twist: [0.0; 6],
+        estimate: [0.0; 6],
+        orientation: None,
+        fresh: false,
+    };
 }
 
 /// One DOF's feedback of a control step: v and dv/dt, and whether each was measured.
@@ -151,11 +169,13 @@ impl State {
             estimators: (0..6)
                 .map(|_| AccelerationEstimator::new(params.estimator.clone()))
                 .collect(),
-            accelerations: AccelerationRecord::new(ODOMETRY_AGE_S),
+            accelerations: AccelerationRecord::new(ODOMETRY_AGE_S, params.imu_timeout_s),
             params,
             controlled,
             last: None,
             odometry: None,
+            odometry_previous: None,
+            odometry_ahead_warned: false,
             imu_ns: None,
             imu_driving: false,
             imu_messages: 0,

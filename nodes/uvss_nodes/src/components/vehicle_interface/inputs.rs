@@ -29,6 +29,7 @@ pub(super) async fn on_odometry(
         // After a silence any stamp starts afresh: a simulator reset counts from 0 again.
         st.last = None;
         st.odometry = None;
+        st.odometry_previous = None;
         st.imu_ns = None;
         st.accelerations.clear();
     }
@@ -39,7 +40,7 @@ pub(super) async fn on_odometry(
     }
     let dt = previous.map_or(0.0, |last_ns| (ns - last_ns) as f64 * 1e-9);
     let estimate: [f64; 6] = std::array::from_fn(|i| st.estimators[i].update(twist[i], dt));
-    st.odometry = Some(OdometrySample {
+    st.odometry_previous = st.odometry.replace(OdometrySample {
         ns,
         twist,
         estimate,
@@ -78,7 +79,8 @@ pub(super) async fn on_odometry(
 }
 
 /// An IMU message: refused with the reason, or a control step (the warning to give when it
-/// skipped control steps, and whether it took the steps over from the odometry).
+/// skipped control steps or the odometry runs ahead of it, and whether it took the steps over
+/// from the odometry).
 pub(super) async fn on_imu(
     st: &mut State,
     m: &Imu,
@@ -86,7 +88,13 @@ pub(super) async fn on_imu(
     feedback: &[Option<Counted<DofFeedback>>],
     wrench_pub: &Counted<WrenchStamped>,
 ) -> Result<(Option<String>, bool), String> {
-    let odometry = st.odometry;
+    let ns = m.header.stamp.nanos();
+    // The odometry this step takes: the newest stamped before it. One of this instant or later
+    // waits for the next step, so that which of the two messages came first changes nothing.
+    let odometry = [st.odometry, st.odometry_previous]
+        .into_iter()
+        .flatten()
+        .find(|o| o.ns < ns);
     let v = odometry.map_or([0.0; 3], |o| [o.twist[0], o.twist[1], o.twist[2]]);
     let reading = crate::ros::imu::read(
         m,
@@ -94,7 +102,6 @@ pub(super) async fn on_imu(
         odometry.and_then(|o| o.orientation).as_ref(),
         v,
     )?;
-    let ns = m.header.stamp.nanos();
     if let Some(last_ns) = st.imu_ns.filter(|last_ns| ns <= *last_ns) {
         return Err(not_after(ns, last_ns));
     }
@@ -102,39 +109,69 @@ pub(super) async fn on_imu(
         // No odometry: the wrench stays zero until it comes again.
         return Ok((None, false));
     }
-    // Before the first odometry there is no velocity to go with it (the multirate law waits
-    // for one; the plain law sees the vehicle at rest).
-    let mut odometry = odometry.unwrap_or(OdometrySample {
-        ns: 0,
-        twist: [0.0; 6],
-        estimate: [0.0; 6],
-        orientation: None,
-        fresh: false,
-    });
-    // An odometry of this very instant counts from the next IMU step, carried there, as it
-    // does when it comes after this message: which of the two comes first changes nothing.
-    let held = odometry.fresh && odometry.ns >= ns;
-    if held {
-        odometry.fresh = false;
-    }
-    if let Some(a) = reading.acceleration {
-        st.accelerations.push(ns, a);
-    }
-    let velocity = carried_velocity(st, &odometry, ns);
     let k = stamp::step_of(&m.header.stamp, rate);
     if st.last == Some((k, ns)) {
         // The odometry of the same instant made this step: the IMU drives from the next on.
         st.imu_ns = Some(ns);
+        record_acceleration(st, ns, &reading);
         return Ok((None, false));
     }
     let gap_warning = begin_step(st, k, ns, rate, wrench_pub).await?;
+    record_acceleration(st, ns, &reading);
+    let ahead_warning = odometry_ahead(st, odometry.is_none(), ns);
     // ω's own estimator runs at the IMU's rate while it drives.
     let dt = st.imu_ns.map_or(0.0, |last| (ns - last) as f64 * 1e-9);
     st.imu_ns = Some(ns);
     st.imu_messages += 1;
     let took_over = !st.imu_driving;
     st.imu_driving = true;
-    let values: [DofValues; 6] = std::array::from_fn(|i| {
+    let values = imu_values(st, &reading, &odometry.unwrap_or(OdometrySample::NONE), ns, dt);
+    // Every odometry stamped before this step is used, or was superseded unused.
+    for o in [st.odometry.as_mut(), st.odometry_previous.as_mut()]
+        .into_iter()
+        .flatten()
+    {
+        if o.ns < ns {
+            o.fresh = false;
+        }
+    }
+    send_feedback(st, k, rate, &values, feedback).await;
+    Ok((gap_warning.or(ahead_warning), took_over))
+}
+
+fn record_acceleration(st: &mut State, ns: u64, reading: &crate::ros::imu::ImuReading) {
+    if let Some(a) = reading.acceleration {
+        st.accelerations.push(ns, a);
+    }
+}
+
+/// The warning, once, when both odometries kept are stamped at or after the IMU's `ns`: the
+/// odometry's clock runs ahead of the IMU's by over an odometry period, and its velocities
+/// are never taken.
+fn odometry_ahead(st: &mut State, none_before: bool, ns: u64) -> Option<String> {
+    let newest = st.odometry?;
+    if !none_before || st.odometry_previous.is_none() || st.odometry_ahead_warned {
+        return None;
+    }
+    st.odometry_ahead_warned = true;
+    Some(format!(
+        "the odometry's stamps run ahead of the IMU's ({:.6} s against {:.6} s): \
+         its velocities wait for an IMU step after them, and none has come",
+        newest.ns as f64 * 1e-9,
+        ns as f64 * 1e-9
+    ))
+}
+
+/// Each DOF's feedback of an IMU step at `ns`, `dt_s` after the previous one, on `odometry`.
+fn imu_values(
+    st: &mut State,
+    reading: &crate::ros::imu::ImuReading,
+    odometry: &OdometrySample,
+    ns: u64,
+    dt_s: f64,
+) -> [DofValues; 6] {
+    let velocity = carried_velocity(st, odometry, ns);
+    std::array::from_fn(|i| {
         if i < 3 {
             let a = reading.acceleration.map(|a| a[i]);
             DofValues {
@@ -149,26 +186,24 @@ pub(super) async fn on_imu(
             DofValues {
                 velocity: w,
                 velocity_measured: true,
-                acceleration: st.estimators[i].update(w, dt),
+                acceleration: st.estimators[i].update(w, dt_s),
                 acceleration_measured: false,
             }
         }
-    });
-    if let Some(o) = st.odometry.as_mut() {
-        o.fresh = held;
-    }
-    send_feedback(st, k, rate, &values, feedback).await;
-    Ok((gap_warning, took_over))
+    })
 }
 
-/// The odometry's linear velocity carried from its stamp to the IMU's `ns` with the IMU's
-/// accelerations in between ([`AccelerationRecord`]); as measured where the record does not
-/// reach back to it (no orientation yet for the accelerometer, or older than the record).
+/// The odometry's linear velocity, when fresh, carried from its stamp to the IMU's `ns` with
+/// the IMU's accelerations in between ([`AccelerationRecord`]); as measured where the record
+/// does not reach back to it or has a gap, and where the velocity went out before.
 fn carried_velocity(st: &State, odometry: &OdometrySample, ns: u64) -> [f64; 3] {
     let v = [odometry.twist[0], odometry.twist[1], odometry.twist[2]];
+    if !odometry.fresh {
+        return v;
+    }
     match st.accelerations.velocity_change(odometry.ns, ns) {
-        Some(dv) if odometry.fresh => std::array::from_fn(|i| v[i] + dv[i]),
-        _ => v,
+        Some(dv) => std::array::from_fn(|i| v[i] + dv[i]),
+        None => v,
     }
 }
 
