@@ -17,8 +17,9 @@
 //! flagged as measured at the first IMU step after its stamp (one of the same instant too,
 //! whichever message comes first), carried there with the accelerations measured since its
 //! stamp ([`AccelerationRecord`]); the steps after carry it as it was measured, unflagged. The
-//! velocity controllers' predictors fuse the two by their stamps. An IMU silent for `imu_timeout_s` (by the stamps) hands the control
-//! steps back to the odometry until it speaks again.
+//! velocity controllers' predictors fuse the two by their stamps. An IMU silent for
+//! `imu_timeout_s` (by the stamps) hands the control steps back to the odometry until it speaks
+//! again.
 //!
 //! The thruster controllers run in `thrust_demand` mode: their commands are the first-order
 //! model's thrust, so the wrench is what the law believes it applies.
