@@ -3,7 +3,7 @@
 # CPU-bound loops (this script's own, ended by their PIDs): how often a DDS test passes when
 # its messages are delivered in other orders. Prints each run's result and the numbers its
 # output gives for KEYS (JSON keys, default overshoot,c_final,mu_final: the external tests'
-# bridge and suite lines), each occurrence numbered in order (key[0], key[1], …), then the
+# bridge and suite lines), each named by its line, its step's DOF and its key, then the
 # passes and, for each, its range and how many distinct values it took. Exits 1 unless every
 # run passed.
 #
@@ -39,14 +39,31 @@ for n in range(1, runs + 1):
     ok = (outputs / f"{n}.rc").read_text().strip() == "0"
     passed += ok
     values = {}
-    for k in keys:
-        # Every value in order: a test with several steps prints a bridge and a suite line each.
-        # serde_json writes a non-finite number as null: kept as NaN, so that the order holds.
-        found = [float("nan") if v == "null" else float(v)
-                 for v in re.findall(rf'"{re.escape(k)}":(null|-?[0-9.eE+-]+)', log)]
-        for i, v in enumerate(found):
-            values[f"{k}[{i}]"] = v
-            seen.setdefault(f"{k}[{i}]", []).append(v)
+    # Each `NAME: bridge|suite JSON` line the external tests print; a figure is named by the
+    # line, the step's DOF and its key, so that runs whose tables differ elsewhere still line up.
+    for name, kind, text in re.findall(r"^(\S+): (bridge|suite) (.*)$", log, re.M):
+        def walk(node, dof=""):
+            if isinstance(node, list):
+                for item in node:
+                    walk(item, dof)
+            elif isinstance(node, dict):
+                dof = node.get("dof", dof)
+                for k, v in node.items():
+                    if k in keys and not isinstance(v, (dict, list)):
+                        run_name = re.sub(r"^.*/uvss-external-|-[0-9]+$", "", name)
+                        label = f"{run_name} {kind} {dof} {k}".replace("  ", " ")
+                        while label in values:
+                            label += "'"
+                        # serde_json writes a non-finite number as null.
+                        values[label] = float("nan") if v is None else float(v)
+                    else:
+                        walk(v, dof)
+        try:
+            walk(json.loads(text))
+        except (ValueError, TypeError):
+            pass
+    for label, v in values.items():
+        seen.setdefault(label, []).append(v)
     print(f"run {n}: {'ok' if ok else 'FAILED'} {json.dumps(values)}")
 print(f"{passed} of {runs} passed")
 for k, v in seen.items():

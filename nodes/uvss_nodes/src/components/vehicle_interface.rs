@@ -18,8 +18,10 @@
 //! whichever message comes first), carried there with the accelerations measured since its
 //! stamp ([`AccelerationRecord`]); the steps after carry it as it was measured, unflagged. The
 //! velocity controllers' predictors fuse the two by their stamps. An IMU silent for
-//! `imu_timeout_s` (by the stamps) hands the control steps back to the odometry until it speaks
-//! again.
+//! `imu_timeout_s` (by the stamps) hands the control steps back to the odometry; its first
+//! message after a silence (or at the start) only announces it, and it drives from the next on.
+//! Which step a message makes thus follows from the stamps alone, never from which of two
+//! messages of one instant DDS delivers first.
 //!
 //! The thruster controllers run in `thrust_demand` mode: their commands are the first-order
 //! model's thrust, so the wrench is what the law believes it applies.
@@ -73,8 +75,10 @@ struct State {
     odometry_previous: Option<OdometrySample>,
     /// Whether the odometry's stamps running ahead of the IMU's have been warned about.
     odometry_ahead_warned: bool,
-    /// The stamp of the newest accepted IMU message; whether it drives the control steps.
+    /// The stamps of the newest accepted IMU message and of the one before it; whether it
+    /// drives the control steps.
     imu_ns: Option<u64>,
+    imu_previous_ns: Option<u64>,
     imu_driving: bool,
     imu_messages: u64,
     imu_dropouts: u64,
@@ -127,6 +131,18 @@ struct DofValues {
 }
 
 impl State {
+    /// Whether the IMU drives the control step stamped `ns`: an accepted IMU message stamped
+    /// before it, within `imu_timeout_s`. By the stamps alone, so that an odometry and an IMU
+    /// message of one instant make the same step whichever comes first: the IMU's first
+    /// message after a silence announces it, and the odometry keeps that instant's step.
+    fn imu_alive_before(&self, ns: u64) -> bool {
+        [self.imu_ns, self.imu_previous_ns]
+            .into_iter()
+            .flatten()
+            .find(|imu| *imu < ns)
+            .is_some_and(|imu| (ns - imu) as f64 * 1e-9 <= self.params.imu_timeout_s)
+    }
+
     /// The odometry went stale: thrust and estimates reset; the zero wrench to send, for the
     /// step after the last one.
     fn go_stale(&mut self, rate: f64) -> WrenchStamped {
@@ -178,6 +194,7 @@ impl State {
             odometry_previous: None,
             odometry_ahead_warned: false,
             imu_ns: None,
+            imu_previous_ns: None,
             imu_driving: false,
             imu_messages: 0,
             imu_dropouts: 0,

@@ -31,7 +31,7 @@ pub(super) async fn on_odometry(
         st.odometry = None;
         st.odometry_previous = None;
         st.imu_ns = None;
-        st.accelerations.clear();
+        st.imu_previous_ns = None;
     }
     let ns = m.header.stamp.nanos();
     let previous = st.odometry.map(|o| o.ns);
@@ -47,11 +47,9 @@ pub(super) async fn on_odometry(
         orientation,
         fresh: true,
     });
-    let imu_silent = st
-        .imu_ns
-        .is_none_or(|imu| ns.saturating_sub(imu) as f64 * 1e-9 > st.params.imu_timeout_s);
+    let imu_drives = st.imu_alive_before(ns);
     let mut warning = None;
-    if st.imu_driving && imu_silent {
+    if st.imu_driving && !imu_drives {
         st.imu_driving = false;
         st.imu_dropouts += 1;
         warning = Some(format!(
@@ -59,7 +57,7 @@ pub(super) async fn on_odometry(
             st.params.imu_timeout_s, st.imu_dropouts
         ));
     }
-    if st.imu_driving {
+    if imu_drives {
         // Linear DOFs: the IMU's steps carry this velocity; their dv/dt is measured.
         return Ok(None);
     }
@@ -110,22 +108,26 @@ pub(super) async fn on_imu(
         return Ok((None, false));
     }
     let k = stamp::step_of(&m.header.stamp, rate);
-    if st.last == Some((k, ns)) {
-        // The odometry of the same instant made this step: the IMU drives from the next on.
-        st.imu_ns = Some(ns);
-        record_acceleration(st, ns, &reading);
+    if !st.imu_alive_before(ns) || st.last == Some((k, ns)) {
+        // The first message after a silence: the IMU drives from the next one on.
+        accept_imu(st, ns, &reading);
         return Ok((None, false));
     }
     let gap_warning = begin_step(st, k, ns, rate, wrench_pub).await?;
-    record_acceleration(st, ns, &reading);
-    let ahead_warning = odometry_ahead(st, odometry.is_none(), ns);
     // ω's own estimator runs at the IMU's rate while it drives.
     let dt = st.imu_ns.map_or(0.0, |last| (ns - last) as f64 * 1e-9);
-    st.imu_ns = Some(ns);
+    accept_imu(st, ns, &reading);
+    let ahead_warning = odometry_ahead(st, odometry.is_none(), ns);
     st.imu_messages += 1;
     let took_over = !st.imu_driving;
     st.imu_driving = true;
-    let values = imu_values(st, &reading, &odometry.unwrap_or(OdometrySample::NONE), ns, dt);
+    let values = imu_values(
+        st,
+        &reading,
+        &odometry.unwrap_or(OdometrySample::NONE),
+        ns,
+        dt,
+    );
     // Every odometry stamped before this step is used, or was superseded unused.
     for o in [st.odometry.as_mut(), st.odometry_previous.as_mut()]
         .into_iter()
@@ -139,7 +141,9 @@ pub(super) async fn on_imu(
     Ok((gap_warning.or(ahead_warning), took_over))
 }
 
-fn record_acceleration(st: &mut State, ns: u64, reading: &crate::ros::imu::ImuReading) {
+/// An IMU message taken: its stamp kept, its acceleration recorded.
+fn accept_imu(st: &mut State, ns: u64, reading: &crate::ros::imu::ImuReading) {
+    st.imu_previous_ns = st.imu_ns.replace(ns);
     if let Some(a) = reading.acceleration {
         st.accelerations.push(ns, a);
     }
