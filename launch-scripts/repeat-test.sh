@@ -3,8 +3,9 @@
 # CPU-bound loops (this script's own, ended by their PIDs): how often a DDS test passes when
 # its messages are delivered in other orders. Prints each run's result and the numbers its
 # output gives for KEYS (JSON keys, default overshoot,c_final,mu_final: the external tests'
-# bridge and suite lines), each occurrence numbered in order (key[0], key[1], …), then the
-# passes and the range of each.
+# bridge and suite lines), each named by its line, its step's DOF and its key, then the
+# passes and, for each, its range and how many distinct values it took. Exits 1 unless every
+# run passed.
 #
 #   repeat-test.sh [--loaded] RUNS PACKAGE TEST FILTER
 #   e.g. repeat-test.sh --loaded 48 uvss_cli external bad_imu
@@ -18,12 +19,12 @@ runs=$1 package=$2 test=$3 filter=$4
 keys=${KEYS:-overshoot,c_final,mu_final}
 cargo test --locked -q -p "$package" --test "$test" --no-run || exit 2
 loops=()
-trap '[[ ${#loops[@]} -gt 0 ]] && kill "${loops[@]}" 2>/dev/null' EXIT
+outputs=$(mktemp -d)
+trap '[[ ${#loops[@]} -gt 0 ]] && kill "${loops[@]}" 2>/dev/null; rm -rf "$outputs"' EXIT
 if [[ $loaded == 1 ]]; then
   bash -c 'while :; do :; done' & loops+=($!)
   bash -c 'while :; do :; done' & loops+=($!)
 fi
-outputs=$(mktemp -d)
 for n in $(seq 1 "$runs"); do
   launch-scripts/netns.sh cargo test --locked -q -p "$package" --test "$test" "$filter" \
     -- --test-threads=1 --nocapture >"$outputs/$n.log" 2>&1
@@ -38,15 +39,34 @@ for n in range(1, runs + 1):
     ok = (outputs / f"{n}.rc").read_text().strip() == "0"
     passed += ok
     values = {}
-    for k in keys:
-        # Every value in order: a test with several steps prints a bridge and a suite line each.
-        found = [float(v) for v in re.findall(rf'"{re.escape(k)}":(-?[0-9.eE+-]+)', log)]
-        for i, v in enumerate(found):
-            values[f"{k}[{i}]"] = v
-            seen.setdefault(f"{k}[{i}]", []).append(v)
+    # Each `NAME: bridge|suite JSON` line the external tests print; a figure is named by the
+    # line, the step's DOF and its key, so that runs whose tables differ elsewhere still line up.
+    for name, kind, text in re.findall(r"^(\S+): (bridge|suite) (.*)$", log, re.M):
+        def walk(node, dof=""):
+            if isinstance(node, list):
+                for item in node:
+                    walk(item, dof)
+            elif isinstance(node, dict):
+                dof = node.get("dof", dof)
+                for k, v in node.items():
+                    if k in keys and not isinstance(v, (dict, list)):
+                        run_name = re.sub(r"^.*/uvss-external-|-[0-9]+$", "", name)
+                        label = f"{run_name} {kind} {dof} {k}".replace("  ", " ")
+                        while label in values:
+                            label += "'"
+                        # serde_json writes a non-finite number as null.
+                        values[label] = float("nan") if v is None else float(v)
+                    else:
+                        walk(v, dof)
+        try:
+            walk(json.loads(text))
+        except (ValueError, TypeError):
+            pass
+    for label, v in values.items():
+        seen.setdefault(label, []).append(v)
     print(f"run {n}: {'ok' if ok else 'FAILED'} {json.dumps(values)}")
 print(f"{passed} of {runs} passed")
 for k, v in seen.items():
-    print(f"{k}: {min(v):.6g} to {max(v):.6g} ({len(v)} runs)")
+    print(f"{k}: {min(v)!r} to {max(v)!r} ({len(v)} runs, {len(set(map(repr, v)))} distinct)")
+sys.exit(0 if passed == runs else 1)
 EOF
-rm -rf "$outputs"

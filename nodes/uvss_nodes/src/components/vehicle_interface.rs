@@ -12,11 +12,16 @@
 //! Without an IMU the control step is each odometry message: v as measured, dv/dt from a
 //! constant-acceleration Kalman filter ([`uvss_core::control::estimate`]). With one, the control
 //! step is each IMU message: in the linear DOFs dv/dt measured (the specific force with gravity
-//! and the rotating frame taken out, [`crate::ros::imu`]) and v the last odometry's, carried to
-//! the IMU's stamp with the accelerations measured since its own ([`AccelerationRecord`]; flagged
-//! as measured once), in the rotational DOFs ω measured. The velocity controllers' predictors fuse
-//! the two by their stamps. An IMU silent for `imu_timeout_s` (by the stamps) hands the control
-//! steps back to the odometry until it speaks again.
+//! and the rotating frame taken out, [`crate::ros::imu`]) and v that of the newest odometry
+//! stamped before the IMU message, in the rotational DOFs ω measured. An odometry velocity is
+//! flagged as measured at the first IMU step after its stamp (one of the same instant too,
+//! whichever message comes first), carried there with the accelerations measured since its
+//! stamp ([`AccelerationRecord`]); the steps after carry it as it was measured, unflagged. The
+//! velocity controllers' predictors fuse the two by their stamps. An IMU silent for
+//! `imu_timeout_s` (by the stamps) hands the control steps back to the odometry; its first
+//! message after a silence (or at the start) only announces it, and it drives from the next on.
+//! Which step a message makes thus follows from the stamps alone, never from which of two
+//! messages of one instant DDS delivers first.
 //!
 //! The thruster controllers run in `thrust_demand` mode: their commands are the first-order
 //! model's thrust, so the wrench is what the law believes it applies.
@@ -64,10 +69,16 @@ struct State {
     /// The step and stamp of the newest control step (odometry, or IMU while it drives them).
     last: Option<(u64, u64)>,
     /// The newest accepted odometry: its stamp, twist (FLU), orientation (FLU in ENU), and
-    /// whether its velocity has gone out yet.
+    /// whether its velocity has gone out yet; and the one before it, for an IMU step stamped
+    /// before the newest.
     odometry: Option<OdometrySample>,
-    /// The stamp of the newest accepted IMU message; whether it drives the control steps.
+    odometry_previous: Option<OdometrySample>,
+    /// Whether the odometry's stamps running ahead of the IMU's have been warned about.
+    odometry_ahead_warned: bool,
+    /// The stamps of the newest accepted IMU message and of the one before it; whether it
+    /// drives the control steps.
     imu_ns: Option<u64>,
+    imu_previous_ns: Option<u64>,
     imu_driving: bool,
     imu_messages: u64,
     imu_dropouts: u64,
@@ -98,6 +109,18 @@ struct OdometrySample {
     fresh: bool,
 }
 
+impl OdometrySample {
+    /// What an IMU step takes before any odometry: the vehicle at rest, nothing measured (the
+    /// multirate law waits for a velocity; the plain law sees the vehicle at rest).
+    const NONE: Self = Self {
+        ns: 0,
+        twist: [0.0; 6],
+        estimate: [0.0; 6],
+        orientation: None,
+        fresh: false,
+    };
+}
+
 /// One DOF's feedback of a control step: v and dv/dt, and whether each was measured.
 #[derive(Debug, Clone, Copy, Default)]
 struct DofValues {
@@ -108,6 +131,18 @@ struct DofValues {
 }
 
 impl State {
+    /// Whether the IMU drives the control step stamped `ns`: an accepted IMU message stamped
+    /// before it, within `imu_timeout_s`. By the stamps alone, so that an odometry and an IMU
+    /// message of one instant make the same step whichever comes first: the IMU's first
+    /// message after a silence announces it, and the odometry keeps that instant's step.
+    fn imu_alive_before(&self, ns: u64) -> bool {
+        [self.imu_ns, self.imu_previous_ns]
+            .into_iter()
+            .flatten()
+            .find(|imu| *imu < ns)
+            .is_some_and(|imu| (ns - imu) as f64 * 1e-9 <= self.params.imu_timeout_s)
+    }
+
     /// The odometry went stale: thrust and estimates reset; the zero wrench to send, for the
     /// step after the last one.
     fn go_stale(&mut self, rate: f64) -> WrenchStamped {
@@ -151,12 +186,15 @@ impl State {
             estimators: (0..6)
                 .map(|_| AccelerationEstimator::new(params.estimator.clone()))
                 .collect(),
-            accelerations: AccelerationRecord::new(ODOMETRY_AGE_S),
+            accelerations: AccelerationRecord::new(ODOMETRY_AGE_S, params.imu_timeout_s),
             params,
             controlled,
             last: None,
             odometry: None,
+            odometry_previous: None,
+            odometry_ahead_warned: false,
             imu_ns: None,
+            imu_previous_ns: None,
             imu_driving: false,
             imu_messages: 0,
             imu_dropouts: 0,
