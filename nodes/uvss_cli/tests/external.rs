@@ -361,11 +361,18 @@ fn shoebox_steps_with_noisy_50hz_odometry_and_a_200hz_imu() {
         assert!(f(&r.truth["imu_sent"]) > 900.0, "{dof}: {}", r.truth);
         let truth = &r.truth["steps"][0];
         assert!(f(&truth["overshoot"]) < 0.02, "{dof}: {truth}");
-        assert!(f(&truth["static_error"]) < 0.01, "{dof}: {truth}");
+        // The heave step's 0.2 m/s against 5 mm/s of odometry noise: its static error sits at
+        // the estimate's own wander (docs/sensing.md).
+        let static_bound = if dof == "heave" { 0.01 } else { 0.005 };
+        assert!(f(&truth["static_error"]) < static_bound, "{dof}: {truth}");
         let tuned = most_tuned(&r.table, dof);
         let c = f(&tuned["c_final"]);
         assert!(c > 3.0 && c < 20.0, "{dof}: C tuned: {tuned}");
-        assert!(f(&tuned["mu_final"]) > 0.76, "{dof}: μ_final {tuned}");
+        // Its first step: μ where the tuning froze.
+        assert!(
+            (f(&tuned["mu_final"]) - 0.9).abs() <= 0.05,
+            "{dof}: μ_final {tuned}"
+        );
     }
 }
 
@@ -396,7 +403,7 @@ fn auv_sim_bench_steps_with_its_8hz_dvl_and_100hz_imu() {
         assert!(f(&truth["static_error"]) < 0.005, "{dof}: {truth}");
         let tuned = most_tuned(&r.table, dof);
         assert!(
-            (f(&tuned["mu_final"]) - 0.9).abs() <= 0.07,
+            (f(&tuned["mu_final"]) - 0.9).abs() <= 0.05,
             "{dof}: μ_final {tuned}"
         );
     }

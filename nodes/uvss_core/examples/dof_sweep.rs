@@ -16,7 +16,7 @@ use std::process::ExitCode;
 
 use uvss_core::control::thruster::{ThrusterControlMode, ThrusterControlParams};
 use uvss_core::control::VssParams;
-use uvss_core::derive::{parse, thruster_params, velocity_params};
+use uvss_core::derive::{parse, thruster_params};
 use uvss_core::plant::{OneDofParams, ThrusterParams};
 use uvss_core::sim::experiment::DofExperiment;
 use uvss_core::sim::metrics::{samples_csv, step_metrics};
@@ -55,9 +55,11 @@ fn experiment(args: &[String]) -> Result<(DofExperiment, u64), String> {
         .as_ref()
         .ok_or_else(|| format!("{path} has no `sensors` block"))?;
     let t_d = description.actuator_time_constant;
+    let derived = sensors.velocity_params(i, dof, t_d);
+    let mut multirate = derived.multirate.clone().unwrap_or_default();
     let mut velocity = VssParams {
         multirate: None,
-        ..velocity_params(dof, t_d)
+        ..derived
     };
     velocity.delta_s *= variant("DELTA_S_FACTOR")?.unwrap_or(1.0);
     velocity.tuning_gain = variant("TUNING_GAIN")?.unwrap_or(velocity.tuning_gain);
@@ -66,7 +68,6 @@ fn experiment(args: &[String]) -> Result<(DofExperiment, u64), String> {
     if let Some(n) = variant("MU_WINDOW_CYCLES")? {
         velocity.mu_window_cycles = n as u32;
     }
-    let mut multirate = sensors.multirate(i, dof, t_d);
     multirate.predictor.jerk_density *= variant("JERK_FACTOR")?.unwrap_or(1.0);
     multirate.predictor.force_noise *= variant("FORCE_NOISE_FACTOR")?.unwrap_or(1.0);
     let seeds = number("SEEDS", seeds)? as u64;

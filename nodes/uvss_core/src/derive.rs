@@ -36,7 +36,8 @@
 //!   paper's 1 m/s case (measured: a 0.2 m/s heave step with Δs = 0.002 repeats a 0.5 m/s one
 //!   with 0.005 to every digit of μ, and with 0.005 its μ_final drops from 0.85 to 0.75);
 //! - C starts at the larger of the default c_initial (1/s) and the vehicle's own decay rate
-//!   d_lin/m: a sliding line slower than the free decay would be no control at all;
+//!   d_lin/m: a sliding line slower than the free decay would be no control at all; with an
+//!   IMU measuring the DOF, at √a/2 ≈ 4.2 1/s ([`sensors::Sensors::velocity_params`]);
 //! - the drags give the largest steady velocity under `max_force`, written into the file as a
 //!   comment per DOF: steps beyond it saturate the actuator and the law loses its sliding mode.
 //!
@@ -380,9 +381,9 @@ pub fn render(d: &VehicleDescription, source: &str) -> Result<String, ParamError
         top.insert(
             format!("velocity_controller_{name}").into(),
             block(
-                serde_yaml::to_value(VssParams {
-                    multirate: d.sensors.as_ref().map(|s| s.multirate(i, &dof, t_d)),
-                    ..velocity_params(&dof, t_d)
+                serde_yaml::to_value(match &d.sensors {
+                    Some(s) => s.velocity_params(i, &dof, t_d),
+                    None => velocity_params(&dof, t_d),
                 })
                 .map_err(err)?,
             ),
@@ -470,6 +471,23 @@ mod tests {
         );
         assert_eq!((p.actuator_time_constant_s, p.actuator_gain), (0.1, 1.0));
         assert_eq!((p.velocity_noise, p.acceleration_noise), (0.005, 0.02));
+        // The IMU measures surge: C starts at half the degenerate slope, √a/2.
+        assert!(
+            (vc.c_initial - 0.5 * LOOP_GAIN.sqrt()).abs() < 1e-12,
+            "{}",
+            vc.c_initial
+        );
+        let odometry_only = format!("{SURGE}sensors:\n  odometry: {{rate_hz: 50}}\n");
+        let file = ParamFile::parse(
+            "odometry only",
+            &render(&parse("v.yaml", &odometry_only).unwrap(), "v").unwrap(),
+        )
+        .unwrap();
+        let vc_odometry: VssParams = file
+            .typed("velocity_controller_surge", "", &VssParams::default())
+            .unwrap();
+        assert_eq!(vc_odometry.c_initial, 1.0);
+        let file = ParamFile::parse("derived", &render(&d, "v.yaml").unwrap()).unwrap();
         let vi: InterfaceParams = file
             .typed("vehicle_interface", "", &InterfaceParams::default())
             .unwrap();
