@@ -37,7 +37,7 @@
 //!   with 0.005 to every digit of μ, and with 0.005 its μ_final drops from 0.85 to 0.75);
 //! - C starts at the larger of the default c_initial (1/s) and the vehicle's own decay rate
 //!   d_lin/m: a sliding line slower than the free decay would be no control at all; with an
-//!   IMU measuring the DOF, at √a/2 ≈ 4.2 1/s ([`sensors::Sensors::velocity_params`]);
+//!   accelerometer measuring the DOF, at √a/2 ≈ 4.2 1/s ([`sensors::Sensors::velocity_params`]);
 //! - the drags give the largest steady velocity under `max_force`, written into the file as a
 //!   comment per DOF: steps beyond it saturate the actuator and the law loses its sliding mode.
 //!
@@ -471,11 +471,17 @@ mod tests {
         );
         assert_eq!((p.actuator_time_constant_s, p.actuator_gain), (0.1, 1.0));
         assert_eq!((p.velocity_noise, p.acceleration_noise), (0.005, 0.02));
-        // The IMU measures surge: C starts at half the degenerate slope, √a/2.
+        // The accelerometer measures surge: C starts at half the degenerate slope, √a/2; the
+        // gyro alone, in a rotational DOF, leaves it at 1/s.
         assert!(
             (vc.c_initial - 0.5 * LOOP_GAIN.sqrt()).abs() < 1e-12,
             "{}",
             vc.c_initial
+        );
+        let sensors = d.sensors.as_ref().unwrap();
+        assert_eq!(
+            sensors.velocity_params(5, &d.dofs["surge"], 0.1).c_initial,
+            1.0
         );
         let odometry_only = format!("{SURGE}sensors:\n  odometry: {{rate_hz: 50}}\n");
         let file = ParamFile::parse(

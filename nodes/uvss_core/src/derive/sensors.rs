@@ -134,16 +134,17 @@ impl Sensors {
     }
 
     /// The velocity controller of DOF `i`, described by `dof`, with actuator time constant
-    /// `t_d_s`: the multirate law, and C's start. Where the IMU measures the DOF (its
-    /// accelerometer a linear one, its gyro a rotational one) the predictor follows the step from
-    /// its first milliseconds, and C starts at half the slope of the model's degenerate
-    /// trajectory, √a/2 with a = K_d·k_u1/(T_d·m), the loop gain `derive` gives every DOF: a
-    /// tuning that starts at 1/s is still short of μ_max when a small step freezes it. With
-    /// odometry alone the identification needs the step's first part, and C starts as without
-    /// sensors (`docs/sensing.md` has both measured).
+    /// `t_d_s`: the multirate law, and C's start. Where the IMU's accelerometer measures the
+    /// DOF's dv/dt (a linear DOF) the predictor follows the step from its first milliseconds, and
+    /// C starts at half the slope of the model's degenerate trajectory, √a/2 with
+    /// a = K_d·k_u1/(T_d·m), the loop gain `derive` gives every DOF: a tuning that starts at 1/s
+    /// is still short of μ_max when a small step freezes it. Elsewhere C starts as without
+    /// sensors: with odometry alone the identification needs the step's first part, and a
+    /// rotational DOF's dv/dt is the filter's, from the gyro's noisy rates, on which a fast start
+    /// overshoots (`docs/sensing.md` has each measured).
     pub fn velocity_params(&self, i: usize, dof: &DofDescription, t_d_s: f64) -> VssParams {
         let base = super::velocity_params(dof, t_d_s);
-        let c_initial = if self.imu.is_some() {
+        let c_initial = if self.imu.is_some() && i < 3 {
             base.c_initial.max(0.5 * LOOP_GAIN.sqrt()).min(base.c_max)
         } else {
             base.c_initial
