@@ -262,6 +262,7 @@ pub struct TuningState {
     pub header: Header,
     pub dof: String,
     pub setpoint: f64,
+    /// v as the law took it: measured, or its own estimate (v_d − e) at a step that measured none.
     pub velocity: f64,
     pub error: f64,
     pub error_rate: f64,

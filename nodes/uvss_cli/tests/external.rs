@@ -354,11 +354,14 @@ fn shoebox_steps_with_noisy_50hz_odometry_and_a_200hz_imu() {
             duration: "5",
             extra: &noise,
             layout: "composed",
-            record: false,
+            record: dof == "surge",
         }
         .sensed(&format!("{dof}-imu"), &noise);
         assert_every_step_answered(&r.truth, dof);
         assert!(f(&r.truth["imu_sent"]) > 900.0, "{dof}: {}", r.truth);
+        if dof == "surge" {
+            assert_tuning_velocity_finite(&r.logs, dof);
+        }
         let truth = &r.truth["steps"][0];
         assert!(f(&truth["overshoot"]) < 0.02, "{dof}: {truth}");
         // The heave step's 0.2 m/s against 5 mm/s of odometry noise: its static error sits at
@@ -374,6 +377,45 @@ fn shoebox_steps_with_noisy_50hz_odometry_and_a_200hz_imu() {
             "{dof}: μ_final {tuned}"
         );
     }
+}
+
+/// The recorded tuning state's v is finite at every step, those between two odometries too
+/// (there it is the law's own estimate): a bag's v is a column to plot.
+fn assert_tuning_velocity_finite(logs: &Path, dof: &str) {
+    let dir = logs.parent().unwrap();
+    let csv = dir.join("tuning_state.csv");
+    let topic = format!("/uuv/{dof}/tuning_state");
+    let out = Command::new(env!("CARGO_BIN_EXE_uvss"))
+        .args(["bag", "export"])
+        .arg(dir.join("bag"))
+        .args(["--topic", &topic, "--out"])
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let column = header.iter().position(|h| *h == "velocity").unwrap();
+    let velocities: Vec<f64> = lines
+        .map(|l| l.split(',').nth(column).unwrap().parse().unwrap())
+        .collect();
+    assert!(
+        velocities.len() > 900,
+        "{} rows of {topic}",
+        velocities.len()
+    );
+    let bad = velocities.iter().filter(|v| !v.is_finite()).count();
+    assert_eq!(
+        bad,
+        0,
+        "{topic}: {bad} of {} v not finite",
+        velocities.len()
+    );
 }
 
 /// auv-sim-bench's AUV (PyPI, its `dynamics.py` and its node's sensor models: the DVL at 8 Hz

@@ -283,7 +283,8 @@ impl Loop {
             header,
             dof: DOF_NAMES[self.dof].to_string(),
             setpoint: input.setpoint,
-            velocity: input.velocity.unwrap_or(f64::NAN),
+            // A step that measured no velocity (an IMU step between odometries): the law's own.
+            velocity: input.velocity.unwrap_or(input.setpoint - out.e),
             error: out.e,
             error_rate: out.e_dot,
             s: out.s,
