@@ -7,12 +7,15 @@
 # and its IMU at 100 Hz, its linear steps after 5 s at rest (the accelerometer's offset is
 # found from the DVL first). Each run ends 4 s after its step. Prints a Markdown table of the model's true
 # overshoot and static error and the tuner's C and μ_final; with `--markdown FILE` it replaces
-# the table between FILE's `<!-- sensing-dds -->` markers.
-#   launch-scripts/sensing-dds.sh [--markdown docs/sensing.md]
+# the table between FILE's `<!-- sensing-dds -->` markers. SEED (default 1) seeds the bridge's
+# noise.
+#   [SEED=N] launch-scripts/sensing-dds.sh [--markdown docs/sensing.md]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ "${UVSS_IN_NETNS:-}" != 1 ]; then exec launch-scripts/netns.sh "$0" "$@"; fi
 out=""
+seed=${SEED:-1}
+[[ $seed =~ ^[0-9]+$ ]] || { echo "$0: SEED \`$seed\` is not a whole number" >&2; exit 2; }
 if [[ "${1:-}" == "--markdown" ]]; then out="${2:?--markdown needs a file}"; fi
 cargo build --release --locked -q
 bridge=tests/peer/vehicle_bridge.py
@@ -43,7 +46,8 @@ for i in "${!rows[@]}"; do
     --params "$d/params.yaml" --logs "$d/logs" >"$d/suite.json" 2>"$d/suite.err" &
   suite=$!
   # shellcheck disable=SC2086
-  python3 "$bridge" run --vehicle "$vehicle" --rate "$rate" --duration "$duration" --step "$step" $extra >"$d/truth.json"
+  python3 "$bridge" run --vehicle "$vehicle" --rate "$rate" --duration "$duration" --step "$step" \
+    --seed "$seed" $extra >"$d/truth.json"
   wait "$suite"
 done
 table=$(python3 - "$tmp" "${rows[@]}" <<'PY'
@@ -62,7 +66,7 @@ for i, row in enumerate(rows):
           f"| {tuned['c_final']:.2f} | {tuned['mu_final']:.3f} | {truth['late_steps']} |")
 PY
 )
-stamp="Commit $(git rev-parse --short HEAD), $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cores, $(date -u +%Y-%m-%d); \`launch-scripts/sensing-dds.sh --markdown docs/sensing.md\`, seed 1."
+stamp="Commit $(git rev-parse --short HEAD), $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cores, $(date -u +%Y-%m-%d); \`SEED=$seed launch-scripts/sensing-dds.sh --markdown docs/sensing.md\`."
 if [[ -z "$out" ]]; then
   printf '%s\n\n%s\n' "$stamp" "$table"
   exit 0
