@@ -5,7 +5,8 @@
 # with and without the `sensors` block (multirate against plain law), and 50 Hz odometry with
 # noise plus a 200 Hz IMU in surge, heave and yaw; auv-sim-bench with its DVL at 8 Hz (5 mm/s)
 # and its IMU at 100 Hz, its linear steps after 5 s at rest (the accelerometer's offset is
-# found from the DVL first). Each run ends 4 s after its step. Prints a Markdown table of the model's true
+# found from the DVL first). Each run ends 8 s after its step (the static error is the
+# last 0.2 s's, once the estimator's memory has grown in the hold). Prints a Markdown table of the model's true
 # overshoot and static error and the tuner's C and μ_final; with `--markdown FILE` it replaces
 # the table between FILE's `<!-- sensing-dds -->` markers. SEED (default 1) seeds the bridge's
 # noise.
@@ -38,7 +39,7 @@ for i in "${!rows[@]}"; do
   IFS='|' read -r _ vehicle rate step describe extra <<<"${rows[$i]}"
   d="$tmp/$i"
   mkdir -p "$d"
-  duration=$(awk -v at="${step#*@}" 'BEGIN { print at + 4 }')
+  duration=$(awk -v at="${step#*@}" 'BEGIN { print at + 8 }')
   # shellcheck disable=SC2086 # the options are words
   python3 "$bridge" describe --vehicle "$vehicle" --rate "$rate" --step "$step" $describe >"$d/vehicle.yaml"
   target/release/uvss params derive "$d/vehicle.yaml" >"$d/params.yaml"

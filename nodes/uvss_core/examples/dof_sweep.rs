@@ -8,9 +8,11 @@
 //! Variants of the law for `docs/sensing.md`, by environment: `DELTA_S_FACTOR` (Δs times),
 //! `TUNING_GAIN` (γ), `MU_WINDOW_CYCLES`, `JERK_FACTOR` and `FORCE_NOISE_FACTOR` (the
 //! predictor's jerk density and identification residual, times), `FREEZE_FRACTION` and
-//! `C_INITIAL` (with `TUNING_GAIN=0`, a fixed C). `IMU_RATE` and `IMU_NOISE` add an
-//! accelerometer (its samples are then the control messages). `TRACE_DIR` writes each seed's
-//! samples there as CSV.
+//! `C_INITIAL` (with `TUNING_GAIN=0`, a fixed C), `QUIET_TIME_S` (the predictor's
+//! `quiet_time_s`; 0: a fixed jerk density), `ACCELERATION_BIAS` (its `acceleration_bias`),
+//! `IDENTIFY=0` (no online identification), `DURATION` (s from the step to the run's end, default
+//! 4). `IMU_RATE` and `IMU_NOISE` add an accelerometer (its samples are then the control
+//! messages). `TRACE_DIR` writes each seed's samples there as CSV.
 
 use std::process::ExitCode;
 
@@ -70,6 +72,15 @@ fn experiment(args: &[String]) -> Result<(DofExperiment, u64), String> {
     }
     multirate.predictor.jerk_density *= variant("JERK_FACTOR")?.unwrap_or(1.0);
     multirate.predictor.force_noise *= variant("FORCE_NOISE_FACTOR")?.unwrap_or(1.0);
+    if let Some(t) = variant("QUIET_TIME_S")? {
+        multirate.predictor.quiet_time_s = t;
+    }
+    if let Some(b) = variant("ACCELERATION_BIAS")? {
+        multirate.predictor.acceleration_bias = b;
+    }
+    if variant("IDENTIFY")? == Some(0.0) {
+        multirate.predictor.identify = false;
+    }
     let seeds = number("SEEDS", seeds)? as u64;
     if seeds == 0 {
         return Err("SEEDS must be at least 1".into());
@@ -93,7 +104,7 @@ fn experiment(args: &[String]) -> Result<(DofExperiment, u64), String> {
         velocity,
         control_rate_hz: number("RATE_HZ", rate)?,
         plant_substeps: 4,
-        duration_s: 4.0,
+        duration_s: variant("DURATION")?.unwrap_or(4.0),
         setpoint: number("STEP", step)?,
         use_acceleration: false,
         disturbance: 0.0,
@@ -128,7 +139,7 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let (mut mus, mut worst_overshoot) = (Vec::new(), 0.0_f64);
+    let (mut mus, mut worst_overshoot, mut statics) = (Vec::new(), 0.0_f64, Vec::new());
     for seed in 1..=seeds {
         let mut run = x.clone();
         run.sensing.seed = seed;
@@ -159,6 +170,7 @@ fn main() -> ExitCode {
         );
         mus.push(m.mu_final);
         worst_overshoot = worst_overshoot.max(m.overshoot);
+        statics.push(m.static_error);
     }
     mus.sort_by(f64::total_cmp);
     println!(
@@ -167,6 +179,12 @@ fn main() -> ExitCode {
         mus[mus.len() - 1],
         mus[mus.len() / 2],
         100.0 * worst_overshoot
+    );
+    println!(
+        "static error mean {:.3} %, up to {:.3} %, {} of {seeds} above 0.5 %",
+        100.0 * statics.iter().sum::<f64>() / statics.len() as f64,
+        100.0 * statics.iter().copied().fold(0.0, f64::max),
+        statics.iter().filter(|&&e| e > 0.005).count()
     );
     ExitCode::SUCCESS
 }

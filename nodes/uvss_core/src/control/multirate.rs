@@ -143,6 +143,9 @@ impl MultirateController {
             self.t_messages_s += dt_s;
         }
         self.expected_interval_s = dt_s.clamp(h, self.params.max_interval_s);
+        if m.setpoint != self.setpoint {
+            self.predictor.manoeuvre();
+        }
         self.setpoint = m.setpoint;
         self.saturated = m.saturated;
         if dt_s <= 1.5 * h && m.velocity.is_some() && m.acceleration.is_some() {

@@ -48,6 +48,17 @@ pub struct PredictorParams {
     pub acceleration_noise: f64,
     /// q: density of the jerk the model does not explain, (m/s³)²·s.
     pub jerk_density: f64,
+    /// How fast the unexplained jerk fades after a manoeuvre, s; 0: it does not. A manoeuvre is
+    /// a setpoint change ([`Predictor::manoeuvre`]) or a measurement beyond `manoeuvre_gate`.
+    /// In a held setpoint the model explains nearly all of a's change, so q falls as
+    /// 1/(1 + t/T)² (to `quiet_floor`·q): the filter's memory grows with the hold, and its
+    /// estimate's noise falls below what a fixed q allows (`docs/sensing.md`).
+    pub quiet_time_s: f64,
+    /// The share of q left in a long hold, in (0, 1].
+    pub quiet_floor: f64,
+    /// A measurement whose innovation exceeds this many of its standard deviations is a
+    /// manoeuvre the model missed (a push, a current): q returns to its full density.
+    pub manoeuvre_gate: f64,
     /// σ of a measured acceleration's offset (an accelerometer's bias, or its idea of g) before
     /// anything is measured, m/s²: the offset is then found from the velocities
     /// ([`AccelerationDrift`]) and taken off each acceleration. 0: none.
@@ -76,6 +87,9 @@ impl Default for PredictorParams {
             velocity_noise: 1e-5,
             acceleration_noise: 1e-4,
             jerk_density: 1e-4,
+            quiet_time_s: 0.0,
+            quiet_floor: 1e-3,
+            manoeuvre_gate: 5.0,
             acceleration_bias: 0.0,
             bias_window_s: 10.0,
             identify: true,
@@ -96,6 +110,9 @@ impl PredictorParams {
         c.positive("velocity_noise", self.velocity_noise)?;
         c.positive("acceleration_noise", self.acceleration_noise)?;
         c.positive("jerk_density", self.jerk_density)?;
+        c.non_negative("quiet_time_s", self.quiet_time_s)?;
+        c.half_open("quiet_floor", self.quiet_floor, 0.0, 1.0)?;
+        c.positive("manoeuvre_gate", self.manoeuvre_gate)?;
         c.non_negative("acceleration_bias", self.acceleration_bias)?;
         c.positive("bias_window_s", self.bias_window_s)?;
         c.positive("force_noise", self.force_noise)?;
@@ -124,6 +141,12 @@ pub struct Predictor {
     started: bool,
     plant: Identification,
     window: Window,
+    /// Time since the last manoeuvre, s.
+    quiet_s: f64,
+    /// P of the same filter with the full q throughout: what P returns to at a manoeuvre.
+    p_full: Matrix2<f64>,
+    /// Running mean of the innovations, each in its own standard deviations.
+    innovation_mean: f64,
 }
 
 /// Integrals since the last measured velocity that closed an identification window: without a
@@ -170,6 +193,9 @@ impl Predictor {
             thrust: 0.0,
             started: false,
             window: Window::default(),
+            quiet_s: 0.0,
+            p_full: Self::prior(),
+            innovation_mean: 0.0,
         })
     }
 
@@ -227,16 +253,34 @@ impl Predictor {
         let f = Matrix2::new(1.0, h, 0.0, 1.0 - slope * h / m);
         // White jerk, plus what the uncertainty of the identified m leaves in Δa = Δτ/m (as far as
         // the residuals bear that uncertainty out).
-        let q = p.jerk_density;
         let da_var = (self.plant.inertia_variance() / (m * m)) * da * da;
-        let q01 = q * h * h / 2.0 + 0.5 * h * da_var;
-        let noise = Matrix2::new(
-            q * h.powi(3) / 3.0 + 0.25 * h * h * da_var,
-            q01,
-            q01,
-            q * h + da_var,
-        );
-        self.p = f * self.p * f.transpose() + noise;
+        self.quiet_s += h;
+        let q = p.jerk_density * self.jerk_share();
+        self.p = f * self.p * f.transpose() + process_noise(q, h, da_var);
+        if p.quiet_time_s > 0.0 {
+            self.p_full =
+                f * self.p_full * f.transpose() + process_noise(p.jerk_density, h, da_var);
+        }
+    }
+
+    /// The share of q the time since the last manoeuvre leaves.
+    fn jerk_share(&self) -> f64 {
+        let p = &self.params;
+        if p.quiet_time_s == 0.0 {
+            return 1.0;
+        }
+        (1.0 + self.quiet_s / p.quiet_time_s)
+            .powi(-2)
+            .max(p.quiet_floor)
+    }
+
+    /// The vehicle manoeuvres (a new setpoint, or a push the model missed): the filter is again
+    /// the one of the full q, its covariance what that one's is now.
+    pub fn manoeuvre(&mut self) {
+        self.quiet_s = 0.0;
+        if self.params.quiet_time_s > 0.0 {
+            self.p = self.p_full;
+        }
     }
 
     /// Forget v and dv/dt (not the identified plant): the next measured velocity starts afresh.
@@ -244,6 +288,8 @@ impl Predictor {
         self.started = false;
         self.window = Window::default();
         self.p = Self::prior();
+        self.p_full = self.p;
+        self.quiet_s = 0.0;
     }
 
     /// A measured velocity; the part of its noise that reaches (v, a): gain × σ.
@@ -331,14 +377,50 @@ impl Predictor {
     /// Kalman update with the measurement `z` = H·x of standard deviation `sigma`; returns
     /// gain × σ, the standard deviation of the step the measurement's noise gives (v, a).
     fn update(&mut self, h: Vector2<f64>, z: f64, sigma: f64) -> [f64; 2] {
-        let ph = self.p * h;
-        let s = h.dot(&ph) + sigma * sigma;
-        let k = ph / s;
         let innovation = z - h.dot(&self.x);
+        let quiet = self.params.quiet_time_s > 0.0;
+        // Only a velocity tells a manoeuvre: an acceleration carries its offset's residual.
+        if quiet && h[0] == 1.0 {
+            self.detect_manoeuvre(innovation, h.dot(&(self.p * h)) + sigma * sigma);
+        }
+        let k = corrected(&mut self.p, h, sigma);
+        if quiet {
+            corrected(&mut self.p_full, h, sigma);
+        }
         self.x += k * innovation;
-        self.p -= k * ph.transpose();
         [k[0] * sigma, k[1] * sigma]
     }
+
+    fn detect_manoeuvre(&mut self, innovation: f64, expected: f64) {
+        const WEIGHT: f64 = 0.1;
+        let normalised = innovation / expected.sqrt();
+        self.innovation_mean += WEIGHT * (normalised - self.innovation_mean);
+        let mean_sd = (WEIGHT / (2.0 - WEIGHT)).sqrt();
+        let gate = self.params.manoeuvre_gate;
+        if normalised.abs() > gate || self.innovation_mean.abs() > gate * mean_sd {
+            self.manoeuvre();
+            self.innovation_mean = 0.0;
+        }
+    }
+}
+
+/// Q over a sub-step `h` of white jerk of density `q` and a variance `da_var` of the model's Δa.
+fn process_noise(q: f64, h: f64, da_var: f64) -> Matrix2<f64> {
+    let q01 = q * h * h / 2.0 + 0.5 * h * da_var;
+    Matrix2::new(
+        q * h.powi(3) / 3.0 + 0.25 * h * h * da_var,
+        q01,
+        q01,
+        q * h + da_var,
+    )
+}
+
+/// P after a measurement H·x of standard deviation `sigma`; returns the Kalman gain.
+fn corrected(p: &mut Matrix2<f64>, h: Vector2<f64>, sigma: f64) -> Vector2<f64> {
+    let ph = *p * h;
+    let k = ph / (h.dot(&ph) + sigma * sigma);
+    *p -= k * ph.transpose();
+    k
 }
 
 #[cfg(test)]
@@ -512,5 +594,55 @@ mod tests {
         });
         let m = pred.identified()[0];
         assert!((m - 17.0).abs() < 1.7, "identified m {m}");
+    }
+
+    /// A hold at u = 4 for 8 s, then an unmodelled push of `push` N for 1 s, velocities every
+    /// 20 ms with 5 mm/s of seeded noise: the RMS error of the estimated v over the hold's last
+    /// 2 s, and the worst from 0.3 s into the push to its end.
+    fn hold_then_push(quiet_time_s: f64, push: f64) -> (f64, f64) {
+        let params = PredictorParams {
+            velocity_noise: 0.005,
+            identify: false,
+            quiet_time_s,
+            ..PredictorParams::default()
+        };
+        let mut pred = Predictor::new(params).unwrap();
+        let mut truth = plant(700.0, 500.0);
+        let mut rng = crate::rng::Rng::new(3);
+        let (mut hold_sq, mut hold_n, mut pushed) = (0.0, 0, 0.0_f64);
+        for k in 0..9000 {
+            let disturbance = if k >= 8000 { push } else { 0.0 };
+            if k % 20 == 0 {
+                pred.correct_thrust(truth.thruster_reading().thrust);
+                pred.correct_velocity(
+                    truth.velocity() + crate::sim::sensing::gaussian(&mut rng, 0.005),
+                );
+            }
+            pred.predict(1e-3, 4.0);
+            truth.step(4.0, disturbance, 1e-3, 4);
+            let error = pred.prediction().velocity - truth.velocity();
+            if (6000..8000).contains(&k) {
+                hold_sq += error * error;
+                hold_n += 1;
+            } else if k >= 8300 {
+                pushed = pushed.max(error.abs());
+            }
+        }
+        ((hold_sq / hold_n as f64).sqrt(), pushed)
+    }
+
+    #[test]
+    fn a_hold_lengthens_the_memory_and_a_push_shortens_it() {
+        let (fixed, fixed_push) = hold_then_push(0.0, 100.0);
+        let (quiet, quiet_push) = hold_then_push(0.2, 100.0);
+        assert!(
+            quiet < fixed / 2.0,
+            "hold RMS: quiet {quiet}, fixed q {fixed}"
+        );
+        // The push (0.14 m/s² unexplained) is found as a manoeuvre: the estimate follows it.
+        assert!(
+            quiet_push < 2.0 * fixed_push.max(0.005),
+            "in the push: quiet {quiet_push}, fixed q {fixed_push}"
+        );
     }
 }

@@ -77,6 +77,10 @@ const NOISE_FLOOR: [f64; 2] = [1e-5, 1e-4];
 /// into the velocity for seconds between two odometry messages.
 const ACCELEROMETER_FLOOR: f64 = 3e-3;
 
+/// How fast the predictor's unexplained jerk fades in a hold, s: a fifth of a second lets the
+/// step's own transient (T_d = 0.1 s and the sliding line's 1/C) pass at full q.
+const QUIET_TIME_S: f64 = 0.2;
+
 impl Sensors {
     /// Check every value; errors name the key under `sensors`.
     pub fn validate(&self, source: &str) -> Result<(), ParamError> {
@@ -188,6 +192,9 @@ impl Sensors {
                 // The acceleration is a regressor of the identification: its noise times m.
                 // The jerk a step makes scales with the step: so does what the model may miss.
                 jerk_density: defaults.jerk_density * dof.typical_step.powi(2),
+                // With noisy sensors a fixed q caps the filter's memory, and the static error
+                // at about the information floor of one memory's samples: in a hold let it grow.
+                quiet_time_s: QUIET_TIME_S,
                 force_noise: defaults
                     .force_noise
                     .min(0.01 * dof.max_force)
