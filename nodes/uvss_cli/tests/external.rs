@@ -383,17 +383,12 @@ fn assert_tuning_velocity_finite(logs: &Path, dof: &str) {
     let dir = logs.parent().unwrap();
     let csv = dir.join("tuning_state.csv");
     let topic = format!("/uuv/{dof}/tuning_state");
-    let out = Command::new(env!("CARGO_BIN_EXE_uvss"))
-        .args(["bag", "export"])
-        .arg(dir.join("bag"))
-        .args(["--topic", &topic, "--out"])
-        .arg(&csv)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    stdout_of(
+        Command::new(env!("CARGO_BIN_EXE_uvss"))
+            .args(["bag", "export"])
+            .arg(dir.join("bag"))
+            .args(["--topic", &topic, "--out"])
+            .arg(&csv),
     );
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
