@@ -39,6 +39,8 @@ mutations=(
   "FRD odometry taken as FLU @@ nodes/uvss_core/src/external.rs @@ BodyFrame::Frd => std::array::from_fn(|i| v[i] * BODY_SIGN[i]), @@ BodyFrame::Frd => v, @@ -p uvss_cli --test external shoebox_heave_step_at_1khz"
   "the keystore's governance protects nothing (every ENCRYPT made NONE) @@ launch-scripts/make-keystore.sh @@ openssl smime -sign -in governance.xml @@ sed -i 's/ENCRYPT/NONE/' governance.xml; openssl smime -sign -in governance.xml @@ --features security -p uvss_nodes --test security"
   "the player plays at twice the asked rate @@ nodes/uvss_nodes/src/bag/play.rs @@ as f64 * 1e-9 / opts.rate) @@ as f64 * 1e-9 / opts.rate / 2.0) @@ -p uvss_nodes --test recorder sigterm_finishes"
+  "the predictor's jerk does not fade in a hold @@ nodes/uvss_core/src/control/predictor.rs @@ let q = p.jerk_density * self.jerk_share(); @@ let q = p.jerk_density; @@ -p uvss_core --lib control::predictor::tests::a_hold_lengthens"
+  "a missed manoeuvre leaves the predictor's covariance small @@ nodes/uvss_core/src/control/predictor.rs @@             self.p = self.p_full; @@             self.p = self.p; @@ -p uvss_core --lib control::predictor::tests::a_hold_lengthens"
 )
 
 # --check: only that every mutation's text occurs exactly once in its file (no build, a second):
