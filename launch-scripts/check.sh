@@ -44,7 +44,9 @@ rm -f "$notes"
 launch-scripts/netns.sh cargo test --workspace --locked -- --test-threads=1
 if [ -s "$notes" ]; then echo "notes of the tests:"; cat "$notes"; fi
 # RustDDS's own unit tests on the vendored copy (patch 0000 keeps the dev-dependencies they use;
-# vendor/rustdds/Cargo.lock pins them). Its sockets stay in the namespace like ours.
+# vendor/rustdds/Cargo.lock pins them). Its sockets stay in the namespace like ours, which has no
+# route to crates.io: its dev-dependencies are fetched first.
+cargo fetch --manifest-path vendor/rustdds/Cargo.toml --locked
 launch-scripts/netns.sh cargo test --manifest-path vendor/rustdds/Cargo.toml --lib --locked \
   --target-dir target
 # The DDS Security build: its lints and its end-to-end test (nodes/uvss_nodes/tests/security.rs).
