@@ -14,6 +14,7 @@
 //! 4). `IMU_RATE` and `IMU_NOISE` add an accelerometer (its samples are then the control
 //! messages). `TRACE_DIR` writes each seed's samples there as CSV.
 
+use std::io::Write;
 use std::process::ExitCode;
 
 use uvss_core::control::thruster::{ThrusterControlMode, ThrusterControlParams};
@@ -130,6 +131,64 @@ fn trace_path(seed: u64) -> Option<String> {
         .map(|dir| format!("{dir}/seed-{seed}.csv"))
 }
 
+/// Why a sweep stopped: its own error (exit code 2, or 1 where the run itself failed), or its
+/// reader closed the output (a pipe into `head`: not an error).
+enum Stop {
+    Failed(String, u8),
+    ReaderGone,
+}
+
+fn written(result: std::io::Result<()>) -> Result<(), Stop> {
+    result.map_err(|e| match e.kind() {
+        std::io::ErrorKind::BrokenPipe => Stop::ReaderGone,
+        _ => Stop::Failed(format!("standard output: {e}"), 1),
+    })
+}
+
+/// Each seed's run of `x`, one line each, then the spread.
+fn sweep(x: &DofExperiment, seeds: u64, out: &mut impl Write) -> Result<(), Stop> {
+    let (mut mus, mut worst_overshoot, mut statics) = (Vec::new(), 0.0_f64, Vec::new());
+    for seed in 1..=seeds {
+        let mut run = x.clone();
+        run.sensing.seed = seed;
+        let samples = run.run().map_err(|e| Stop::Failed(e.to_string(), 2))?;
+        if let Some(path) = trace_path(seed) {
+            std::fs::write(&path, samples_csv(&samples))
+                .map_err(|e| Stop::Failed(format!("{path}: {e}"), 1))?;
+        }
+        let m = step_metrics(&samples, 1.0)
+            .ok_or_else(|| Stop::Failed(format!("seed {seed} gave no step"), 1))?;
+        written(writeln!(
+            out,
+            "seed {seed}: C {:.2}, μ_final {:.3} after {} cycles, overshoot {:.2} %, static error {:.3} %",
+            m.c_final,
+            m.mu_final,
+            m.cycles,
+            100.0 * m.overshoot,
+            100.0 * m.static_error
+        ))?;
+        mus.push(m.mu_final);
+        worst_overshoot = worst_overshoot.max(m.overshoot);
+        statics.push(m.static_error);
+    }
+    mus.sort_by(f64::total_cmp);
+    written(writeln!(
+        out,
+        "μ_final {:.3}–{:.3}, median {:.3}; overshoot up to {:.2} %",
+        mus[0],
+        mus[mus.len() - 1],
+        mus[mus.len() / 2],
+        100.0 * worst_overshoot
+    ))?;
+    written(writeln!(
+        out,
+        "static error mean {:.3} %, up to {:.3} %, {} of {seeds} above 0.5 %",
+        100.0 * statics.iter().sum::<f64>() / statics.len() as f64,
+        100.0 * statics.iter().copied().fold(0.0, f64::max),
+        statics.iter().filter(|&&e| e > 0.005).count()
+    ))
+}
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let (x, seeds) = match experiment(&args) {
@@ -139,52 +198,11 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let (mut mus, mut worst_overshoot, mut statics) = (Vec::new(), 0.0_f64, Vec::new());
-    for seed in 1..=seeds {
-        let mut run = x.clone();
-        run.sensing.seed = seed;
-        let samples = match run.run() {
-            Ok(samples) => samples,
-            Err(e) => {
-                eprintln!("dof_sweep: {e}");
-                return ExitCode::from(2);
-            }
-        };
-        if let Some(path) = trace_path(seed) {
-            if let Err(e) = std::fs::write(&path, samples_csv(&samples)) {
-                eprintln!("dof_sweep: {path}: {e}");
-                return ExitCode::FAILURE;
-            }
+    match sweep(&x, seeds, &mut std::io::stdout().lock()) {
+        Ok(()) | Err(Stop::ReaderGone) => ExitCode::SUCCESS,
+        Err(Stop::Failed(e, code)) => {
+            eprintln!("dof_sweep: {e}");
+            ExitCode::from(code)
         }
-        let Some(m) = step_metrics(&samples, 1.0) else {
-            eprintln!("dof_sweep: seed {seed} gave no step");
-            return ExitCode::FAILURE;
-        };
-        println!(
-            "seed {seed}: C {:.2}, μ_final {:.3} after {} cycles, overshoot {:.2} %, static error {:.3} %",
-            m.c_final,
-            m.mu_final,
-            m.cycles,
-            100.0 * m.overshoot,
-            100.0 * m.static_error
-        );
-        mus.push(m.mu_final);
-        worst_overshoot = worst_overshoot.max(m.overshoot);
-        statics.push(m.static_error);
     }
-    mus.sort_by(f64::total_cmp);
-    println!(
-        "μ_final {:.3}–{:.3}, median {:.3}; overshoot up to {:.2} %",
-        mus[0],
-        mus[mus.len() - 1],
-        mus[mus.len() / 2],
-        100.0 * worst_overshoot
-    );
-    println!(
-        "static error mean {:.3} %, up to {:.3} %, {} of {seeds} above 0.5 %",
-        100.0 * statics.iter().sum::<f64>() / statics.len() as f64,
-        100.0 * statics.iter().copied().fold(0.0, f64::max),
-        statics.iter().filter(|&&e| e > 0.005).count()
-    );
-    ExitCode::SUCCESS
 }
