@@ -257,7 +257,7 @@ impl Predictor {
         self.quiet_s += h;
         let q = p.jerk_density * self.jerk_share();
         self.p = f * self.p * f.transpose() + process_noise(q, h, da_var);
-        if p.quiet_time_s > 0.0 {
+        if self.fades() {
             self.p_full =
                 f * self.p_full * f.transpose() + process_noise(p.jerk_density, h, da_var);
         }
@@ -266,7 +266,7 @@ impl Predictor {
     /// The share of q the time since the last manoeuvre leaves.
     fn jerk_share(&self) -> f64 {
         let p = &self.params;
-        if p.quiet_time_s == 0.0 {
+        if !self.fades() {
             return 1.0;
         }
         (1.0 + self.quiet_s / p.quiet_time_s)
@@ -278,9 +278,14 @@ impl Predictor {
     /// the one of the full q, its covariance what that one's is now.
     pub fn manoeuvre(&mut self) {
         self.quiet_s = 0.0;
-        if self.params.quiet_time_s > 0.0 {
+        if self.fades() {
             self.p = self.p_full;
         }
+    }
+
+    /// The unexplained jerk fades in a hold (`quiet_time_s` > 0).
+    fn fades(&self) -> bool {
+        self.params.quiet_time_s > 0.0
     }
 
     /// Forget v and dv/dt (not the identified plant): the next measured velocity starts afresh.
@@ -304,7 +309,12 @@ impl Predictor {
             self.started = true;
             return [0.0; 2];
         }
-        self.update(Vector2::new(1.0, 0.0), v, self.params.velocity_noise)
+        let sigma = self.params.velocity_noise;
+        // Only a velocity tells a manoeuvre: an acceleration carries its offset's residual.
+        if self.fades() {
+            self.detect_manoeuvre(v - self.x[0], self.p[(0, 0)] + sigma * sigma);
+        }
+        self.update(Vector2::new(1.0, 0.0), v, sigma)
     }
 
     /// A measured acceleration, less its estimated offset; the part of its noise that reaches
@@ -378,13 +388,8 @@ impl Predictor {
     /// gain × σ, the standard deviation of the step the measurement's noise gives (v, a).
     fn update(&mut self, h: Vector2<f64>, z: f64, sigma: f64) -> [f64; 2] {
         let innovation = z - h.dot(&self.x);
-        let quiet = self.params.quiet_time_s > 0.0;
-        // Only a velocity tells a manoeuvre: an acceleration carries its offset's residual.
-        if quiet && h[0] == 1.0 {
-            self.detect_manoeuvre(innovation, h.dot(&(self.p * h)) + sigma * sigma);
-        }
         let k = corrected(&mut self.p, h, sigma);
-        if quiet {
+        if self.fades() {
             corrected(&mut self.p_full, h, sigma);
         }
         self.x += k * innovation;
@@ -596,10 +601,10 @@ mod tests {
         assert!((m - 17.0).abs() < 1.7, "identified m {m}");
     }
 
-    /// A hold at u = 4 for 8 s, then an unmodelled push of `push` N for 1 s, velocities every
+    /// A hold at u = 4 for 8 s, then an unmodelled push of 100 N for 1 s, velocities every
     /// 20 ms with 5 mm/s of seeded noise: the RMS error of the estimated v over the hold's last
     /// 2 s, and the worst from 0.3 s into the push to its end.
-    fn hold_then_push(quiet_time_s: f64, push: f64) -> (f64, f64) {
+    fn hold_then_push(quiet_time_s: f64) -> (f64, f64) {
         let params = PredictorParams {
             velocity_noise: 0.005,
             identify: false,
@@ -611,7 +616,7 @@ mod tests {
         let mut rng = crate::rng::Rng::new(3);
         let (mut hold_sq, mut hold_n, mut pushed) = (0.0, 0, 0.0_f64);
         for k in 0..9000 {
-            let disturbance = if k >= 8000 { push } else { 0.0 };
+            let disturbance = if k >= 8000 { 100.0 } else { 0.0 };
             if k % 20 == 0 {
                 pred.correct_thrust(truth.thruster_reading().thrust);
                 pred.correct_velocity(
@@ -633,8 +638,8 @@ mod tests {
 
     #[test]
     fn a_hold_lengthens_the_memory_and_a_push_shortens_it() {
-        let (fixed, fixed_push) = hold_then_push(0.0, 100.0);
-        let (quiet, quiet_push) = hold_then_push(0.2, 100.0);
+        let (fixed, fixed_push) = hold_then_push(0.0);
+        let (quiet, quiet_push) = hold_then_push(0.2);
         assert!(
             quiet < fixed / 2.0,
             "hold RMS: quiet {quiet}, fixed q {fixed}"
